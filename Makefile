@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# One-command entry points (see README.md). Everything builds out of tree in build/.
+SHELL := /bin/bash
+# Debian's python3 (with catkin_pkg, rospy) must win over any pyenv shim.
+export PATH := /usr/bin:$(PATH)
+BUILD ?= build
+JOBS ?= 2
+SETUP := source $(BUILD)/devel/setup.bash
+
+.PHONY: all deps build test bench demo clean
+
+all: build
+
+deps:
+	@scripts/install_deps.sh
+
+$(BUILD)/Makefile: CMakeLists.txt package.xml
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON
+
+build: deps $(BUILD)/Makefile
+	cmake --build $(BUILD) -j$(JOBS)
+
+test: build
+	cmake --build $(BUILD) --target tests -j$(JOBS)
+	$(SETUP) && ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+bench: build
+	cmake --build $(BUILD) --target benchmarks -j$(JOBS)
+	@mkdir -p $(BUILD)/bench
+	@set -e; for b in $(BUILD)/devel/lib/omav_inspection/bench_* $(BUILD)/bench_*; do \
+	  [ -x "$$b" ] && [ -f "$$b" ] || continue; n=$$(basename $$b); \
+	  echo "== $$n"; $$b --benchmark_out=$(BUILD)/bench/$$n.json --benchmark_out_format=json; done
+	@echo "JSON results in $(BUILD)/bench/"
+
+demo: build
+	@echo "demo: nothing to run yet (the closed loop lands with the plant and controller)"
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Allocator nodelet: command/wrench (base_link) -> command/actuators + wrench_applied, same stamp.
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <memory>
+#include <mutex>
+
+#include "omav_inspection/allocation.h"
+#include "ros_conversions.h"
+
+namespace omav_inspection {
+
+class AllocatorNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("allocator");
+    diagnostics_->add("allocation", this, &AllocatorNodelet::diagnose);
+    // Updater::update() throttles itself to ~diagnostic_period; this timer only gives it the chance.
+    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    try {
+      loadParams(pnh);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("allocator: refusing to start: %s", e.what());
+      return;  // inert: no publishers, so nothing reaches the actuators
+    }
+    actuators_pub_ = nh.advertise<Actuators>("command/actuators", 1);
+    applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 1);
+    achieved_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("achieved", 1);
+    wrench_sub_ = nh.subscribe("command/wrench", 1, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
+    initialized_ = true;
+    NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N", vehicle_.tool_pitch_rad * 180.0 / M_PI,
+                 vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
+  }
+
+  void loadParams(ros::NodeHandle& pnh) {
+    vehicle_ = loadVehicleFromParams(pnh);
+    Allocator::Params params;
+    pnh.param("hold_force_n", params.hold_force_n, params.hold_force_n);
+    pnh.param<std::string>("frame_id", frame_id_, "base_link");
+    pnh.param("nominal_dt_s", nominal_dt_s_, 0.004);
+    pnh.param("max_dt_s", max_dt_s_, 0.1);
+    if (!(nominal_dt_s_ > 0.0 && nominal_dt_s_ <= max_dt_s_))
+      throw std::invalid_argument("nominal_dt_s = " + std::to_string(nominal_dt_s_) + " must be in (0, max_dt_s]");
+    allocator_ = std::make_unique<Allocator>(vehicle_, params);
+    predictor_ = std::make_unique<ActuatorPredictor>(vehicle_);
+    forward_ = std::make_unique<ForwardModel>(vehicle_);
+    resetState();
+  }
+
+  void resetState() {
+    allocator_->reset();
+    ActuatorState idle;
+    idle.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
+    predictor_->reset(idle);
+    last_stamp_ = ros::Time(0);
+  }
+
+  void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
+    if (!initialized_) return;
+    const Wrench wrench_B = toWrench(msg->wrench);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!wrench_B.allFinite()) {
+      ++dropped_nonfinite_;
+      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a non-finite wrench (%lu so far)", dropped_nonfinite_);
+      return;
+    }
+    if (msg->header.frame_id != frame_id_) {
+      ++dropped_frame_;
+      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')", msg->header.frame_id.c_str(),
+                            frame_id_.c_str());
+      return;
+    }
+    double dt = nominal_dt_s_;
+    if (!last_stamp_.isZero()) {
+      dt = (msg->header.stamp - last_stamp_).toSec();
+      if (dt < 0.0) {  // time went backwards (bag loop, sim restart): start over, never integrate negative dt
+        ++time_resets_;
+        resetState();
+        dt = nominal_dt_s_;
+      } else if (dt > max_dt_s_) {
+        dt = max_dt_s_;
+      }
+    }
+    last_stamp_ = msg->header.stamp;
+
+    const AllocationResult result = allocator_->allocate(wrench_B, dt);
+    const ActuatorState& predicted = predictor_->step(result.command, dt);
+    if (result.saturated()) ++saturated_;
+    last_force_scale_ = result.force_scale;
+    last_torque_scale_ = result.torque_scale;
+
+    auto actuators = boost::make_shared<Actuators>();
+    actuators->header.stamp = msg->header.stamp;
+    actuators->header.frame_id = frame_id_;
+    toMsg(result.command, actuators.get());
+    actuators_pub_.publish(actuators);
+
+    auto applied = boost::make_shared<geometry_msgs::WrenchStamped>();
+    applied->header = actuators->header;
+    applied->wrench = toMsg(forward_->wrench(predicted));
+    applied_pub_.publish(applied);
+
+    if (achieved_pub_.getNumSubscribers() > 0) {
+      auto achieved = boost::make_shared<geometry_msgs::WrenchStamped>();
+      achieved->header = actuators->header;
+      achieved->wrench = toMsg(result.achieved_B);
+      achieved_pub_.publish(achieved);
+    }
+    ++allocated_;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!initialized_)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+    else if (dropped_nonfinite_ + dropped_frame_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad wrench commands");
+    else if (last_force_scale_ < 1.0 || last_torque_scale_ < 1.0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "saturated: wrench desaturated");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+    stat.add("allocated", allocated_);
+    stat.add("dropped_nonfinite", dropped_nonfinite_);
+    stat.add("dropped_frame", dropped_frame_);
+    stat.add("saturated", saturated_);
+    stat.add("time_resets", time_resets_);
+    stat.add("last_force_scale", last_force_scale_);
+    stat.add("last_torque_scale", last_torque_scale_);
+  }
+
+  bool initialized_ = false;
+  VehicleModel vehicle_;
+  std::unique_ptr<Allocator> allocator_;
+  std::unique_ptr<ActuatorPredictor> predictor_;
+  std::unique_ptr<ForwardModel> forward_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::Timer diagnostics_timer_;
+  ros::Subscriber wrench_sub_;
+  ros::Publisher actuators_pub_, applied_pub_, achieved_pub_;
+  std::string frame_id_;
+  double nominal_dt_s_ = 0.004;
+  double max_dt_s_ = 0.1;
+  ros::Time last_stamp_;
+  std::mutex mutex_;
+  unsigned long allocated_ = 0, dropped_nonfinite_ = 0, dropped_frame_ = 0, saturated_ = 0, time_resets_ = 0;
+  double last_force_scale_ = 1.0, last_torque_scale_ = 1.0;
+};
+
+}  // namespace omav_inspection
+
+PLUGINLIB_EXPORT_CLASS(omav_inspection::AllocatorNodelet, nodelet::Nodelet)

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Message <-> core conversions and input checks shared by the nodelets (the ROS side of the seam).
+#pragma once
+
+#include <geometry_msgs/WrenchStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <string>
+
+#include "omav_inspection/Actuators.h"
+#include "omav_inspection/types.h"
+#include "omav_inspection/vehicle_model.h"
+
+namespace omav_inspection {
+
+inline Wrench toWrench(const geometry_msgs::Wrench& m) {
+  Wrench w;
+  w << m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z;
+  return w;
+}
+
+inline geometry_msgs::Wrench toMsg(const Wrench& w) {
+  geometry_msgs::Wrench m;
+  m.force.x = w[0];
+  m.force.y = w[1];
+  m.force.z = w[2];
+  m.torque.x = w[3];
+  m.torque.y = w[4];
+  m.torque.z = w[5];
+  return m;
+}
+
+inline void toMsg(const ActuatorState& s, Actuators* m) {
+  m->angles.assign(s.tilt_rad.data(), s.tilt_rad.data() + kNumGroups);
+  m->angular_velocities.assign(s.rotor_speed_rad_s.data(), s.rotor_speed_rad_s.data() + kNumRotors);
+}
+
+// False (and the reason) unless the message has 6 finite angles and 12 finite, non-negative speeds.
+inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
+  if (m.angles.size() != static_cast<size_t>(kNumGroups) ||
+      m.angular_velocities.size() != static_cast<size_t>(kNumRotors)) {
+    *why = "wrong size: " + std::to_string(m.angles.size()) + " angles, " + std::to_string(m.angular_velocities.size()) +
+           " speeds (need 6 and 12)";
+    return false;
+  }
+  for (int g = 0; g < kNumGroups; ++g) s->tilt_rad[g] = m.angles[g];
+  for (int i = 0; i < kNumRotors; ++i) s->rotor_speed_rad_s[i] = m.angular_velocities[i];
+  if (!s->tilt_rad.allFinite() || !s->rotor_speed_rad_s.allFinite() || s->rotor_speed_rad_s.minCoeff() < 0.0) {
+    *why = "non-finite or negative value";
+    return false;
+  }
+  return true;
+}
+
+// The vehicle model from the `vehicle_config` YAML file, with the arm declination from `arm_pitch_deg`
+// when that parameter is set (the arm is hardware, chosen at launch). Throws std::invalid_argument.
+inline VehicleModel loadVehicleFromParams(const ros::NodeHandle& pnh) {
+  std::string path;
+  if (!pnh.getParam("vehicle_config", path))
+    throw std::invalid_argument("parameter " + pnh.resolveName("vehicle_config") + " (path to vehicle.yaml) is missing");
+  VehicleModel v = loadVehicleModel(path);
+  double arm_pitch_deg = 0.0;
+  if (pnh.getParam("arm_pitch_deg", arm_pitch_deg)) {
+    v.tool_pitch_rad = arm_pitch_deg * M_PI / 180.0;
+    v.validate();
+  }
+  return v;
+}
+
+}  // namespace omav_inspection

@@ -1,0 +1,40 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>omav_inspection</name>
+  <version>0.1.0</version>
+  <description>
+    Onboard flight stack of an omnidirectional tilt-rotor aerial manipulator for contact-based
+    inspection (Bodie et al., RSS 2019): momentum-based wrench estimation, selective impedance
+    control, tilt-rotor allocation, ToF surface estimation, surface pure-pursuit planning and a MuJoCo
+    plant simulation, as nodelets in one manager.
+  </description>
+  <maintainer email="omav-team@example.com">omav_inspection team</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <build_depend>eigen</build_depend>
+  <build_depend>yaml-cpp</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <depend>roscpp</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
+  <test_depend>rostest</test_depend>
+
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
+</package>

@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/allocation.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+using GroupVector = Eigen::Matrix<double, 2 * kNumGroups, 1>;  // [vertical_0, lateral_0, vertical_1, ...] [N]
+
+}  // namespace
+
+ForwardModel::ForwardModel(const VehicleModel& vehicle)
+    : thrust_coefficient_(vehicle.thrust_coefficient_n_s2), drag_coefficient_(vehicle.drag_coefficient_nm_s2) {
+  for (int g = 0; g < kNumGroups; ++g) {
+    position_B_[g] = vehicle.groupPosition_B(g);
+    tangential_B_[g] = vehicle.groupTangential_B(g);
+  }
+  for (int r = 0; r < kRotorsPerGroup; ++r) spin_[r] = vehicle.rotor_spin_direction[r];
+}
+
+Wrench ForwardModel::groupWrench(int g, double cos_tilt, double sin_tilt, double speed0_sq, double speed1_sq) const {
+  const Vector3 axis_B = cos_tilt * Vector3::UnitZ() + sin_tilt * tangential_B_[g];  // d_g
+  const Vector3 force_B = thrust_coefficient_ * (speed0_sq + speed1_sq) * axis_B;
+  const double drag = -drag_coefficient_ * (spin_[0] * speed0_sq + spin_[1] * speed1_sq);
+  Wrench w;
+  w.head<3>() = force_B;
+  w.tail<3>() = position_B_[g].cross(force_B) + drag * axis_B;
+  return w;
+}
+
+Wrench ForwardModel::wrench(const ActuatorState& state) const {
+  Wrench w = Wrench::Zero();
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double tilt = state.tilt_rad[g];
+    w += groupWrench(g, std::cos(tilt), std::sin(tilt), state.rotor_speed_rad_s[2 * g] * state.rotor_speed_rad_s[2 * g],
+                     state.rotor_speed_rad_s[2 * g + 1] * state.rotor_speed_rad_s[2 * g + 1]);
+  }
+  return w;
+}
+
+Wrench forwardWrench(const VehicleModel& vehicle, const ActuatorState& state) {
+  return ForwardModel(vehicle).wrench(state);
+}
+
+void Allocator::Params::validate() const {
+  if (!std::isfinite(hold_force_n) || hold_force_n < 0.0)
+    throw std::invalid_argument("allocator: hold_force_n = " + std::to_string(hold_force_n) + " must be >= 0");
+}
+
+Allocator::Allocator(const VehicleModel& vehicle, const Params& params)
+    : vehicle_(vehicle), params_(params), forward_(vehicle) {
+  vehicle_.validate();
+  params_.validate();
+  // Each group's force = vertical * z_b + lateral * e_t,g, applied at p_g; with the two rotors of a group at
+  // equal speed their drag torques cancel, so the map [vertical; lateral] -> wrench is constant.
+  for (int g = 0; g < kNumGroups; ++g) {
+    const Vector3 p = vehicle_.groupPosition_B(g);
+    const Vector3 vertical = Vector3::UnitZ();
+    const Vector3 lateral = vehicle_.groupTangential_B(g);
+    A_.block<3, 1>(0, 2 * g) = vertical;
+    A_.block<3, 1>(3, 2 * g) = p.cross(vertical);
+    A_.block<3, 1>(0, 2 * g + 1) = lateral;
+    A_.block<3, 1>(3, 2 * g + 1) = p.cross(lateral);
+  }
+  // Minimum-norm right inverse (minimum sum of squared group forces), computed once.
+  const Matrix6 AAt = A_ * A_.transpose();
+  Eigen::FullPivLU<Matrix6> lu(AAt);
+  if (!lu.isInvertible()) throw std::invalid_argument("allocator: the allocation matrix is rank deficient");
+  A_pinv_ = A_.transpose() * lu.inverse();
+  f_max_ = vehicle_.groupThrustMax_n();
+  f_min_ = vehicle_.groupThrustMin_n();
+}
+
+void Allocator::reset(const TiltAngles& tilt_rad) {
+  for (int g = 0; g < kNumGroups; ++g)
+    tilt_rad_[g] = std::clamp(tilt_rad[g], vehicle_.tilt_min_rad, vehicle_.tilt_max_rad);
+}
+
+double Allocator::unwrapNearest(double target, double current) const {
+  const double diff = target - current;
+  double candidate = current + (diff - kTwoPi * std::nearbyint(diff / kTwoPi));  // nearest equivalent
+  if (candidate > vehicle_.tilt_max_rad) candidate -= kTwoPi;
+  if (candidate < vehicle_.tilt_min_rad) candidate += kTwoPi;
+  return candidate;
+}
+
+// Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= f_max, where a = torque part and
+// b = force part of the solution; |a_g| <= f_max holds on entry. Per group the bound is the larger root of
+// |b|^2 s^2 + 2 (a.b) s + |a|^2 - f_max^2 = 0.
+double Allocator::desaturateForce(const GroupVector& u_torque, const GroupVector& u_force) const {
+  double scale = 1.0;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const Eigen::Vector2d a = u_torque.segment<2>(2 * g);
+    const Eigen::Vector2d b = u_force.segment<2>(2 * g);
+    if ((a + scale * b).squaredNorm() <= f_max_ * f_max_) continue;
+    const double bb = b.squaredNorm();
+    const double ab = a.dot(b);
+    const double c = a.squaredNorm() - f_max_ * f_max_;  // <= 0
+    const double root = (-ab + std::sqrt(std::max(0.0, ab * ab - bb * c))) / bb;
+    scale = std::min(scale, std::max(0.0, root));
+  }
+  return scale;
+}
+
+AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
+  AllocationResult result;
+  result.requested_B = wrench_B;
+  GroupVector u_torque = A_pinv_.rightCols<3>() * wrench_B.tail<3>();
+  const GroupVector u_force = A_pinv_.leftCols<3>() * wrench_B.head<3>();
+
+  // Desaturation: keep the torque (attitude), scale the force; scale the torque only if alone infeasible.
+  double torque_group_max_sq = 0.0;
+  for (int g = 0; g < kNumGroups; ++g)
+    torque_group_max_sq = std::max(torque_group_max_sq, u_torque.segment<2>(2 * g).squaredNorm());
+  if (torque_group_max_sq > f_max_ * f_max_) {
+    result.torque_scale = f_max_ / std::sqrt(torque_group_max_sq);
+    result.force_scale = 0.0;
+    u_torque *= result.torque_scale;
+  } else {
+    result.force_scale = desaturateForce(u_torque, u_force);
+  }
+  const GroupVector u = u_torque + result.force_scale * u_force;
+
+  const double max_step = (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s)
+                                                                      : kTwoPi * 4.0;
+  const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double vertical = u[2 * g];
+    const double lateral = u[2 * g + 1];
+    const double magnitude = std::sqrt(vertical * vertical + lateral * lateral);
+    double tilt = tilt_rad_[g];
+    double cos_tilt = 0.0, sin_tilt = 0.0;
+    bool on_target = false;
+    if (magnitude < params_.hold_force_n) {
+      ++result.held_groups;  // direction undefined near zero force: hold the tilt
+    } else {
+      const double target = unwrapNearest(std::atan2(lateral, vertical), tilt);
+      const double step = std::clamp(target - tilt, -max_step, max_step);
+      on_target = (step == target - tilt);
+      if (!on_target) ++result.rate_limited_groups;
+      tilt += step;
+    }
+    if (on_target) {  // the axis is the requested direction: no trigonometry needed
+      cos_tilt = vertical / magnitude;
+      sin_tilt = lateral / magnitude;
+    } else {
+      cos_tilt = std::cos(tilt);
+      sin_tilt = std::sin(tilt);
+    }
+    tilt_rad_[g] = tilt;
+    // Only the component of the requested force along the actual axis: a lagging tilt must not push sideways.
+    const double along_axis = vertical * cos_tilt + lateral * sin_tilt;
+    const double group_thrust = std::clamp(along_axis, f_min_, f_max_);
+    const double speed = std::clamp(std::sqrt(group_thrust * speed_per_thrust), vehicle_.rotor_speed_min_rad_s,
+                                    vehicle_.rotor_speed_max_rad_s);
+    result.command.tilt_rad[g] = tilt;
+    result.command.rotor_speed_rad_s[2 * g] = speed;
+    result.command.rotor_speed_rad_s[2 * g + 1] = speed;
+    result.achieved_B += forward_.groupWrench(g, cos_tilt, sin_tilt, speed * speed, speed * speed);
+  }
+  return result;
+}
+
+ActuatorPredictor::ActuatorPredictor(const VehicleModel& vehicle) : vehicle_(vehicle) { vehicle_.validate(); }
+
+void ActuatorPredictor::reset(const ActuatorState& state) {
+  state_ = state;
+  predicted_ = state;
+  queue_len_ = 0;
+  queue_head_ = 0;
+}
+
+const ActuatorState& ActuatorPredictor::step(const ActuatorState& command, double dt_s) {
+  // Ring buffer of the last commands; the one sent `delay` samples ago is what the actuators now follow.
+  queue_head_ = (queue_head_ + 1) % kMaxDelaySamples;
+  queue_[queue_head_] = command;
+  queue_len_ = std::min(queue_len_ + 1, kMaxDelaySamples);
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return predicted_;
+  const int delay_samples =
+      std::min(kMaxDelaySamples - 1, static_cast<int>(std::lround(vehicle_.command_delay_s / dt_s)));
+  if (delay_samples >= queue_len_) return predicted_;  // nothing has reached the actuators yet
+  const ActuatorState& target = queue_[(queue_head_ - delay_samples + kMaxDelaySamples) % kMaxDelaySamples];
+
+  // Exact first-order response over the interval; report its midpoint (the interval's mean thrust to
+  // first order), keep the end as the start of the next interval.
+  const double tau = vehicle_.rotor_time_constant_s;
+  const double k_mid = 1.0 - std::exp(-0.5 * dt_s / tau);
+  const double k_end = 1.0 - std::exp(-dt_s / tau);
+  const double max_tilt_step = vehicle_.tilt_rate_max_rad_s * dt_s;
+  for (int i = 0; i < kNumRotors; ++i) {
+    const double error = target.rotor_speed_rad_s[i] - state_.rotor_speed_rad_s[i];
+    predicted_.rotor_speed_rad_s[i] = state_.rotor_speed_rad_s[i] + k_mid * error;
+    state_.rotor_speed_rad_s[i] += k_end * error;
+  }
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double step = std::clamp(target.tilt_rad[g] - state_.tilt_rad[g], -max_tilt_step, max_tilt_step);
+    predicted_.tilt_rad[g] = state_.tilt_rad[g] + 0.5 * step;
+    state_.tilt_rad[g] += step;
+  }
+  return predicted_;
+}
+
+}  // namespace omav_inspection

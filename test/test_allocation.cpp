@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "omav_inspection/allocation.h"
+#include "test_helpers.h"
+
+using namespace omav_inspection;  // NOLINT: test file
+using omav_inspection::test::near;
+
+namespace {
+
+Allocator::Params staticParams() {
+  Allocator::Params p;
+  p.rate_limit = false;
+  return p;
+}
+
+Wrench wrench(double fx, double fy, double fz, double tx, double ty, double tz) {
+  Wrench w;
+  w << fx, fy, fz, tx, ty, tz;
+  return w;
+}
+
+double groupThrust(const VehicleModel& v, const ActuatorState& s, int g) {
+  return v.thrust_coefficient_n_s2 *
+         (std::pow(s.rotor_speed_rad_s[2 * g], 2) + std::pow(s.rotor_speed_rad_s[2 * g + 1], 2));
+}
+
+// m g = 4.75 * 9.81 = 46.5975 N; per group 7.76625 N; per rotor 3.883125 N; w = sqrt(3.883125 / 1e-5) = 623.147 rad/s.
+constexpr double kHoverGroupN = 7.76625;
+constexpr double kHoverRotorSpeed = 623.147;
+
+}  // namespace
+
+TEST(Allocation, HoverIsVerticalWithEqualGroups) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const AllocationResult r = alloc.allocate(wrench(0, 0, 46.5975, 0, 0, 0), 0.004);
+  for (int g = 0; g < kNumGroups; ++g) {
+    EXPECT_NEAR(r.command.tilt_rad[g], 0.0, 1e-12) << "group " << g;
+    EXPECT_NEAR(groupThrust(v, r.command, g), kHoverGroupN, 1e-9);
+  }
+  for (int i = 0; i < kNumRotors; ++i) EXPECT_NEAR(r.command.rotor_speed_rad_s[i], kHoverRotorSpeed, 1e-3);
+  EXPECT_FALSE(r.saturated());
+}
+
+TEST(Allocation, PureYawTorqueTiltsEveryGroupEqually) {
+  // Yaw can only come from lateral forces: each group's lateral l gives torque p_g x (l e_t) = 0.3 l z_b and
+  // the six e_t cancel in force. tau_z = 1.8 N m -> 6 * 0.3 * l = 1.8 -> l = 1 N per group.
+  // With hover: tilt = atan2(1, 7.76625) = 0.128055 rad, thrust = sqrt(7.76625^2 + 1) = 7.83037 N.
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const AllocationResult r = alloc.allocate(wrench(0, 0, 46.5975, 0, 0, 1.8), 0.004);
+  for (int g = 0; g < kNumGroups; ++g) {
+    EXPECT_NEAR(r.command.tilt_rad[g], 0.128055, 1e-5) << "group " << g;
+    EXPECT_NEAR(groupThrust(v, r.command, g), 7.83037, 1e-4);
+  }
+  // Alone (no hover): every group lateral, tilt +90 deg, 1 N (above the 0.45 N idle thrust).
+  alloc.reset();
+  const AllocationResult yaw = alloc.allocate(wrench(0, 0, 0, 0, 0, 1.8), 0.004);
+  for (int g = 0; g < kNumGroups; ++g) {
+    EXPECT_NEAR(yaw.command.tilt_rad[g], M_PI / 2.0, 1e-9);
+    EXPECT_NEAR(groupThrust(v, yaw.command, g), 1.0, 1e-9);
+  }
+}
+
+TEST(Allocation, PureLateralForceByHand) {
+  // F_x = 6 N at hover. Lateral forces l_g solve sum l_g e_t,g = (6, 0) and sum l_g = 0 (no yaw) with minimum
+  // norm: l_g = lambda . e_t,g with sum e_t e_t^T = 3 I -> lambda = (2, 0), l_g = -2 sin(gamma_g).
+  // gamma = 30, 90, ..., 330 deg -> l = (-1, -2, -1, 1, 2, 1) N; vertical stays 7.76625 N per group.
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const AllocationResult r = alloc.allocate(wrench(6, 0, 46.5975, 0, 0, 0), 0.004);
+  const double lateral[kNumGroups] = {-1, -2, -1, 1, 2, 1};
+  for (int g = 0; g < kNumGroups; ++g) {
+    EXPECT_NEAR(r.command.tilt_rad[g], std::atan2(lateral[g], kHoverGroupN), 1e-9) << "group " << g;
+    EXPECT_NEAR(groupThrust(v, r.command, g), std::hypot(lateral[g], kHoverGroupN), 1e-9);
+  }
+}
+
+TEST(Allocation, RandomFeasibleWrenchesRoundTrip) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> force(-12.0, 12.0), torque(-2.5, 2.5);
+  for (int i = 0; i < 1000; ++i) {
+    const Wrench w = wrench(force(rng), force(rng), 46.5975 + force(rng), torque(rng), torque(rng), torque(rng));
+    const AllocationResult r = alloc.allocate(w, 0.004);
+    ASSERT_FALSE(r.saturated()) << "case " << i;
+    EXPECT_TRUE(near(forwardWrench(v, r.command), w, 1e-9)) << "case " << i;
+    EXPECT_TRUE(near(r.achieved_B, w, 1e-9)) << "case " << i;
+  }
+}
+
+TEST(Allocation, InfeasibleForceKeepsTorqueAndLimits) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const Wrench w = wrench(80, -30, 60, 1.0, -0.5, 2.0);  // 106 N: far above what 6 x 20 N can give sideways
+  const AllocationResult r = alloc.allocate(w, 0.004);
+  ASSERT_TRUE(r.saturated());
+  EXPECT_LT(r.force_scale, 1.0);
+  EXPECT_GT(r.force_scale, 0.0);
+  EXPECT_DOUBLE_EQ(r.torque_scale, 1.0);
+  double max_group = 0.0;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double f = groupThrust(v, r.command, g);
+    EXPECT_LE(f, v.groupThrustMax_n() + 1e-9);
+    EXPECT_GE(f, v.groupThrustMin_n() - 1e-9);
+    max_group = std::max(max_group, f);
+  }
+  for (int i = 0; i < kNumRotors; ++i) {
+    EXPECT_LE(r.command.rotor_speed_rad_s[i], v.rotor_speed_max_rad_s + 1e-9);
+    EXPECT_GE(r.command.rotor_speed_rad_s[i], v.rotor_speed_min_rad_s - 1e-9);
+  }
+  EXPECT_NEAR(max_group, v.groupThrustMax_n(), 1e-6);  // as much force as possible: one group at its limit
+  EXPECT_TRUE(near(r.achieved_B.tail<3>(), w.tail<3>(), 1e-9));                       // torque kept
+  EXPECT_TRUE(near(r.achieved_B.head<3>(), r.force_scale * w.head<3>(), 1e-9));     // force direction kept
+}
+
+TEST(Allocation, InfeasibleTorqueAloneIsScaled) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  // Max yaw torque: 6 groups x 20 N lateral x 0.3 m = 36 N m; ask for 50.
+  const AllocationResult r = alloc.allocate(wrench(0, 0, 46.5975, 0, 0, 50.0), 0.004);
+  EXPECT_DOUBLE_EQ(r.force_scale, 0.0);
+  EXPECT_NEAR(r.torque_scale, 36.0 / 50.0, 1e-9);
+  EXPECT_NEAR(r.achieved_B[5], 36.0, 1e-6);
+  for (int g = 0; g < kNumGroups; ++g) EXPECT_LE(groupThrust(v, r.command, g), v.groupThrustMax_n() + 1e-9);
+}
+
+TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
+  const VehicleModel v;
+  Allocator alloc(v, Allocator::Params{});
+  const double dt = 0.004;
+  const double max_step = v.tilt_rate_max_rad_s * dt + 1e-12;
+  TiltAngles previous = alloc.tilt();
+  // 1) lateral force circling twice; 2) F_x through zero; 3) thrust reversal (ceiling: groups flip past 90 deg).
+  for (int k = 0; k < 6000; ++k) {
+    Wrench w;
+    if (k < 2000) {
+      const double a = 4.0 * M_PI * k / 2000.0;
+      w = wrench(15.0 * std::cos(a), 15.0 * std::sin(a), 46.5975, 0, 0, 0);
+    } else if (k < 4000) {
+      w = wrench(-15.0 + 30.0 * (k - 2000) / 2000.0, 0, 46.5975, 0, 0, 0.3);
+    } else {
+      w = wrench(1.0, 0.0, 46.5975 * std::cos(M_PI * (k - 4000) / 2000.0), 0, 0, 0);
+    }
+    const AllocationResult r = alloc.allocate(w, dt);
+    for (int g = 0; g < kNumGroups; ++g) {
+      ASSERT_LE(std::abs(r.command.tilt_rad[g] - previous[g]), max_step) << "step " << k << " group " << g;
+      ASSERT_GE(r.command.tilt_rad[g], v.tilt_min_rad);
+      ASSERT_LE(r.command.tilt_rad[g], v.tilt_max_rad);
+    }
+    previous = r.command.tilt_rad;
+  }
+  // The thrust-reversal phase ends pointing the groups "down" in the body frame: |tilt| near pi.
+  for (int g = 0; g < kNumGroups; ++g) EXPECT_GT(std::abs(std::cos(previous[g]) + 1.0), -1e-9);
+  Wrench inverted = wrench(0, 0, -46.5975, 0, 0, 0);
+  for (int k = 0; k < 500; ++k) alloc.allocate(inverted, dt);
+  const AllocationResult r = alloc.allocate(inverted, dt);
+  EXPECT_TRUE(near(r.achieved_B, inverted, 1e-6));
+}
+
+TEST(Allocation, NearZeroGroupForceHoldsTilt) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  TiltAngles start = TiltAngles::Constant(0.7);
+  alloc.reset(start);
+  const AllocationResult r = alloc.allocate(Wrench::Zero(), 0.004);
+  EXPECT_EQ(r.held_groups, kNumGroups);
+  EXPECT_TRUE(near(r.command.tilt_rad, start, 0.0));
+  for (int i = 0; i < kNumRotors; ++i) EXPECT_NEAR(r.command.rotor_speed_rad_s[i], v.rotor_speed_min_rad_s, 1e-9);
+}
+
+TEST(ActuatorPredictor, DelayThenFirstOrderLag) {
+  VehicleModel v;
+  v.command_delay_s = 0.004;
+  v.rotor_time_constant_s = 0.03;
+  ActuatorPredictor p(v);
+  ActuatorState start;
+  start.rotor_speed_rad_s.setConstant(500.0);
+  p.reset(start);
+  ActuatorState cmd = start;
+  cmd.rotor_speed_rad_s.setConstant(600.0);
+  cmd.tilt_rad.setConstant(0.012);  // one rate-limited step: 3 rad/s * 4 ms
+  // Sample 0: the command is in flight (one sample of delay), nothing moves.
+  EXPECT_DOUBLE_EQ(p.step(cmd, 0.004).rotor_speed_rad_s[0], 500.0);
+  // Sample 1: the actuators follow it; midpoint of the interval: 500 + 100 (1 - e^{-0.002/0.03}) = 506.449.
+  const ActuatorState& s1 = p.step(cmd, 0.004);
+  EXPECT_NEAR(s1.rotor_speed_rad_s[0], 506.449, 1e-3);
+  EXPECT_NEAR(s1.tilt_rad[0], 0.006, 1e-12);
+  // After n more intervals of 4 ms the end state is 600 - 100 e^{-0.004 (n+1)/0.03}; check n = 9: e^{-4/3}.
+  for (int k = 0; k < 9; ++k) p.step(cmd, 0.004);
+  EXPECT_NEAR(p.state().rotor_speed_rad_s[5], 600.0 - 100.0 * std::exp(-0.04 / 0.03), 1e-9);
+  EXPECT_NEAR(p.state().tilt_rad[3], 0.012, 1e-12);
+}
