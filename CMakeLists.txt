@@ -11,7 +11,8 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
-  visualization_msgs diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen rosgraph_msgs)
+  visualization_msgs diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen rosgraph_msgs
+  dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -20,6 +21,7 @@ find_package(mujoco REQUIRED)
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -39,7 +41,8 @@ add_library(${PROJECT_NAME}_nodelets ${NODELET_SOURCES})
 target_include_directories(${PROJECT_NAME}_nodelets PUBLIC include)
 target_include_directories(${PROJECT_NAME}_nodelets SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_core ${catkin_LIBRARIES})
-add_dependencies(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_dependencies(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg
+  ${catkin_EXPORTED_TARGETS})
 
 # ---- stand-alone executables (tools/), e.g. the experiment runner ----
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)

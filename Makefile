@@ -32,8 +32,18 @@ bench: build
 	  echo "== $$n"; $$b --benchmark_out=$(BUILD)/bench/$$n.json --benchmark_out_format=json; done
 	@echo "JSON results in $(BUILD)/bench/"
 
+ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5
+RESULTS ?= $(CURDIR)/results
+
+# The five rope-pull experiments of Section VI-B, headless, then one table (results/*.yaml, *.csv, *.log).
 demo: build
-	@echo "demo: nothing to run yet (the closed loop lands with the plant and controller)"
+	@mkdir -p $(RESULTS)
+	@$(SETUP) && for e in $(ROPE_PULLS); do \
+	  echo "demo: running $$e"; \
+	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) > $(RESULTS)/$$e.log 2>&1 \
+	    || { echo "demo: $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
+	done
+	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments $(ROPE_PULLS)
 
 clean:
 	rm -rf $(BUILD)

@@ -32,6 +32,7 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
+  <depend>dynamic_reconfigure</depend>
   <test_depend>rostest</test_depend>
 
   <export>

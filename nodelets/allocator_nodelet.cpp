@@ -28,8 +28,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
       NODELET_FATAL("allocator: refusing to start: %s", e.what());
       return;  // inert: no publishers, so nothing reaches the actuators
     }
-    actuators_pub_ = nh.advertise<Actuators>("command/actuators", 1);
-    applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 1);
+    actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
+    applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 100);
     achieved_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("achieved", 1);
     wrench_sub_ = nh.subscribe("command/wrench", 1, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     initialized_ = true;
@@ -98,12 +98,13 @@ class AllocatorNodelet : public nodelet::Nodelet {
     actuators->header.stamp = msg->header.stamp;
     actuators->header.frame_id = frame_id_;
     toMsg(result.command, actuators.get());
-    actuators_pub_.publish(actuators);
-
     auto applied = boost::make_shared<geometry_msgs::WrenchStamped>();
     applied->header = actuators->header;
     applied->wrench = toMsg(forward_->wrench(predicted));
+    // wrench_applied first: in lockstep the plant steps on command/actuators and its next odometry must not
+    // overtake the wrench_applied the estimator integrates with.
     applied_pub_.publish(applied);
+    actuators_pub_.publish(actuators);
 
     if (achieved_pub_.getNumSubscribers() > 0) {
       auto achieved = boost::make_shared<geometry_msgs::WrenchStamped>();

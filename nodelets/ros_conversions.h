@@ -10,6 +10,7 @@
 #include <string>
 
 #include "omav_inspection/Actuators.h"
+#include "omav_inspection/experiment.h"
 #include "omav_inspection/types.h"
 #include "omav_inspection/vehicle_model.h"
 
@@ -54,18 +55,27 @@ inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
   return true;
 }
 
-// The vehicle model from the `vehicle_config` YAML file, with the arm declination from `arm_pitch_deg`
-// when that parameter is set (the arm is hardware, chosen at launch). Throws std::invalid_argument.
+// The vehicle model from the `vehicle_config` YAML file. The arm declination (hardware, chosen at launch)
+// comes from `arm_pitch_deg` when set, else from the `experiment` file when one is given, else from the
+// vehicle file. Throws std::invalid_argument.
 inline VehicleModel loadVehicleFromParams(const ros::NodeHandle& pnh) {
-  std::string path;
+  std::string path, experiment, experiments_dir;
   if (!pnh.getParam("vehicle_config", path))
     throw std::invalid_argument("parameter " + pnh.resolveName("vehicle_config") + " (path to vehicle.yaml) is missing");
   VehicleModel v = loadVehicleModel(path);
   double arm_pitch_deg = 0.0;
-  if (pnh.getParam("arm_pitch_deg", arm_pitch_deg)) {
-    v.tool_pitch_rad = arm_pitch_deg * M_PI / 180.0;
-    v.validate();
+  std::string arm_pitch_text;
+  const bool arm_given = pnh.getParam("arm_pitch_deg", arm_pitch_deg) ||
+                         (pnh.getParam("arm_pitch_deg", arm_pitch_text) && !arm_pitch_text.empty() &&
+                          (arm_pitch_deg = std::stod(arm_pitch_text), true));
+  if (!arm_given && pnh.getParam("experiment", experiment) && !experiment.empty()) {
+    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
+    arm_pitch_deg = loadExperiment(experiment, experiments_dir, v.tool_length_m).arm_pitch_deg;
+  } else if (!arm_given) {
+    return v;
   }
+  v.tool_pitch_rad = arm_pitch_deg * M_PI / 180.0;
+  v.validate();
   return v;
 }
 

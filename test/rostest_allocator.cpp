@@ -24,8 +24,11 @@ class AllocatorWiring : public ::testing::Test {
     actuators_sub_ = nh_.subscribe("command/actuators", 10, &AllocatorWiring::onActuators, this);
     applied_sub_ = nh_.subscribe("wrench_applied", 10, &AllocatorWiring::onApplied, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 10, &AllocatorWiring::onDiagnostics, this);
-    ASSERT_TRUE(waitFor([&] { return wrench_pub_.getNumSubscribers() > 0 && actuators_sub_.getNumPublishers() > 0; }, 20.0))
-        << "allocator nodelet did not come up";
+    ASSERT_TRUE(waitFor([&] {
+      return wrench_pub_.getNumSubscribers() > 0 && actuators_sub_.getNumPublishers() > 0 &&
+             applied_sub_.getNumPublishers() > 0;
+    }, 20.0)) << "allocator nodelet did not come up";
+    ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
   }
 
   template <typename Pred>

@@ -1,0 +1,22 @@
+# Gains of the momentum wrench estimator (Eq. 2-3) and the selective impedance controller (Eq. 4-6).
+# Loaded by omav_inspection::wrenchEstimatorParamsFromYaml / impedanceControllerParamsFromYaml (one section
+# each, no ROS needed). The apparent inertia (Table III) is not here: an experiment names its preset in
+# config/impedance_presets.yaml.
+
+wrench_estimator:
+  gain_per_s: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]  # [1/s] K_I diagonal [fx fy fz tx ty tz]; paper Sec. VI-A: unity
+                                             # (time constant 1 s, Eq. 3)
+  max_dt_s: 0.1                              # [s] assumption: a longer odometry gap (25 samples at 250 Hz)
+                                             # restarts the observer instead of integrating across it
+
+impedance_controller:                        # normalised gains of Eq. (6), D~ = M~^-1 D_v, K~ = M~^-1 K_v
+  stiffness_translational_n_m: [72.0, 72.0, 72.0]   # [N/m] K~_t, pinned by Sec. VI-E: m* K~ d = 0.25 * 72 * 0.10
+                                                    # = 1.8 N contact force with the set point 10 cm behind the wall
+  damping_translational_n_s_m: [29.6, 29.6, 29.6]   # [N s/m] D~_t = 2 zeta sqrt(K~ m), zeta = 0.8, m = 4.75 kg
+                                                    # (assumption; to be tuned in closed loop)
+  stiffness_rotational_nm_rad: [5.5, 5.5, 5.5]      # [N m/rad] K~_r: Sec. VI-B test 5, 3 N m -> about 0.5 rad of
+                                                    # yaw before the estimate catches up (3 / 5.5 = 0.55)
+  damping_rotational_nm_s_rad: [1.19, 1.19, 1.59]   # [N m s/rad] D~_r = 2 zeta sqrt(K~_r J), zeta = 0.8,
+                                                    # J = (0.10, 0.10, 0.18) kg m^2 (assumption; to be tuned)
+  max_position_error_m: 1.0                         # [m] assumption: clamp on the position error norm; the
+                                                    # attitude error is bounded by pi (rotation vector)

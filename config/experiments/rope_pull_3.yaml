@@ -1,0 +1,23 @@
+# Section VI-B, test 3 (Table III row "Rope pull 3"): stiff in x_b, y_b (m* = 5).
+# Schema: config/experiments/README.md. The pull profile is pinned by the issue, not tuned.
+name: rope_pull_3
+description: two 25 N pulls at the tool tip along -x_b, high apparent mass in x_b and y_b
+paper: "positional movement < 0.3 m under 25 N"
+scene: free_flight
+arm_pitch_deg: 90.0          # [deg] phi_t
+preset: rope_pull_3
+estimation: external         # Vicon + IMU in the paper
+duration_s: 27.0             # [s] sim time
+reference:
+  position_m: [0.0, 0.0, 1.0]  # [m] world, 1 m above the ground
+  yaw_deg: 0.0
+plant:                       # overrides of config/plant.yaml: no model errors in the rope pulls
+  model_errors: {com_offset_m: [0.0, 0.0, 0.0], mass_error: 0.0, inertia_error: 0.0, thrust_coefficient_error: 0.0}
+pulls:
+  first_pull_s: 4.0          # [s] settle first
+  ramp_s: 0.5                # [s] up and down
+  hold_s: 5.0                # [s]
+  rest_s: 5.0                # [s] after each pull
+  sequence:                  # force at the tool tip, direction fixed in base_link [N]
+    - {force_n: [-25.0, 0.0, 0.0]}
+    - {force_n: [-25.0, 0.0, 0.0]}

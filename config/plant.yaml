@@ -1,0 +1,58 @@
+# omav_inspection MuJoCo plant: the "real" vehicle the stack flies in simulation. Loaded by
+# omav_inspection::loadPlantParams (no ROS). Every value has its unit; "assumption" = not in the paper.
+# The stack keeps believing config/vehicle.yaml; model_errors make the plant differ from it like a real airframe.
+
+physics:
+  dt_s: 0.0005                     # [s] MuJoCo timestep (<= 0.001 for the stiff tool contact)
+  seed: 1                          # [-] odometry and ToF noise seed
+  contact_time_constant_s: 0.005   # [s] MuJoCo solref[0]: stiff, still >= 2 dt (assumption)
+  contact_damping_ratio: 1.0       # [-] MuJoCo solref[1]: critically damped contact
+
+model_errors:                      # plant minus what vehicle.yaml says (all assumptions, a well-built airframe)
+  com_offset_m: [0.004, -0.003, -0.008]  # [m] true COM from O_b in base_link (battery placement); Section VI-F
+                                   # attributes the roll/pitch estimation bias to such an offset
+  mass_error: 0.03                 # [-] +3 % (cables, tape)
+  inertia_error: 0.10              # [-] +10 % (inertia is the least known value)
+  thrust_coefficient_error: -0.03  # [-] -3 % (propeller wear, battery sag)
+
+actuators:                         # null = the vehicle's value; the plant refuses values beyond the realism floors
+  rotor_time_constant_s: null      # [s] >= 0.020
+  tilt_rate_max_rad_s: null        # [rad/s] <= pi
+  command_delay_s: null            # [s] >= 0.004, rounded to whole physics steps
+
+aerodynamics:                      # body drag on the air-relative velocity of O_b: F = -(c1 + c2 |v|) v
+  drag_linear_n_s_m: 0.5           # [N/(m/s)] assumption (rotor-induced drag of a 0.83 m hexarotor)
+  drag_quadratic_n_s2_m2: 0.3      # [N/(m/s)^2] assumption (~0.5 rho Cd A with A ~0.5 m^2, Cd ~1)
+  wind_mean_m_s: [0.0, 0.0, 0.0]   # [m/s] world; indoor flight arena
+  wind_gust_amplitude_m_s: [0.0, 0.0, 0.0]  # [m/s] world, sinusoidal
+  wind_gust_frequency_hz: 0.0      # [Hz]
+
+odometry:
+  rate_hz: 250                     # [Hz] Section VI-A: IMU-rate state estimate
+  mode: external                   # external (Vicon + IMU) | onboard (Rovio VI estimator)
+  external:                        # white noise only (assumption: mocap + IMU fusion)
+    position_std_m: 0.0005         # [m] per axis
+    attitude_std_rad: 0.0015       # [rad] per axis, small body-frame rotation
+    velocity_std_m_s: 0.005        # [m/s] per axis
+    omega_std_rad_s: 0.01          # [rad/s] per axis (gyro)
+  onboard:                         # tuned to Table IV: RMSE x 12.3, y 10.6, z 9.3 mm; roll 0.058, pitch 0.049, yaw 0.013 rad
+    position_drift_std_m: [0.01226, 0.01055, 0.00925]  # [m] world; sqrt(RMSE^2 - white^2)
+    position_drift_time_constant_s: 1.5   # [s] second-order Gauss-Markov drift (a 300 s run samples it well)
+    position_white_std_m: 0.001    # [m] per axis
+    yaw_drift_std_rad: 0.01285     # [rad] sqrt(0.013^2 - white^2)
+    roll_pitch_drift_std_rad: 0.004  # [rad]
+    attitude_drift_time_constant_s: 2.0  # [s]
+    attitude_white_std_rad: 0.002  # [rad] per axis
+    roll_pitch_bias_rad: [0.0578, 0.0488]  # [rad] magnitudes, random sign per seed: sqrt(RMSE^2 - drift^2 - white^2)
+    velocity_white_std_m_s: 0.003  # [m/s] per axis, on top of the drift rate (std/tau = 4..6 mm/s)
+    omega_white_std_rad_s: 0.005   # [rad/s] per axis, on top of the drift rate
+
+tof:                               # pmd picoflexx-like (Section IV-D)
+  width_px: 224                    # [px]
+  height_px: 171                   # [px]
+  fov_x_deg: 62.0                  # [deg]
+  fov_y_deg: 45.0                  # [deg]
+  range_min_m: 0.1                 # [m] radial
+  range_max_m: 4.0                 # [m] radial
+  depth_noise_rel: 0.01            # [-] 1 sigma, relative to the range
+  rate_hz: 45.0                    # [Hz]

@@ -1,0 +1,45 @@
+<launch>
+  <!-- The stack flying the MuJoCo plant, all nodelets in one manager, on the plant's /clock.
+       roslaunch omav_inspection sim.launch scene:=whiteboard arm_pitch_deg:=90 mode:=lockstep rviz:=false -->
+  <arg name="scene" default="free_flight"/>          <!-- name in config/scenes or a path -->
+  <arg name="arm_pitch_deg" default=""/>             <!-- [deg] phi_t; empty: from the experiment, else vehicle.yaml -->
+  <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
+  <arg name="mode" default="lockstep"/>              <!-- lockstep (deterministic, as fast as the stack) | realtime -->
+  <arg name="estimation" default=""/>                <!-- external | onboard; empty: plant.yaml / experiment -->
+  <arg name="seed" default="1"/>                     <!-- odometry and ToF noise seed -->
+  <arg name="publish_tof" default="true"/>
+  <arg name="rviz" default="false"/>
+  <arg name="experiment" default=""/>                <!-- set by experiment.launch: scripted pulls, model errors -->
+  <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
+  <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
+  <arg name="manager" default="omav_manager"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+    <param name="num_worker_threads" value="4"/>
+  </node>
+
+  <include file="$(find omav_inspection)/launch/stack.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="vehicle_config" value="$(arg vehicle_config)"/>
+    <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
+    <arg name="preset" value="$(arg preset)"/>
+    <arg name="experiment" value="$(arg experiment)"/>
+  </include>
+
+  <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager)" output="screen">
+    <param name="vehicle_config" value="$(arg vehicle_config)"/>
+    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
+    <param name="plant_config" value="$(arg plant_config)"/>
+    <param name="scene" value="$(arg scene)"/>
+    <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
+    <param name="experiment" value="$(arg experiment)"/>
+    <param name="experiments_dir" value="$(find omav_inspection)/config/experiments"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="estimation" value="$(arg estimation)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="publish_tof" value="$(arg publish_tof)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>
+</launch>

@@ -1,0 +1,315 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Selective impedance controller nodelet: odometry k + wrench_estimate k + reference -> command/wrench k.
+// Failsafe: with stale odometry it commands a slow level descent (see onWatchdog).
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <memory>
+#include <mutex>
+
+#include "omav_inspection/ImpedanceControllerConfig.h"
+#include "omav_inspection/SetPreset.h"
+#include "omav_inspection/impedance_controller.h"
+#include "ros_conversions.h"
+
+namespace omav_inspection {
+
+class ImpedanceControllerNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("impedance_controller");
+    diagnostics_->add("impedance_controller", this, &ImpedanceControllerNodelet::diagnose);
+    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    try {
+      loadParams(pnh);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("impedance_controller: refusing to start: %s", e.what());
+      return;
+    }
+    wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
+    odometry_sub_ = nh.subscribe("odometry", 8, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    estimate_sub_ = nh.subscribe("wrench_estimate", 4, &ImpedanceControllerNodelet::onEstimate, this, ros::TransportHints().tcpNoDelay());
+    pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
+    trajectory_sub_ = nh.subscribe("command/trajectory", 1, &ImpedanceControllerNodelet::onTrajectory, this);
+    preset_srv_ = pnh.advertiseService("set_preset", &ImpedanceControllerNodelet::onSetPreset, this);
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ImpedanceControllerConfig>>(reconfigure_mutex_, pnh);
+    reconfigure_->updateConfig(toConfig());
+    reconfigure_->setCallback([this](ImpedanceControllerConfig& c, uint32_t) { onReconfigure(c); });
+    watchdog_ = nh.createTimer(ros::Duration(0.01), &ImpedanceControllerNodelet::onWatchdog, this);
+    initialized_ = true;
+    NODELET_INFO("impedance_controller: preset '%s' (%s frame)", controller_->preset().name.c_str(),
+                 frameName(controller_->preset().frame));
+  }
+
+  void loadParams(ros::NodeHandle& pnh) {
+    vehicle_ = loadVehicleFromParams(pnh);
+    std::string config, presets, preset;
+    if (!pnh.getParam("controller_config", config)) throw std::invalid_argument("parameter ~controller_config is missing");
+    if (!pnh.getParam("presets_config", presets)) throw std::invalid_argument("parameter ~presets_config is missing");
+    std::string experiment, experiments_dir;
+    pnh.param<std::string>("experiment", experiment, "");
+    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
+    if (!experiment.empty())  // an experiment names its preset
+      preset = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m).preset;
+    else if (!pnh.getParam("preset", preset))
+      throw std::invalid_argument("parameter ~preset (a Table III row) is missing");
+    pnh.param("odometry_timeout_s", odometry_timeout_s_, 0.1);
+    pnh.param("failsafe_thrust_fraction", failsafe_thrust_fraction_, 0.9);
+    if (!(odometry_timeout_s_ > 0.0)) throw std::invalid_argument("~odometry_timeout_s must be > 0");
+    if (!(failsafe_thrust_fraction_ > 0.0 && failsafe_thrust_fraction_ < 1.0))
+      throw std::invalid_argument("~failsafe_thrust_fraction must be in (0, 1)");
+    presets_ = loadImpedancePresets(presets);
+    controller_ = std::make_unique<ImpedanceController>(
+        vehicle_, impedanceControllerParamsFromYaml(YAML::LoadFile(config)["impedance_controller"]),
+        selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
+  }
+
+  static bool parseOdometry(const nav_msgs::Odometry& m, ControlState* s) {
+    const auto& p = m.pose.pose;
+    s->p_W = Vector3(p.position.x, p.position.y, p.position.z);
+    s->q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+    s->v_B = Vector3(m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z);
+    s->omega_B = Vector3(m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z);
+    const double qn = s->q_WB.norm();
+    if (!s->p_W.allFinite() || !s->v_B.allFinite() || !s->omega_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
+      return false;
+    s->q_WB.normalize();
+    return m.child_frame_id == "base_link";
+  }
+
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+    if (!initialized_) return;
+    ControlState s;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!parseOdometry(*msg, &s)) {
+      ++dropped_odometry_;
+      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed odometry message");
+      return;
+    }
+    if (msg->header.stamp < last_odometry_stamp_) controller_->reset();  // time went backwards
+    odometry_[odometry_head_] = {msg->header.stamp, s};
+    odometry_head_ = (odometry_head_ + 1) % odometry_.size();
+    last_odometry_stamp_ = msg->header.stamp;
+    last_state_ = s;
+    if (!have_reference_) {  // no reference yet: hold where we are, level, at the current yaw
+      const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
+      reference_ = ControlReference();
+      reference_.p_W = s.p_W;
+      reference_.q_WB = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
+      have_reference_ = true;
+      NODELET_INFO("impedance_controller: no reference yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(), s.p_W.z());
+    }
+  }
+
+  void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
+    if (!initialized_) return;
+    const Wrench tau_hat_B = toWrench(msg->wrench);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!tau_hat_B.allFinite() || msg->header.frame_id != "base_link") {
+      ++dropped_estimate_;
+      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed wrench estimate");
+      return;
+    }
+    const Sample* sample = nullptr;
+    for (const Sample& o : odometry_)
+      if (o.stamp == msg->header.stamp) sample = &o;
+    if (sample == nullptr || !have_reference_) {
+      ++unmatched_estimate_;  // an estimate without its odometry sample: nothing to control with
+      return;
+    }
+    Wrench wrench_B;
+    if (!controller_->compute(sample->state, reference_, tau_hat_B, wrench_B)) {
+      ++dropped_estimate_;
+      return;
+    }
+    failsafe_active_ = false;
+    publish(wrench_B, msg->header.stamp);
+  }
+
+  void publish(const Wrench& wrench_B, const ros::Time& stamp) {
+    auto out = boost::make_shared<geometry_msgs::WrenchStamped>();
+    out->header.stamp = stamp;
+    out->header.frame_id = "base_link";
+    out->wrench = toMsg(wrench_B);
+    wrench_pub_.publish(out);
+    last_command_stamp_ = stamp;
+  }
+
+  // Stale state estimate: a controller without state cannot hold a pose. Command a slow descent — thrust
+  // failsafe_thrust_fraction m g along the last known world z, no torque — and report ERROR until odometry returns.
+  void onWatchdog(const ros::TimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!initialized_ || last_odometry_stamp_.isZero()) return;
+    const ros::Time now = ros::Time::now();
+    if ((now - last_odometry_stamp_).toSec() <= odometry_timeout_s_) return;
+    if (!failsafe_active_) NODELET_ERROR("impedance_controller: odometry stale > %.2f s: failsafe descent", odometry_timeout_s_);
+    failsafe_active_ = true;
+    ++failsafe_commands_;
+    Wrench w = Wrench::Zero();
+    w.head<3>() = failsafe_thrust_fraction_ * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
+                  (last_state_.q_WB.conjugate() * Vector3::UnitZ());
+    publish(w, now);
+  }
+
+  bool setReference(const geometry_msgs::Pose& pose, const ros::Time&, ControlReference r) {
+    r.p_W = Vector3(pose.position.x, pose.position.y, pose.position.z);
+    r.q_WB = Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z);
+    const double qn = r.q_WB.norm();
+    if (!r.p_W.allFinite() || !std::isfinite(qn) || qn < 0.5 || !r.v_W.allFinite() || !r.a_W.allFinite() ||
+        !r.omega_W.allFinite() || !r.alpha_W.allFinite()) {
+      ++dropped_reference_;
+      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite reference");
+      return false;
+    }
+    r.q_WB.normalize();
+    std::lock_guard<std::mutex> lock(mutex_);
+    reference_ = r;
+    have_reference_ = true;
+    return true;
+  }
+
+  void onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    if (!initialized_) return;
+    if (msg->header.frame_id != "world") {
+      ++dropped_reference_;
+      return;
+    }
+    setReference(msg->pose, msg->header.stamp, ControlReference());
+  }
+
+  void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
+    if (!initialized_) return;
+    if (msg->header.frame_id != "world" || msg->points.empty() || msg->points.front().transforms.empty()) {
+      ++dropped_reference_;
+      return;
+    }
+    const auto& pt = msg->points.front();
+    ControlReference r;
+    if (!pt.velocities.empty()) {
+      r.v_W = Vector3(pt.velocities[0].linear.x, pt.velocities[0].linear.y, pt.velocities[0].linear.z);
+      r.omega_W = Vector3(pt.velocities[0].angular.x, pt.velocities[0].angular.y, pt.velocities[0].angular.z);
+    }
+    if (!pt.accelerations.empty()) {
+      r.a_W = Vector3(pt.accelerations[0].linear.x, pt.accelerations[0].linear.y, pt.accelerations[0].linear.z);
+      r.alpha_W = Vector3(pt.accelerations[0].angular.x, pt.accelerations[0].angular.y, pt.accelerations[0].angular.z);
+    }
+    geometry_msgs::Pose pose;
+    pose.position.x = pt.transforms[0].translation.x;
+    pose.position.y = pt.transforms[0].translation.y;
+    pose.position.z = pt.transforms[0].translation.z;
+    pose.orientation = pt.transforms[0].rotation;
+    setReference(pose, msg->header.stamp, r);
+  }
+
+  bool onSetPreset(SetPreset::Request& req, SetPreset::Response& res) {
+    if (!initialized_) return false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      controller_->setPreset(selectPreset(presets_, req.name, vehicle_.tool_pitch_rad));
+      res.success = true;
+      res.message = "preset " + req.name;
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = std::string("refused, previous preset kept: ") + e.what();
+    }
+    return true;
+  }
+
+  ImpedanceControllerConfig toConfig() const {
+    ImpedanceControllerConfig c;
+    const auto& p = controller_->params();
+    const auto& m = controller_->preset().multipliers;
+    c.stiffness_translational_n_m = p.stiffness_translational_n_m.x();
+    c.damping_translational_n_s_m = p.damping_translational_n_s_m.x();
+    c.stiffness_rotational_nm_rad = p.stiffness_rotational_nm_rad.x();
+    c.damping_rotational_xy_nm_s_rad = p.damping_rotational_nm_s_rad.x();
+    c.damping_rotational_z_nm_s_rad = p.damping_rotational_nm_s_rad.z();
+    c.m_x = m[0], c.m_y = m[1], c.m_z = m[2], c.I_xx = m[3], c.I_yy = m[4], c.I_zz = m[5];
+    c.frame = frameName(controller_->preset().frame);
+    return c;
+  }
+
+  void onReconfigure(ImpedanceControllerConfig& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ImpedanceController::Params p = controller_->params();
+    p.stiffness_translational_n_m.setConstant(c.stiffness_translational_n_m);
+    p.damping_translational_n_s_m.setConstant(c.damping_translational_n_s_m);
+    p.stiffness_rotational_nm_rad.setConstant(c.stiffness_rotational_nm_rad);
+    p.damping_rotational_nm_s_rad = Vector3(c.damping_rotational_xy_nm_s_rad, c.damping_rotational_xy_nm_s_rad,
+                                            c.damping_rotational_z_nm_s_rad);
+    ImpedancePreset preset = controller_->preset();
+    preset.multipliers << c.m_x, c.m_y, c.m_z, c.I_xx, c.I_yy, c.I_zz;
+    try {
+      if (c.frame != "body" && c.frame != "tool") throw std::invalid_argument("frame = '" + c.frame + "' (body|tool)");
+      preset.frame = c.frame == "tool" ? ImpedancePreset::Frame::kTool : ImpedancePreset::Frame::kBody;
+      ImpedanceController::Params(p).validate();
+      preset.validate();
+      controller_->setGains(p);
+      controller_->setPreset(preset);
+    } catch (const std::exception& e) {
+      NODELET_ERROR("impedance_controller: reconfigure refused, previous values kept: %s", e.what());
+      c = toConfig();  // the server echoes the values in force
+    }
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!initialized_) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      return;
+    }
+    if (failsafe_active_)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "odometry stale: failsafe descent");
+    else if (dropped_odometry_ + dropped_estimate_ + dropped_reference_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad input");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+    stat.add("preset", controller_->preset().name);
+    stat.add("dropped_odometry", dropped_odometry_);
+    stat.add("dropped_estimate", dropped_estimate_);
+    stat.add("unmatched_estimate", unmatched_estimate_);
+    stat.add("dropped_reference", dropped_reference_);
+    stat.add("failsafe_commands", failsafe_commands_);
+  }
+
+  struct Sample {
+    ros::Time stamp;
+    ControlState state;
+  };
+  bool initialized_ = false;
+  VehicleModel vehicle_;
+  ImpedancePresetMap presets_;
+  std::unique_ptr<ImpedanceController> controller_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  std::unique_ptr<dynamic_reconfigure::Server<ImpedanceControllerConfig>> reconfigure_;
+  boost::recursive_mutex reconfigure_mutex_;
+  ros::Timer diagnostics_timer_, watchdog_;
+  ros::Publisher wrench_pub_;
+  ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_;
+  ros::ServiceServer preset_srv_;
+  std::array<Sample, 8> odometry_{};
+  std::size_t odometry_head_ = 0;
+  ControlState last_state_;
+  ControlReference reference_;
+  bool have_reference_ = false;
+  bool failsafe_active_ = false;
+  ros::Time last_odometry_stamp_, last_command_stamp_;
+  double odometry_timeout_s_ = 0.1;
+  double failsafe_thrust_fraction_ = 0.9;
+  std::mutex mutex_;
+  unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
+                failsafe_commands_ = 0;
+};
+
+}  // namespace omav_inspection
+
+PLUGINLIB_EXPORT_CLASS(omav_inspection::ImpedanceControllerNodelet, nodelet::Nodelet)

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Wrench estimator nodelet: odometry (sample k) + wrench_applied (sample k-1) -> wrench_estimate (stamp k).
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <std_srvs/Trigger.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <memory>
+#include <mutex>
+
+#include "omav_inspection/wrench_estimator.h"
+#include "ros_conversions.h"
+
+namespace omav_inspection {
+
+class WrenchEstimatorNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("wrench_estimator");
+    diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
+    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    try {
+      const VehicleModel vehicle = loadVehicleFromParams(pnh);
+      std::string config;
+      if (!pnh.getParam("controller_config", config))
+        throw std::invalid_argument("parameter ~controller_config (path to controller.yaml) is missing");
+      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(YAML::LoadFile(config)["wrench_estimator"]));
+    } catch (const std::exception& e) {
+      NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
+      return;
+    }
+    estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
+    applied_sub_ = nh.subscribe("wrench_applied", 4, &WrenchEstimatorNodelet::onApplied, this, ros::TransportHints().tcpNoDelay());
+    odometry_sub_ = nh.subscribe("odometry", 4, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
+    initialized_ = true;
+  }
+
+  void onApplied(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
+    if (!initialized_) return;
+    const Wrench w = toWrench(msg->wrench);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!w.allFinite() || msg->header.frame_id != "base_link") {
+      ++dropped_applied_;
+      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed wrench_applied");
+      return;
+    }
+    applied_[applied_head_] = {msg->header.stamp, w};
+    applied_head_ = (applied_head_ + 1) % applied_.size();
+  }
+
+  // The actuator wrench of the interval that ends at `stamp`: the one stamped with the previous odometry sample.
+  bool appliedFor(const ros::Time& previous, Wrench* w) const {
+    for (const auto& entry : applied_)
+      if (entry.stamp == previous && !previous.isZero()) {
+        *w = entry.wrench;
+        return true;
+      }
+    return false;
+  }
+
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+    if (!initialized_) return;
+    const auto& p = msg->pose.pose;
+    const Quaternion q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+    Twist v;
+    v << msg->twist.twist.linear.x, msg->twist.twist.linear.y, msg->twist.twist.linear.z, msg->twist.twist.angular.x,
+        msg->twist.twist.angular.y, msg->twist.twist.angular.z;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (msg->child_frame_id != "base_link" || !v.allFinite() || !q.coeffs().allFinite()) {
+      ++dropped_odometry_;
+      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed odometry message");
+      return;
+    }
+    if (msg->header.stamp == last_stamp_) return;  // a re-published sample (plant start-up)
+    if (msg->header.stamp < last_stamp_) {        // bag loop / sim restart: start over
+      estimator_->reset();
+      ++time_resets_;
+    }
+    Wrench applied = Wrench::Zero();
+    if (!appliedFor(last_stamp_, &applied) && estimator_->initialized()) {
+      // No actuator prediction for the last interval (allocator silent): restart rather than integrate a guess.
+      ++missing_applied_;
+      estimator_->reset();
+    }
+    last_stamp_ = msg->header.stamp;
+    if (!estimator_->update(msg->header.stamp.toSec(), q, v, applied)) {
+      ++dropped_odometry_;
+      return;
+    }
+    auto out = boost::make_shared<geometry_msgs::WrenchStamped>();
+    out->header.stamp = msg->header.stamp;
+    out->header.frame_id = "base_link";
+    out->wrench = toMsg(estimator_->estimate_B());
+    estimate_pub_.publish(out);
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    if (!initialized_) return false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    estimator_->reset();
+    res.success = true;
+    res.message = "estimate reset to zero; the integral restarts at M v with the next sample";
+    return true;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!initialized_) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      return;
+    }
+    stat.summary(dropped_odometry_ + dropped_applied_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                                                          : diagnostic_msgs::DiagnosticStatus::OK,
+                 "ok");
+    stat.add("dropped_odometry", dropped_odometry_);
+    stat.add("dropped_applied", dropped_applied_);
+    stat.add("missing_applied", missing_applied_);
+    stat.add("time_resets", time_resets_);
+    stat.add("restarts", estimator_->restartCount());
+  }
+
+  struct Applied {
+    ros::Time stamp;
+    Wrench wrench = Wrench::Zero();
+  };
+  bool initialized_ = false;
+  std::unique_ptr<WrenchEstimator> estimator_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::Timer diagnostics_timer_;
+  ros::Publisher estimate_pub_;
+  ros::Subscriber applied_sub_, odometry_sub_;
+  ros::ServiceServer reset_srv_;
+  std::array<Applied, 8> applied_{};
+  std::size_t applied_head_ = 0;
+  ros::Time last_stamp_;
+  std::mutex mutex_;
+  unsigned long dropped_odometry_ = 0, dropped_applied_ = 0, missing_applied_ = 0, time_resets_ = 0;
+};
+
+}  // namespace omav_inspection
+
+PLUGINLIB_EXPORT_CLASS(omav_inspection::WrenchEstimatorNodelet, nodelet::Nodelet)

@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "omav_inspection/impedance_presets.h"
+#include "test_helpers.h"
+
+using omav_inspection::ImpedancePreset;
+using omav_inspection::ImpedancePresetMap;
+using omav_inspection::impedancePresetsFromYaml;
+using omav_inspection::loadImpedancePresets;
+using omav_inspection::selectPreset;
+using omav_inspection::Vector6;
+using omav_inspection::test::near;
+using omav_inspection::test::sourcePath;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Vector6 six(double a, double b, double c, double d, double e, double f) {
+  Vector6 v;
+  v << a, b, c, d, e, f;
+  return v;
+}
+
+std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Row {
+  const char* name;
+  double pitch_deg;
+  Vector6 multipliers;
+  ImpedancePreset::Frame frame;
+};
+
+}  // namespace
+
+// Table III, row by row, typed in from the paper.
+TEST(ImpedancePresets, AllTenRowsOfTableThree) {
+  using F = ImpedancePreset::Frame;
+  const Row rows[] = {
+      {"rope_pull_1", 90, six(0.25, 0.25, 1.0, 1.0, 1.0, 1.0), F::kBody},
+      {"rope_pull_2", 90, six(0.1, 0.1, 1.0, 1.0, 1.0, 1.0), F::kBody},
+      {"rope_pull_3", 90, six(5.0, 5.0, 1.0, 1.0, 1.0, 1.0), F::kBody},
+      {"rope_pull_4", 90, six(5.0, 5.0, 5.0, 5.0, 5.0, 0.25), F::kBody},
+      {"rope_pull_5", 90, six(5.0, 5.0, 5.0, 5.0, 5.0, 5.0), F::kBody},
+      {"push_and_slide", 90, six(5.0, 5.0, 0.25, 5.0, 5.0, 5.0), F::kTool},
+      {"tof_servoing", 30, six(5.0, 5.0, 0.5, 5.0, 5.0, 5.0), F::kTool},
+      {"contact_ndt", 90, six(5.0, 5.0, 0.25, 5.0, 5.0, 5.0), F::kTool},
+      {"force_eval_1", 90, six(5.0, 5.0, 0.25, 5.0, 5.0, 5.0), F::kTool},
+      {"force_eval_2", 90, six(5.0, 5.0, 2.0, 5.0, 5.0, 5.0), F::kTool},
+  };
+  const ImpedancePresetMap presets = loadImpedancePresets(sourcePath("config/impedance_presets.yaml"));
+  EXPECT_EQ(presets.size(), 10u);
+  for (const Row& row : rows) {
+    ASSERT_EQ(presets.count(row.name), 1u) << row.name;
+    const ImpedancePreset& p = presets.at(row.name);
+    EXPECT_EQ(p.name, row.name);
+    EXPECT_NEAR(p.arm_pitch_rad, row.pitch_deg * kDeg, 1e-12) << row.name;
+    EXPECT_TRUE(near(p.multipliers, row.multipliers, 0.0)) << row.name;
+    EXPECT_EQ(p.frame, row.frame) << row.name;
+    const ImpedancePreset selected = selectPreset(presets, row.name, row.pitch_deg * kDeg);
+    EXPECT_EQ(selected.multipliers, p.multipliers);
+  }
+}
+
+TEST(ImpedancePresets, ArmPitchMismatchIsRefusedNamingBoth) {
+  const ImpedancePresetMap presets = loadImpedancePresets(sourcePath("config/impedance_presets.yaml"));
+  const std::string what = refusal([&] { selectPreset(presets, "tof_servoing", 90.0 * kDeg); });
+  EXPECT_NE(what.find("tof_servoing"), std::string::npos) << what;
+  EXPECT_NE(what.find("arm_pitch_deg = 30"), std::string::npos) << what;
+  EXPECT_NE(what.find("at 90 deg"), std::string::npos) << what;
+  EXPECT_NE(refusal([&] { selectPreset(presets, "contact_ndt", 30.0 * kDeg); }), "");
+  // Within 0.5 deg is the same arm; 0.6 deg is not.
+  EXPECT_EQ(refusal([&] { selectPreset(presets, "contact_ndt", 90.4 * kDeg); }), "");
+  EXPECT_NE(refusal([&] { selectPreset(presets, "contact_ndt", 89.4 * kDeg); }), "");
+}
+
+TEST(ImpedancePresets, UnknownNameIsRefusedListingTheKnownOnes) {
+  const ImpedancePresetMap presets = loadImpedancePresets(sourcePath("config/impedance_presets.yaml"));
+  const std::string what = refusal([&] { selectPreset(presets, "rope_pull_6", 90.0 * kDeg); });
+  EXPECT_NE(what.find("rope_pull_6"), std::string::npos) << what;
+  for (const auto& kv : presets) EXPECT_NE(what.find(kv.first), std::string::npos) << kv.first << " in " << what;
+}
+
+TEST(ImpedancePresets, NonPositiveMultiplierIsRefusedNamingTheField) {
+  const char* yaml = R"(
+presets:
+  bad:
+    arm_pitch_deg: 90.0
+    frame: tool
+    multipliers: {m_x: 5.0, m_y: 5.0, m_z: 0.0, I_xx: 5.0, I_yy: 5.0, I_zz: 5.0}
+)";
+  const std::string what = refusal([&] { impedancePresetsFromYaml(YAML::Load(yaml)); });
+  EXPECT_NE(what.find("'bad'"), std::string::npos) << what;
+  EXPECT_NE(what.find("multipliers.m_z = 0"), std::string::npos) << what;
+  ImpedancePreset p;
+  p.multipliers[5] = -1.0;
+  EXPECT_NE(refusal([&] { p.validate(); }).find("multipliers.I_zz = -1"), std::string::npos);
+}
+
+TEST(ImpedancePresets, MalformedFileReportsEveryProblemAtOnce) {
+  const char* yaml = R"(
+presets:
+  one:
+    frame: sideways
+    multipliers: {m_x: 5.0, m_y: 5.0, m_z: 0.25, I_xx: 5.0, I_yy: 5.0}
+  two:
+    arm_pitch_deg: ninety
+    frame: body
+    multipliers: {m_x: 1, m_y: 1, m_z: 1, I_xx: 1, I_yy: 1, I_zz: 1}
+)";
+  const std::string what = refusal([&] { impedancePresetsFromYaml(YAML::Load(yaml)); });
+  EXPECT_NE(what.find("one.arm_pitch_deg"), std::string::npos) << what;
+  EXPECT_NE(what.find("one.frame"), std::string::npos) << what;
+  EXPECT_NE(what.find("one.multipliers.I_zz"), std::string::npos) << what;
+  EXPECT_NE(what.find("two.arm_pitch_deg"), std::string::npos) << what;
+  EXPECT_NE(refusal([] { loadImpedancePresets("/nonexistent/presets.yaml"); }).find("cannot read"), std::string::npos);
+  EXPECT_NE(refusal([] { impedancePresetsFromYaml(YAML::Load("{}")); }), "");
+}
