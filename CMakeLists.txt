@@ -76,6 +76,17 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} ${PROJECT_NAME}_core ${catkin_LIBRARIES})
     add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_nodelets)
   endforeach()
+  # closed-loop scenarios: test/closed_loop_<experiment>.test runs that experiment file through the whole
+  # stack and the plant; one checker (test/closed_loop_check.cpp) asserts the paper's and the law's numbers.
+  catkin_add_executable_with_gtest(closed_loop_check test/closed_loop_check.cpp)
+  target_link_libraries(closed_loop_check ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+  add_dependencies(closed_loop_check ${PROJECT_NAME}_nodelets experiment_runner)
+  add_dependencies(tests closed_loop_check)
+  file(GLOB CLOSED_LOOP_LAUNCHES CONFIGURE_DEPENDS test/closed_loop_*.test)
+  foreach(launch ${CLOSED_LOOP_LAUNCHES})
+    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${launch})
+    add_rostest(${rel} DEPENDENCIES closed_loop_check)
+  endforeach()
 endif()
 
 # ---- benchmarks: bench/bench_<name>.cpp (Google Benchmark), run by `make bench`, never by ctest ----

@@ -14,4 +14,7 @@
   <class name="omav_inspection/FramePublisher" type="omav_inspection::FramePublisherNodelet" base_class_type="nodelet::Nodelet">
     <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>
   </class>
+  <class name="omav_inspection/ExperimentRecorder" type="omav_inspection::ExperimentRecorderNodelet" base_class_type="nodelet::Nodelet">
+    <description>Experiments (sim): sends the reference, records ground truth and estimates, writes results/&lt;name&gt;.yaml and .csv.</description>
+  </class>
 </library>

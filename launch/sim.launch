@@ -13,6 +13,7 @@
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
   <arg name="manager" default="omav_manager"/>
+  <arg name="min_truth_subscribers" default="0"/>  <!-- lockstep waits for this many ground-truth recorders -->
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
@@ -39,6 +40,7 @@
     <param name="estimation" value="$(arg estimation)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_tof" value="$(arg publish_tof)"/>
+    <param name="min_truth_subscribers" value="$(arg min_truth_subscribers)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>

@@ -58,6 +58,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     idle.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
     predictor_->reset(idle);
     last_stamp_ = ros::Time(0);
+    last_actuators_.reset();
+    last_applied_.reset();
   }
 
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
@@ -73,6 +75,12 @@ class AllocatorNodelet : public nodelet::Nodelet {
       ++dropped_frame_;
       NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')", msg->header.frame_id.c_str(),
                             frame_id_.c_str());
+      return;
+    }
+    if (!last_stamp_.isZero() && msg->header.stamp == last_stamp_ && last_actuators_) {
+      // The same sample again (plant start-up repeats its first one): repeat the answer, allocate nothing.
+      applied_pub_.publish(last_applied_);
+      actuators_pub_.publish(last_actuators_);
       return;
     }
     double dt = nominal_dt_s_;
@@ -105,6 +113,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     // overtake the wrench_applied the estimator integrates with.
     applied_pub_.publish(applied);
     actuators_pub_.publish(actuators);
+    last_applied_ = applied;
+    last_actuators_ = actuators;
 
     if (achieved_pub_.getNumSubscribers() > 0) {
       auto achieved = boost::make_shared<geometry_msgs::WrenchStamped>();
@@ -147,6 +157,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
   double nominal_dt_s_ = 0.004;
   double max_dt_s_ = 0.1;
   ros::Time last_stamp_;
+  Actuators::ConstPtr last_actuators_;
+  geometry_msgs::WrenchStamped::ConstPtr last_applied_;
   std::mutex mutex_;
   unsigned long allocated_ = 0, dropped_nonfinite_ = 0, dropped_frame_ = 0, saturated_ = 0, time_resets_ = 0;
   double last_force_scale_ = 1.0, last_torque_scale_ = 1.0;

@@ -34,6 +34,8 @@ class PlantPublishers {
     odometry_pub_.publish(toOdometry(sim.measureOdometry(), stamp));
   }
 
+  int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
+
   void publishTof(const TofCamera& tof, const ros::Time& stamp) {
     if (tof_pub_.getNumSubscribers() == 0) return;
     auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();

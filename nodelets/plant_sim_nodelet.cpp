@@ -73,6 +73,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     pnh.param<std::string>("estimation", estimation, "");
     pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 5.0);
     pnh.param("publish_tof", publish_tof_, true);
+    pnh.param("min_truth_subscribers", min_truth_subscribers_, 0);  // experiments: wait for the recorder
     if (mode != "lockstep" && mode != "realtime") throw std::invalid_argument("~mode = '" + mode + "' (lockstep|realtime)");
     if (!(lockstep_timeout_s_ > 0.0)) throw std::invalid_argument("~lockstep_timeout_s must be > 0");
     lockstep_ = (mode == "lockstep");
@@ -171,6 +172,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
       }
       if (lockstep_) {
         if (!waitForCommand(stamp, first)) continue;  // startup: keep re-publishing the first sample
+        if (first && publishers_->truthSubscribers() < min_truth_subscribers_) {
+          ros::WallDuration(0.01).sleep();  // a recorder is still loading: do not start without it
+          continue;
+        }
       } else {
         std::lock_guard<std::mutex> lock(mutex_);
         if (have_pending_) sim_->setCommand(pending_);
@@ -239,6 +244,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true;
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
+  int min_truth_subscribers_ = 0;
   std::vector<Disturbance> scripted_, requested_;
   std::thread thread_;
   std::atomic<bool> running_{false};

@@ -77,7 +77,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed odometry message");
       return;
     }
-    if (msg->header.stamp == last_stamp_) return;  // a re-published sample (plant start-up)
+    if (msg->header.stamp == last_stamp_ && estimator_->initialized()) {
+      // A re-published sample (the plant repeats its first one until the chain answers): answer it again,
+      // unchanged, so a consumer that missed the first answer still gets it.
+      publishEstimate(msg->header.stamp);
+      return;
+    }
     if (msg->header.stamp < last_stamp_) {        // bag loop / sim restart: start over
       estimator_->reset();
       ++time_resets_;
@@ -93,8 +98,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       ++dropped_odometry_;
       return;
     }
+    publishEstimate(msg->header.stamp);
+  }
+
+  void publishEstimate(const ros::Time& stamp) {
     auto out = boost::make_shared<geometry_msgs::WrenchStamped>();
-    out->header.stamp = msg->header.stamp;
+    out->header.stamp = stamp;
     out->header.frame_id = "base_link";
     out->wrench = toMsg(estimator_->estimate_B());
     estimate_pub_.publish(out);

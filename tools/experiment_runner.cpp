@@ -1,215 +1,25 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Runs one experiment against the stack: sends the reference, records ground truth and estimates on sim
-// time, and at the end writes <results_dir>/<name>.yaml (metrics) and .csv (time series), then exits (the
-// launch marks it required, so the whole run ends with it). The pulls are scripted in the plant.
-#include <diagnostic_msgs/DiagnosticArray.h>
-#include <geometry_msgs/PoseStamped.h>
-#include <geometry_msgs/WrenchStamped.h>
-#include <nav_msgs/Odometry.h>
+// Ends an experiment run: waits for the recorder nodelet's experiment/done, prints where the results are and
+// exits (0 on success, 1 on a recorder error). experiment.launch marks it required, so the run ends with it.
 #include <ros/ros.h>
-#include <yaml-cpp/yaml.h>
+#include <std_msgs/String.h>
 
-#include <map>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-
-#include "omav_inspection/Actuators.h"
-#include "omav_inspection/experiment_metrics.h"
-#include "omav_inspection/impedance_controller.h"
-#include "omav_inspection/impedance_presets.h"
-#include "omav_inspection/vehicle_model.h"
-#include "../nodelets/ros_conversions.h"
-
-namespace omav_inspection {
-namespace {
-
-class ExperimentRunner {
- public:
-  ExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    vehicle_ = loadVehicleFromParams(pnh);
-    std::string experiment, experiments_dir, controller_config, presets_config;
-    pnh.getParam("experiment", experiment);
-    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
-    pnh.param<std::string>("results_dir", results_dir_, "results");
-    pnh.getParam("controller_config", controller_config);
-    pnh.getParam("presets_config", presets_config);
-    spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
-    preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
-    gains_ = impedanceControllerParamsFromYaml(YAML::LoadFile(controller_config)["impedance_controller"]);
-    controller_ = std::make_unique<ImpedanceController>(vehicle_, gains_, preset_);
-    recorder_ = std::make_unique<ExperimentRecorder>(spec_, static_cast<std::size_t>(spec_.duration_s * 260.0));
-    reference_q_ = Quaternion(Eigen::AngleAxisd(spec_.reference_yaw_rad, Vector3::UnitZ()));
-
-    pose_pub_ = nh.advertise<geometry_msgs::PoseStamped>("command/pose", 1, true);
-    geometry_msgs::PoseStamped ref;
-    ref.header.frame_id = "world";
-    ref.pose.position.x = spec_.reference_position_W.x();
-    ref.pose.position.y = spec_.reference_position_W.y();
-    ref.pose.position.z = spec_.reference_position_W.z();
-    ref.pose.orientation.w = reference_q_.w();
-    ref.pose.orientation.z = reference_q_.z();
-    pose_pub_.publish(ref);
-    truth_sub_ = nh.subscribe("ground_truth/odometry", 4000, &ExperimentRunner::onTruth, this);
-    external_sub_ = nh.subscribe("ground_truth/external_wrench", 4000, &ExperimentRunner::onExternal, this);
-    estimate_sub_ = nh.subscribe("wrench_estimate", 4000, &ExperimentRunner::onEstimate, this);
-    actuators_sub_ = nh.subscribe("command/actuators", 4000, &ExperimentRunner::onActuators, this);
-    diag_sub_ = nh.subscribe("/diagnostics", 16, &ExperimentRunner::onDiagnostics, this);
-  }
-
-  // Called from the spin loop: finishes once the run is over and the streams had time to arrive.
-  bool poll() {
-    if (!done_ && !finish_wall_.isZero() && ros::WallTime::now() > finish_wall_) finish();
-    return done_;
-  }
-
- private:
-  struct Joined {
-    nav_msgs::Odometry odometry;
-    Wrench external = Wrench::Zero();
-    Wrench estimate = Wrench::Zero();
-    bool have_odometry = false, have_external = false, have_estimate = false;
-  };
-
-  // The three streams arrive on separate connections in any order: keep them by stamp, join at the end.
-  void onTruth(const nav_msgs::Odometry::ConstPtr& m) { samples_[m->header.stamp].odometry = *m, samples_[m->header.stamp].have_odometry = true; }
-  void onExternal(const geometry_msgs::WrenchStamped::ConstPtr& m) {
-    samples_[m->header.stamp].external = toWrench(m->wrench);
-    samples_[m->header.stamp].have_external = true;
-  }
-  void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
-    samples_[m->header.stamp].estimate = toWrench(m->wrench);
-    samples_[m->header.stamp].have_estimate = true;
-    if (m->header.stamp.toSec() >= spec_.duration_s && finish_wall_.isZero())
-      finish_wall_ = ros::WallTime::now() + ros::WallDuration(0.5);  // let the other streams catch up
-  }
-
-  void onActuators(const Actuators::ConstPtr& m) {
-    bool at_limit = false;
-    for (double w : m->angular_velocities)
-      at_limit |= (w >= vehicle_.rotor_speed_max_rad_s - 1e-6 || w <= vehicle_.rotor_speed_min_rad_s + 1e-6);
-    const double t = m->header.stamp.toSec();
-    if (!at_limit) limit_since_ = -1.0;
-    else if (limit_since_ < 0.0) limit_since_ = t;
-    if (limit_since_ >= 0.0) longest_limit_s_ = std::max(longest_limit_s_, t - limit_since_);
-  }
-
-  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
-    for (const auto& s : m->status)
-      for (const auto& kv : s.values)
-        if (kv.key == "missed_steps") missed_steps_ = std::stol(kv.value);
-  }
-
-  void record() {
-    for (const auto& [stamp, j] : samples_) {
-      if (!(j.have_odometry && j.have_external && j.have_estimate)) {
-        ++unmatched_;
-        continue;
-      }
-      ExperimentSample s;
-      s.t = stamp.toSec();
-      const auto& p = j.odometry.pose.pose;
-      s.position_W = Vector3(p.position.x, p.position.y, p.position.z);
-      s.q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-      s.reference_position_W = spec_.reference_position_W;
-      s.reference_q_WB = reference_q_;
-      s.estimate_B = j.estimate;
-      s.external_truth_B = j.external;
-      recorder_->add(s);
-    }
-  }
-
-  // Steady state of Eq. (4) once the estimate has converged: K~ x = M~^-1 tau_e (per axis, base_link).
-  Vector6 lawDisplacement(const PullSpec& pull) const {
-    Wrench tau_e = Wrench::Zero();
-    tau_e.head<3>() = pull.force_B_n;
-    tau_e.tail<3>() = vehicle_.toolTip_B().cross(pull.force_B_n);
-    Vector6 stiffness;
-    stiffness << gains_.stiffness_translational_n_m, gains_.stiffness_rotational_nm_rad;
-    return (controller_->inverseApparentInertia_B() * tau_e).cwiseQuotient(stiffness);
-  }
-
-  void finish() {
-    done_ = true;
-    record();
-    const ExperimentMetrics metrics = recorder_->compute();
-    YAML::Emitter out;
-    out << YAML::BeginMap << YAML::Key << "experiment" << YAML::Value << spec_.name;
-    out << YAML::Key << "preset" << YAML::Value << spec_.preset;
-    out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
- out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
-    out << YAML::Key << "longest_actuator_limit_s" << YAML::Value << longest_limit_s_;
-    out << YAML::Key << "max_position_error_m" << YAML::Value << metrics.max_position_error_m;
-    out << YAML::Key << "max_attitude_error_rad" << YAML::Value << metrics.max_attitude_error_rad;
-    out << YAML::Key << "settled_position_error_m" << YAML::Value << metrics.settled_position_error_m;
-    out << YAML::Key << "settled_attitude_error_rad" << YAML::Value << metrics.settled_attitude_error_rad;
-    out << YAML::Key << "estimate_rmse" << YAML::Value << YAML::Flow
-        << std::vector<double>(metrics.estimate_rmse.data(), metrics.estimate_rmse.data() + 6);
-    out << YAML::Key << "pulls" << YAML::Value << YAML::BeginSeq;
-    for (std::size_t i = 0; i < metrics.pulls.size(); ++i) {
-      const PullMetrics& p = metrics.pulls[i];
-      const Vector6 law = lawDisplacement(spec_.pulls[i]);
-      const Vector3 dir_B = p.force_B_n.normalized();
-      out << YAML::BeginMap;
-      out << YAML::Key << "force_n" << YAML::Value << YAML::Flow << std::vector<double>{p.force_B_n.x(), p.force_B_n.y(), p.force_B_n.z()};
-      out << YAML::Key << "yaw_torque_nm" << YAML::Value << p.yaw_torque_nm;
-      out << YAML::Key << "peak_translation_m" << YAML::Value << p.peak_translation_m;
-      out << YAML::Key << "end_hold_translation_m" << YAML::Value << p.end_hold_translation_m;
-      out << YAML::Key << "end_hold_along_pull_m" << YAML::Value << p.end_hold_along_pull_m;
-      out << YAML::Key << "law_end_hold_along_pull_m" << YAML::Value << law.head<3>().dot(dir_B);
-      out << YAML::Key << "peak_yaw_rad" << YAML::Value << p.peak_yaw_rad;
-      out << YAML::Key << "end_hold_yaw_rad" << YAML::Value << p.end_hold_yaw_rad;
-      out << YAML::Key << "law_end_hold_yaw_rad" << YAML::Value << std::abs(law[5]);
-      out << YAML::Key << "peak_attitude_rad" << YAML::Value << p.peak_attitude_rad;
-      out << YAML::Key << "end_hold_attitude_rad" << YAML::Value << p.end_hold_attitude_rad;
-      out << YAML::Key << "end_hold_estimate" << YAML::Value << YAML::Flow
-          << std::vector<double>(p.end_hold_estimate_B.data(), p.end_hold_estimate_B.data() + 6);
-      out << YAML::Key << "end_hold_truth" << YAML::Value << YAML::Flow
-          << std::vector<double>(p.end_hold_truth_B.data(), p.end_hold_truth_B.data() + 6);
-      out << YAML::EndMap;
-    }
-    out << YAML::EndSeq << YAML::EndMap;
-    std::filesystem::create_directories(results_dir_);
-    const std::string base = results_dir_ + "/" + spec_.name;
-    std::ofstream(base + ".yaml") << out.c_str() << "\n";
-    recorder_->writeCsv(base + ".csv");
-    ROS_INFO("experiment %s: %d samples, %ld missed steps, results in %s.yaml", spec_.name.c_str(), metrics.samples,
-             missed_steps_, base.c_str());
-  }
-
-  VehicleModel vehicle_;
-  ExperimentSpec spec_;
-  ImpedancePreset preset_;
-  ImpedanceController::Params gains_;
-  std::unique_ptr<ImpedanceController> controller_;
-  std::unique_ptr<ExperimentRecorder> recorder_;
-  Quaternion reference_q_;
-  std::string results_dir_;
-  ros::Publisher pose_pub_;
-  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_;
-  std::map<ros::Time, Joined> samples_;
-  ros::WallTime finish_wall_;
-  long unmatched_ = 0;
-  long missed_steps_ = 0;
-  double limit_since_ = -1.0, longest_limit_s_ = 0.0;
-  bool done_ = false;
-};
-
-}  // namespace
-}  // namespace omav_inspection
+#include <string>
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "experiment_runner");
-  ros::NodeHandle nh, pnh("~");
-  try {
-    omav_inspection::ExperimentRunner runner(nh, pnh);
-    while (ros::ok() && !runner.poll()) {
-      ros::spinOnce();
-      ros::WallDuration(0.0005).sleep();
-    }
-  } catch (const std::exception& e) {
-    ROS_FATAL("experiment_runner: %s", e.what());
+  ros::NodeHandle nh;
+  std::string result;
+  const ros::Subscriber sub =
+      nh.subscribe<std_msgs::String>("experiment/done", 1, [&](const std_msgs::String::ConstPtr& m) { result = m->data; });
+  while (ros::ok() && result.empty()) {
+    ros::spinOnce();
+    ros::WallDuration(0.05).sleep();
+  }
+  if (result.rfind("error", 0) == 0) {
+    ROS_FATAL("experiment_runner: the recorder failed: %s", result.c_str());
     return 1;
   }
+  ROS_INFO("experiment_runner: results in %s", result.c_str());
   return 0;
 }

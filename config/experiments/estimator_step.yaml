@@ -1,0 +1,20 @@
+# Estimator check (issue: closed loop): a 10 N step (no ramp) at the tool tip along -x_b; the estimate must
+# reach 63 % of the ground truth after 1/K_I = 1 s (Eq. 3).
+name: estimator_step
+description: one 10 N step pull along -x_b, stiff preset
+paper: "first-order low-pass estimate of the external wrench, Eq. (3)"
+scene: free_flight
+arm_pitch_deg: 90.0
+preset: rope_pull_5
+estimation: external
+duration_s: 12.0
+reference: {position_m: [0.0, 0.0, 1.0], yaw_deg: 0.0}
+plant:
+  model_errors: {com_offset_m: [0.0, 0.0, 0.0], mass_error: 0.0, inertia_error: 0.0, thrust_coefficient_error: 0.0}
+pulls:
+  first_pull_s: 4.0
+  ramp_s: 0.0                # [s] a step
+  hold_s: 6.0
+  rest_s: 1.0
+  sequence:
+    - {force_n: [-10.0, 0.0, 0.0]}

@@ -1,0 +1,13 @@
+# Robustness: hover with a 2 cm centre-of-mass offset along y_b and +5 % mass the stack does not know about
+# (Section VI-C attributes its free-flight offsets to such a COM error). Stiff preset, external estimation.
+name: robust_com_mass
+description: 30 s hover, COM offset 2 cm along y_b, +5 % mass
+paper: "attitude error within 0.07 rad despite an unaccounted COM offset"
+scene: free_flight
+arm_pitch_deg: 90.0
+preset: rope_pull_5
+estimation: external
+duration_s: 30.0
+reference: {position_m: [0.0, 0.0, 1.0], yaw_deg: 0.0}
+plant:
+  model_errors: {com_offset_m: [0.0, 0.02, 0.0], mass_error: 0.05, inertia_error: 0.0, thrust_coefficient_error: 0.0}

@@ -1,0 +1,21 @@
+# Robustness: twice the plant's command delay (8 ms) and +20 % mass, through a rope-pull-3-sized pull
+# (25 N along -x_b) with the stiff preset. External estimation.
+name: robust_delay_mass
+description: command delay x2, +20 % mass, one 25 N pull along -x_b
+paper: "(no paper number: stability margin of the chosen gains)"
+scene: free_flight
+arm_pitch_deg: 90.0
+preset: rope_pull_5
+estimation: external
+duration_s: 30.0
+reference: {position_m: [0.0, 0.0, 1.0], yaw_deg: 0.0}
+plant:
+  model_errors: {com_offset_m: [0.0, 0.0, 0.0], mass_error: 0.20, inertia_error: 0.0, thrust_coefficient_error: 0.0}
+  actuators: {command_delay_s: 0.008}
+pulls:
+  first_pull_s: 10.0
+  ramp_s: 0.5
+  hold_s: 5.0
+  rest_s: 5.0
+  sequence:
+    - {force_n: [-25.0, 0.0, 0.0]}

@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Experiment recorder nodelet: sends the experiment's reference, records ground truth and estimates on sim
+// time, and at the end writes <results_dir>/<name>.yaml (metrics) and .csv (time series). The pulls are
+// scripted in the plant; experiment_runner (a plain node) ends the run when this reports done.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <std_msgs/String.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "omav_inspection/Actuators.h"
+#include "omav_inspection/experiment_metrics.h"
+#include "omav_inspection/impedance_controller.h"
+#include "omav_inspection/impedance_presets.h"
+#include "omav_inspection/vehicle_model.h"
+#include "ros_conversions.h"
+
+namespace omav_inspection {
+
+class ExperimentRecording {
+ public:
+  ExperimentRecording(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    vehicle_ = loadVehicleFromParams(pnh);
+    std::string experiment, experiments_dir, controller_config, presets_config;
+    pnh.getParam("experiment", experiment);
+    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
+    pnh.param<std::string>("results_dir", results_dir_, "results");
+    pnh.getParam("controller_config", controller_config);
+    pnh.getParam("presets_config", presets_config);
+    spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
+    preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
+    gains_ = impedanceControllerParamsFromYaml(YAML::LoadFile(controller_config)["impedance_controller"]);
+    controller_ = std::make_unique<ImpedanceController>(vehicle_, gains_, preset_);
+    recorder_ = std::make_unique<ExperimentRecorder>(spec_, static_cast<std::size_t>(spec_.duration_s * 260.0));
+    reference_q_ = Quaternion(Eigen::AngleAxisd(spec_.reference_yaw_rad, Vector3::UnitZ()));
+
+    pose_pub_ = nh.advertise<geometry_msgs::PoseStamped>("command/pose", 1, true);
+    geometry_msgs::PoseStamped ref;
+    ref.header.frame_id = "world";
+    ref.pose.position.x = spec_.reference_position_W.x();
+    ref.pose.position.y = spec_.reference_position_W.y();
+    ref.pose.position.z = spec_.reference_position_W.z();
+    ref.pose.orientation.w = reference_q_.w();
+    ref.pose.orientation.z = reference_q_.z();
+    pose_pub_.publish(ref);
+    external_sub_ = nh.subscribe("ground_truth/external_wrench", 100000, &ExperimentRecording::onExternal, this);
+    estimate_sub_ = nh.subscribe("wrench_estimate", 100000, &ExperimentRecording::onEstimate, this);
+    actuators_sub_ = nh.subscribe("command/actuators", 100000, &ExperimentRecording::onActuators, this);
+    diag_sub_ = nh.subscribe("/diagnostics", 1000, &ExperimentRecording::onDiagnostics, this);
+    // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
+    truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
+  }
+
+  // Called from the spin loop: finishes once the run is over and the streams had time to arrive.
+  const std::string& result() const { return result_; }
+  bool poll() {
+    if (!done_ && !finish_wall_.isZero() && ros::WallTime::now() > finish_wall_) finish();
+    return done_;
+  }
+
+ private:
+  struct Joined {
+    nav_msgs::Odometry odometry;
+    Wrench external = Wrench::Zero();
+    Wrench estimate = Wrench::Zero();
+    bool have_odometry = false, have_external = false, have_estimate = false;
+  };
+
+  // The three streams arrive on separate connections in any order: keep them by stamp, join at the end.
+  void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].odometry = *m, samples_[m->header.stamp].have_odometry = true;
+  }
+  void onExternal(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].external = toWrench(m->wrench);
+    samples_[m->header.stamp].have_external = true;
+  }
+  void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].estimate = toWrench(m->wrench);
+    samples_[m->header.stamp].have_estimate = true;
+    if (m->header.stamp.toSec() >= spec_.duration_s && finish_wall_.isZero())
+      finish_wall_ = ros::WallTime::now() + ros::WallDuration(0.5);  // let the other streams catch up
+  }
+
+  void onActuators(const Actuators::ConstPtr& m) {
+    bool at_limit = false;
+    for (double w : m->angular_velocities)
+      at_limit |= (w >= vehicle_.rotor_speed_max_rad_s - 1e-6 || w <= vehicle_.rotor_speed_min_rad_s + 1e-6);
+    const double t = m->header.stamp.toSec();
+    if (!at_limit) limit_since_ = -1.0;
+    else if (limit_since_ < 0.0) limit_since_ = t;
+    if (limit_since_ >= 0.0) longest_limit_s_ = std::max(longest_limit_s_, t - limit_since_);
+  }
+
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    for (const auto& s : m->status)
+      for (const auto& kv : s.values)
+        if (kv.key == "missed_steps") missed_steps_ = std::stol(kv.value);
+  }
+
+  void record() {
+    for (const auto& [stamp, j] : samples_) {
+      if (stamp.toSec() > spec_.duration_s) break;  // the plant runs on while the recording catches up
+      if (!(j.have_odometry && j.have_external && j.have_estimate)) {
+        ++unmatched_;
+        missing_odometry_ += !j.have_odometry;
+        missing_external_ += !j.have_external;
+        missing_estimate_ += !j.have_estimate;
+        continue;
+      }
+      ExperimentSample s;
+      s.t = stamp.toSec();
+      const auto& p = j.odometry.pose.pose;
+      s.position_W = Vector3(p.position.x, p.position.y, p.position.z);
+      s.q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+      s.reference_position_W = spec_.reference_position_W;
+      s.reference_q_WB = reference_q_;
+      s.estimate_B = j.estimate;
+      s.external_truth_B = j.external;
+      recorder_->add(s);
+    }
+  }
+
+  // Steady state of Eq. (4) once the estimate has converged: K~ x = M~^-1 tau_e (per axis, base_link).
+  Vector6 lawDisplacement(const PullSpec& pull) const {
+    Wrench tau_e = Wrench::Zero();
+    tau_e.head<3>() = pull.force_B_n;
+    tau_e.tail<3>() = vehicle_.toolTip_B().cross(pull.force_B_n);
+    Vector6 stiffness;
+    stiffness << gains_.stiffness_translational_n_m, gains_.stiffness_rotational_nm_rad;
+    return (controller_->inverseApparentInertia_B() * tau_e).cwiseQuotient(stiffness);
+  }
+
+  void finish() {
+    done_ = true;
+    record();
+    ROS_INFO("experiment %s: %zu stamps, missing odometry %ld, external %ld, estimate %ld", spec_.name.c_str(),
+             samples_.size(), missing_odometry_, missing_external_, missing_estimate_);
+    const ExperimentMetrics metrics = recorder_->compute();
+    YAML::Emitter out;
+    out << YAML::BeginMap << YAML::Key << "experiment" << YAML::Value << spec_.name;
+    out << YAML::Key << "preset" << YAML::Value << spec_.preset;
+    out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
+ out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
+    out << YAML::Key << "longest_actuator_limit_s" << YAML::Value << longest_limit_s_;
+    out << YAML::Key << "max_position_error_m" << YAML::Value << metrics.max_position_error_m;
+    out << YAML::Key << "max_attitude_error_rad" << YAML::Value << metrics.max_attitude_error_rad;
+    out << YAML::Key << "settled_position_error_m" << YAML::Value << metrics.settled_position_error_m;
+    out << YAML::Key << "settled_attitude_error_rad" << YAML::Value << metrics.settled_attitude_error_rad;
+    out << YAML::Key << "estimate_rmse" << YAML::Value << YAML::Flow
+        << std::vector<double>(metrics.estimate_rmse.data(), metrics.estimate_rmse.data() + 6);
+    out << YAML::Key << "pulls" << YAML::Value << YAML::BeginSeq;
+    for (std::size_t i = 0; i < metrics.pulls.size(); ++i) {
+      const PullMetrics& p = metrics.pulls[i];
+      const Vector6 law = lawDisplacement(spec_.pulls[i]);
+      const Vector3 dir_B = p.force_B_n.normalized();
+      out << YAML::BeginMap;
+      out << YAML::Key << "force_n" << YAML::Value << YAML::Flow << std::vector<double>{p.force_B_n.x(), p.force_B_n.y(), p.force_B_n.z()};
+      out << YAML::Key << "yaw_torque_nm" << YAML::Value << p.yaw_torque_nm;
+      out << YAML::Key << "peak_translation_m" << YAML::Value << p.peak_translation_m;
+      out << YAML::Key << "end_hold_translation_m" << YAML::Value << p.end_hold_translation_m;
+      out << YAML::Key << "end_hold_along_pull_m" << YAML::Value << p.end_hold_along_pull_m;
+      out << YAML::Key << "law_end_hold_along_pull_m" << YAML::Value << law.head<3>().dot(dir_B);
+      out << YAML::Key << "peak_yaw_rad" << YAML::Value << p.peak_yaw_rad;
+      out << YAML::Key << "end_hold_yaw_rad" << YAML::Value << p.end_hold_yaw_rad;
+      out << YAML::Key << "law_end_hold_yaw_rad" << YAML::Value << std::abs(law[5]);
+      out << YAML::Key << "peak_attitude_rad" << YAML::Value << p.peak_attitude_rad;
+      out << YAML::Key << "end_hold_attitude_rad" << YAML::Value << p.end_hold_attitude_rad;
+      out << YAML::Key << "end_hold_estimate" << YAML::Value << YAML::Flow
+          << std::vector<double>(p.end_hold_estimate_B.data(), p.end_hold_estimate_B.data() + 6);
+      out << YAML::Key << "end_hold_truth" << YAML::Value << YAML::Flow
+          << std::vector<double>(p.end_hold_truth_B.data(), p.end_hold_truth_B.data() + 6);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq << YAML::EndMap;
+    std::filesystem::create_directories(results_dir_);
+    const std::string base = results_dir_ + "/" + spec_.name;
+    recorder_->writeCsv(base + ".csv");  // the yaml last: its presence means the run is complete
+    std::ofstream(base + ".yaml") << out.c_str() << "\n";
+    ROS_INFO("experiment %s: %d samples, %ld missed steps, results in %s.yaml", spec_.name.c_str(), metrics.samples,
+             missed_steps_, base.c_str());
+    result_ = base + ".yaml";
+  }
+
+  VehicleModel vehicle_;
+  ExperimentSpec spec_;
+  ImpedancePreset preset_;
+  ImpedanceController::Params gains_;
+  std::unique_ptr<ImpedanceController> controller_;
+  std::unique_ptr<ExperimentRecorder> recorder_;
+  Quaternion reference_q_;
+  std::string results_dir_;
+  ros::Publisher pose_pub_;
+  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_;
+  std::map<ros::Time, Joined> samples_;
+  ros::WallTime finish_wall_;
+  long unmatched_ = 0, missing_odometry_ = 0, missing_external_ = 0, missing_estimate_ = 0;
+  long missed_steps_ = 0;
+  double limit_since_ = -1.0, longest_limit_s_ = 0.0;
+  bool done_ = false;
+  std::string result_;
+};
+
+// In the manager, so the 250 Hz streams arrive by pointer and none is dropped however far the recording lags
+// behind the lockstep chain. Publishes the results path on experiment/done (latched) when finished.
+class ExperimentRecorderNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    done_pub_ = nh.advertise<std_msgs::String>("experiment/done", 1, true);
+    try {
+      recording_ = std::make_unique<ExperimentRecording>(nh, getPrivateNodeHandle());
+    } catch (const std::exception& e) {
+      NODELET_FATAL("experiment_recorder: %s", e.what());
+      publishDone(std::string("error: ") + e.what());
+      return;
+    }
+    timer_ = nh.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) {
+      if (published_) return;
+      try {
+        if (recording_->poll()) publishDone(recording_->result());
+      } catch (const std::exception& e) {
+        NODELET_FATAL("experiment_recorder: %s", e.what());
+        publishDone(std::string("error: ") + e.what());
+      }
+    });
+  }
+
+  void publishDone(const std::string& text) {
+    std_msgs::String m;
+    m.data = text;
+    done_pub_.publish(m);
+    published_ = true;
+  }
+
+  std::unique_ptr<ExperimentRecording> recording_;
+  ros::Publisher done_pub_;
+  ros::WallTimer timer_;
+  bool published_ = false;
+};
+
+}  // namespace omav_inspection
+
+
+PLUGINLIB_EXPORT_CLASS(omav_inspection::ExperimentRecorderNodelet, nodelet::Nodelet)
