@@ -150,6 +150,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_ || last_odometry_stamp_.isZero()) return;
     const ros::Time now = ros::Time::now();
+    if (now < last_odometry_stamp_) last_odometry_stamp_ = now;  // the clock jumped back: count from here
     if ((now - last_odometry_stamp_).toSec() <= odometry_timeout_s_) return;
     if (!failsafe_active_) NODELET_ERROR("impedance_controller: odometry stale > %.2f s: failsafe descent", odometry_timeout_s_);
     failsafe_active_ = true;
@@ -212,15 +213,23 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
 
   bool onSetPreset(SetPreset::Request& req, SetPreset::Response& res) {
     if (!initialized_) return false;
-    std::lock_guard<std::mutex> lock(mutex_);
-    try {
-      controller_->setPreset(selectPreset(presets_, req.name, vehicle_.tool_pitch_rad));
-      res.success = true;
-      res.message = "preset " + req.name;
-    } catch (const std::exception& e) {
-      res.success = false;
-      res.message = std::string("refused, previous preset kept: ") + e.what();
+    ImpedanceControllerConfig config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      try {
+        controller_->setPreset(selectPreset(presets_, req.name, vehicle_.tool_pitch_rad));
+        res.success = true;
+        res.message = "preset " + req.name;
+        config = toConfig();
+      } catch (const std::exception& e) {
+        res.success = false;
+        res.message = std::string("refused, previous preset kept: ") + e.what();
+        return true;
+      }
     }
+    // The reconfigure server must show the new multipliers, or its next update would restore the old ones.
+    // Outside mutex_: the server's callback takes its own mutex first, then mutex_.
+    reconfigure_->updateConfig(config);
     return true;
   }
 

@@ -1,0 +1,419 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Wiring of the impedance controller nodelet, on sim time driven by this node's own /clock. The test node
+// plays the plant (odometry), the wrench estimator (wrench_estimate, same stamp) and the operator
+// (command/pose, latched). It checks:
+//   - hover at the reference -> [0 0 m g 0 0 0]; 0.1 m off along x_W -> -K~_t 0.1 = -7.2 N;
+//   - a NaN estimate and a NaN odometry are dropped (no command, one count each in diagnostics);
+//   - odometry stale for 0.3 s -> the failsafe wrench (0.9 m g along the last attitude's world z), ERROR;
+//   - ~set_preset refuses a preset for another arm and keeps the old one; accepts one for this arm;
+//   - dynamic_reconfigure refuses a stiffness of 0 (reply and command keep 72 N/m), accepts 100 N/m.
+// The TESTs share one nodelet and one clock and run in the order written; each sets up what it relies on.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <dynamic_reconfigure/Config.h>
+#include <dynamic_reconfigure/Reconfigure.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "omav_inspection/SetPreset.h"
+#include "omav_inspection/types.h"
+#include "omav_inspection/vehicle_model.h"
+
+namespace omav_inspection {
+namespace {
+
+constexpr std::int64_t kStart_ns = 100'000'000'000;  // [ns] first /clock: 100 s
+constexpr std::int64_t kSample_ns = 4'000'000;       // [ns] 250 Hz
+constexpr double kStiffness_n_m = 72.0;              // [N/m] K~_t of config/controller.yaml
+const Vector3 kReference_W(0.0, 0.0, 1.0);           // [m] command/pose, level, zero yaw
+
+ros::Time stampOf(std::int64_t ns) {
+  ros::Time t;
+  t.fromNSec(static_cast<std::uint64_t>(ns));
+  return t;
+}
+
+Wrench toWrench(const geometry_msgs::Wrench& m) {
+  Wrench w;
+  w << m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z;
+  return w;
+}
+
+geometry_msgs::Wrench toMsg(const Wrench& w) {
+  geometry_msgs::Wrench m;
+  m.force.x = w[0];
+  m.force.y = w[1];
+  m.force.z = w[2];
+  m.torque.x = w[3];
+  m.torque.y = w[4];
+  m.torque.z = w[5];
+  return m;
+}
+
+struct Diagnostics {
+  int level = -1;
+  std::map<std::string, std::string> values;
+  long count(const std::string& key) const {
+    const auto it = values.find(key);
+    return it == values.end() ? -1 : std::stol(it->second);
+  }
+  std::string text(const std::string& key) const {
+    const auto it = values.find(key);
+    return it == values.end() ? "" : it->second;
+  }
+};
+
+class ControllerHarness {
+ public:
+  ControllerHarness() {
+    std::string vehicle_path;
+    if (!ros::NodeHandle("~").getParam("vehicle_config", vehicle_path))
+      throw std::invalid_argument("~vehicle_config is required");
+    vehicle_ = loadVehicleModel(vehicle_path);
+    mg_ = vehicle_.mass_kg * vehicle_.gravity_m_s2;
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    estimate_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 10);
+    pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("command/pose", 1, /*latch=*/true);
+    command_sub_ = nh_.subscribe("command/wrench", 100, &ControllerHarness::onCommand, this);
+    diag_sub_ = nh_.subscribe("/diagnostics", 100, &ControllerHarness::onDiagnostics, this);
+  }
+
+  bool connect() {
+    publishClock(now_ns_);
+    geometry_msgs::PoseStamped pose;
+    pose.header.frame_id = "world";
+    pose.pose.position.x = kReference_W.x();
+    pose.pose.position.y = kReference_W.y();
+    pose.pose.position.z = kReference_W.z();
+    pose.pose.orientation.w = 1.0;
+    pose_pub_.publish(pose);
+    const bool up = waitFor([&] {
+      return odometry_pub_.getNumSubscribers() > 0 && estimate_pub_.getNumSubscribers() > 0 &&
+             pose_pub_.getNumSubscribers() > 0 && command_sub_.getNumPublishers() > 0;
+    }, 20.0);
+    ros::WallDuration(0.3).sleep();  // a connection counted on one side may still be finishing on the other
+    publishClock(now_ns_);
+    return up && ros::service::waitForService("impedance_controller/set_preset", ros::Duration(10.0)) &&
+           ros::service::waitForService("impedance_controller/set_parameters", ros::Duration(10.0));
+  }
+
+  template <typename Pred>
+  bool waitFor(Pred pred, double timeout_s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      ros::spinOnce();
+      if (pred()) return true;
+      ros::WallDuration(0.001).sleep();
+    }
+    return pred();
+  }
+
+  // One sample 4 ms after the last: /clock (unless told not to), odometry and estimate with that stamp; the
+  // command stamped with it. The estimate travels on its own connection and may overtake the odometry (it
+  // is then unmatched and dropped by design): if no command comes, it is sent once more.
+  std::optional<geometry_msgs::WrenchStamped> step(const Vector3& p_W = kReference_W,
+                                                   const Quaternion& q_WB = Quaternion::Identity(),
+                                                   const Wrench& estimate_B = Wrench::Zero(), bool publish_clock = true) {
+    now_ns_ += kSample_ns;
+    const std::int64_t t_ns = now_ns_;
+    if (publish_clock) publishClock(t_ns);
+    commands_.erase(t_ns);
+    publishOdometry(t_ns, p_W, q_WB);
+    publishEstimate(t_ns, estimate_B);
+    if (!waitFor([&] { return commands_.count(t_ns) > 0; }, 0.5)) {
+      publishEstimate(t_ns, estimate_B);
+      if (!waitFor([&] { return commands_.count(t_ns) > 0; }, 3.0)) return std::nullopt;
+    }
+    return commands_.at(t_ns);
+  }
+
+  void advanceClock(std::int64_t dt_ns) {
+    now_ns_ += dt_ns;
+    publishClock(now_ns_);
+  }
+
+  void publishClock(std::int64_t t_ns) {
+    rosgraph_msgs::Clock c;
+    c.clock = stampOf(t_ns);
+    clock_pub_.publish(c);
+  }
+
+  void publishOdometry(std::int64_t t_ns, const Vector3& p_W, const Quaternion& q_WB) {
+    nav_msgs::Odometry m;
+    m.header.stamp = stampOf(t_ns);
+    m.header.frame_id = "world";
+    m.child_frame_id = "base_link";
+    m.pose.pose.position.x = p_W.x();
+    m.pose.pose.position.y = p_W.y();
+    m.pose.pose.position.z = p_W.z();
+    m.pose.pose.orientation.w = q_WB.w();
+    m.pose.pose.orientation.x = q_WB.x();
+    m.pose.pose.orientation.y = q_WB.y();
+    m.pose.pose.orientation.z = q_WB.z();
+    odometry_pub_.publish(m);
+  }
+
+  void publishEstimate(std::int64_t t_ns, const Wrench& w) {
+    geometry_msgs::WrenchStamped m;
+    m.header.stamp = stampOf(t_ns);
+    m.header.frame_id = "base_link";
+    m.wrench = toMsg(w);
+    estimate_pub_.publish(m);
+  }
+
+  // Keeps sim time going with normal samples at the reference until a new snapshot satisfies pred (the first
+  // new one may have been in flight, so at least two are seen).
+  template <typename Pred>
+  bool waitForDiagnostics(Pred pred, double timeout_s = 5.0) {
+    const int count = diag_count_;
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      if (!step().has_value()) return false;
+      if (diag_count_ >= count + 2 && pred(diag_)) return true;
+    }
+    return false;
+  }
+  Diagnostics freshDiagnostics() {
+    waitForDiagnostics([](const Diagnostics&) { return true; });
+    return diag_;
+  }
+
+  void onCommand(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    commands_[static_cast<std::int64_t>(m->header.stamp.toNSec())] = *m;
+  }
+
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    for (const auto& s : m->status) {
+      if (s.name.find("impedance_controller") == std::string::npos) continue;
+      diag_.level = s.level;
+      diag_.values.clear();
+      for (const auto& kv : s.values) diag_.values[kv.key] = kv.value;
+      ++diag_count_;
+    }
+  }
+
+  Wrench hover() const {
+    Wrench w = Wrench::Zero();
+    w[2] = mg_;
+    return w;
+  }
+
+  ros::NodeHandle nh_;
+  VehicleModel vehicle_;
+  double mg_ = 0.0;
+  ros::Publisher clock_pub_, odometry_pub_, estimate_pub_, pose_pub_;
+  ros::Subscriber command_sub_, diag_sub_;
+  std::map<std::int64_t, geometry_msgs::WrenchStamped> commands_;  // by stamp [ns]
+  Diagnostics diag_;
+  int diag_count_ = 0;
+  std::int64_t now_ns_ = kStart_ns;  // sim time of the last /clock (and of the last sample)
+};
+
+std::unique_ptr<ControllerHarness> g_h;
+
+void expectWrench(const std::optional<geometry_msgs::WrenchStamped>& cmd, const Wrench& expected, double tol,
+                  const std::string& what) {
+  ASSERT_TRUE(cmd.has_value()) << what << ": no command/wrench";
+  EXPECT_EQ(cmd->header.frame_id, "base_link") << what;
+  const Wrench w = toWrench(cmd->wrench);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(w[i], expected[i], tol) << what << ", axis " << i;
+}
+
+bool setPreset(const std::string& name, SetPreset::Response* res) {
+  SetPreset srv;
+  srv.request.name = name;
+  const bool ok = ros::service::call("impedance_controller/set_preset", srv);
+  *res = srv.response;
+  return ok;
+}
+
+bool reconfigure(const std::string& name, double value, dynamic_reconfigure::Config* reply) {
+  dynamic_reconfigure::Reconfigure srv;
+  dynamic_reconfigure::DoubleParameter p;
+  p.name = name;
+  p.value = value;
+  srv.request.config.doubles.push_back(p);
+  const bool ok = ros::service::call("impedance_controller/set_parameters", srv);
+  *reply = srv.response.config;
+  return ok;
+}
+
+std::optional<double> findDouble(const dynamic_reconfigure::Config& c, const std::string& name) {
+  for (const auto& d : c.doubles)
+    if (d.name == name) return d.value;
+  return std::nullopt;
+}
+
+// 0.1 m off along x_W, level: -K~ x_err on top of hover (zero velocity and estimate: no damping, no inertia term).
+Wrench offsetCommand(double stiffness_n_m) {
+  Wrench w = g_h->hover();
+  w[0] = -stiffness_n_m * 0.1;
+  return w;
+}
+const Vector3 kOffset_W = kReference_W + Vector3(0.1, 0.0, 0.0);
+
+TEST(ImpedanceControllerWiring, HoversAtTheReferenceAndPullsBackAnOffset) {
+  const std::int64_t t_ns = g_h->now_ns_ + kSample_ns;
+  const auto cmd = g_h->step();
+  expectWrench(cmd, g_h->hover(), 1e-9, "at the reference");
+  ASSERT_TRUE(cmd.has_value());
+  EXPECT_EQ(cmd->header.stamp, stampOf(t_ns));
+  expectWrench(g_h->step(kOffset_W), offsetCommand(kStiffness_n_m), 1e-6, "0.1 m along x_W");
+}
+
+TEST(ImpedanceControllerWiring, DropsANanEstimateAndANanOdometry) {
+  const Diagnostics before = g_h->freshDiagnostics();
+  const long estimates_before = before.count("dropped_estimate"), odometry_before = before.count("dropped_odometry");
+  ASSERT_GE(estimates_before, 0) << "no diagnostics from the controller";
+  ASSERT_GE(odometry_before, 0);
+
+  // Valid odometry, NaN estimate.
+  g_h->now_ns_ += kSample_ns;
+  const std::int64_t t1 = g_h->now_ns_;
+  g_h->publishClock(t1);
+  g_h->publishOdometry(t1, kReference_W, Quaternion::Identity());
+  Wrench nan_estimate = Wrench::Zero();
+  nan_estimate[4] = std::numeric_limits<double>::quiet_NaN();
+  g_h->publishEstimate(t1, nan_estimate);
+  // NaN odometry, valid estimate.
+  g_h->now_ns_ += kSample_ns;
+  const std::int64_t t2 = g_h->now_ns_;
+  g_h->publishClock(t2);
+  g_h->publishOdometry(t2, Vector3(std::numeric_limits<double>::quiet_NaN(), 0.0, 1.0), Quaternion::Identity());
+  g_h->publishEstimate(t2, Wrench::Zero());
+  EXPECT_FALSE(g_h->waitFor([&] { return g_h->commands_.count(t1) + g_h->commands_.count(t2) > 0; }, 0.5))
+      << "a NaN input produced a command";
+
+  EXPECT_TRUE(g_h->waitForDiagnostics([&](const Diagnostics& d) {
+    return d.count("dropped_estimate") >= estimates_before + 1 && d.count("dropped_odometry") >= odometry_before + 1;
+  }));
+  const Diagnostics after = g_h->freshDiagnostics();
+  EXPECT_EQ(after.count("dropped_estimate"), estimates_before + 1);
+  EXPECT_EQ(after.count("dropped_odometry"), odometry_before + 1);
+  EXPECT_EQ(g_h->commands_.count(t1) + g_h->commands_.count(t2), 0u);
+  expectWrench(g_h->step(), g_h->hover(), 1e-9, "after the dropped inputs");
+}
+
+TEST(ImpedanceControllerWiring, StaleOdometryCommandsTheFailsafeDescentUntilOdometryReturns) {
+  const double roll = 0.2;  // [rad] the last attitude before odometry stops
+  ASSERT_TRUE(g_h->step(kReference_W, Quaternion(Eigen::AngleAxisd(roll, Vector3::UnitX()))).has_value());
+  const std::int64_t last_ns = g_h->now_ns_;
+
+  g_h->advanceClock(300'000'000);  // 0.3 s of sim time without odometry (timeout 0.1 s)
+  auto failsafe = [&]() -> std::optional<geometry_msgs::WrenchStamped> {
+    const auto it = g_h->commands_.upper_bound(last_ns + 100'000'000);
+    if (it == g_h->commands_.end()) return std::nullopt;
+    return it->second;
+  };
+  ASSERT_TRUE(g_h->waitFor([&] { return failsafe().has_value(); }, 5.0)) << "no failsafe command";
+  // 0.9 m g along world z seen from the rolled body: R_x(roll)^T e_z = (0, sin roll, cos roll); no torque.
+  Wrench expected = Wrench::Zero();
+  expected[1] = 0.9 * g_h->mg_ * std::sin(roll);
+  expected[2] = 0.9 * g_h->mg_ * std::cos(roll);
+  expectWrench(failsafe(), expected, 1e-9, "failsafe");
+
+  // Diagnostics report ERROR while time goes on without odometry.
+  bool error_seen = false;
+  const int diag_count = g_h->diag_count_;
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
+  while (!error_seen && ros::ok() && ros::WallTime::now() < end) {
+    g_h->advanceClock(10'000'000);
+    g_h->waitFor([] { return false; }, 0.005);
+    error_seen = g_h->diag_count_ >= diag_count + 2 && g_h->diag_.level == diagnostic_msgs::DiagnosticStatus::ERROR &&
+                 g_h->diag_.count("failsafe_commands") > 0;
+  }
+  EXPECT_TRUE(error_seen) << "level " << g_h->diag_.level << ", failsafe_commands "
+                          << g_h->diag_.count("failsafe_commands");
+
+  // Fresh odometry + estimate (stamped just ahead of /clock, so no failsafe can carry the same stamp).
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false), g_h->hover(),
+               1e-9, "odometry back");
+  EXPECT_TRUE(g_h->waitForDiagnostics(
+      [](const Diagnostics& d) { return d.level != diagnostic_msgs::DiagnosticStatus::ERROR; }));
+}
+
+TEST(ImpedanceControllerWiring, SetPresetRefusesAPresetForAnotherArmAndKeepsTheOldOne) {
+  // With an estimate of 1 N along x_b the body-frame multiplier shows: (1 / m*_x - 1) * 1 N.
+  Wrench estimate = Wrench::Zero();
+  estimate[0] = 1.0;
+  Wrench expected = g_h->hover();
+  expected[0] = 1.0 / 5.0 - 1.0;  // rope_pull_5: m*_x = 5
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), estimate), expected, 1e-9, "rope_pull_5");
+
+  SetPreset::Response res;
+  ASSERT_TRUE(setPreset("tof_servoing", &res));
+  EXPECT_FALSE(res.success);
+  EXPECT_NE(res.message.find("30"), std::string::npos) << res.message;
+  EXPECT_NE(res.message.find("90"), std::string::npos) << res.message;
+  EXPECT_TRUE(g_h->waitForDiagnostics([](const Diagnostics& d) { return d.text("preset") == "rope_pull_5"; }))
+      << "preset " << g_h->diag_.text("preset");
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), estimate), expected, 1e-9, "after the refusal");
+
+  ASSERT_TRUE(setPreset("rope_pull_1", &res));
+  EXPECT_TRUE(res.success) << res.message;
+  EXPECT_TRUE(g_h->waitForDiagnostics([](const Diagnostics& d) { return d.text("preset") == "rope_pull_1"; }))
+      << "preset " << g_h->diag_.text("preset");
+  expected[0] = 1.0 / 0.25 - 1.0;  // rope_pull_1: m*_x = 0.25
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), estimate), expected, 1e-9, "rope_pull_1");
+}
+
+TEST(ImpedanceControllerWiring, ReconfigureRefusesAZeroStiffnessAndAcceptsAPositiveOne) {
+  dynamic_reconfigure::Config reply;
+  ASSERT_TRUE(reconfigure("stiffness_translational_n_m", 0.0, &reply));
+  EXPECT_EQ(findDouble(reply, "stiffness_translational_n_m"), std::optional<double>(kStiffness_n_m));
+  expectWrench(g_h->step(kOffset_W), offsetCommand(kStiffness_n_m), 1e-6, "after the refused 0 N/m");
+
+  ASSERT_TRUE(reconfigure("stiffness_translational_n_m", 100.0, &reply));
+  EXPECT_EQ(findDouble(reply, "stiffness_translational_n_m"), std::optional<double>(100.0));
+  expectWrench(g_h->step(kOffset_W), offsetCommand(100.0), 1e-6, "after the accepted 100 N/m");
+}
+
+// A preset switch must reach the dynamic_reconfigure server: otherwise the next accepted reconfigure writes the
+// previous preset's multipliers back under the new preset's name (a defect this test found).
+TEST(ImpedanceControllerWiring, ReconfigureAfterSetPresetKeepsThatPresetsApparentInertia) {
+  Wrench estimate = Wrench::Zero();
+  estimate[0] = 1.0;
+  // Alternate presets, so that whichever multipliers the server holds, one switch differs from them.
+  const std::pair<const char*, double> presets[] = {{"rope_pull_5", 5.0}, {"rope_pull_1", 0.25}, {"rope_pull_5", 5.0}};
+  for (const auto& [name, m_x] : presets) {
+    SetPreset::Response res;
+    dynamic_reconfigure::Config reply;
+    ASSERT_TRUE(setPreset(name, &res) && res.success) << res.message;
+    ASSERT_TRUE(reconfigure("stiffness_translational_n_m", kStiffness_n_m, &reply));
+    EXPECT_EQ(findDouble(reply, "m_x"), std::optional<double>(m_x)) << name;
+    Wrench expected = g_h->hover();
+    expected[0] = 1.0 / m_x - 1.0;
+    expectWrench(g_h->step(kReference_W, Quaternion::Identity(), estimate), expected, 1e-9,
+                 std::string(name) + " after an accepted reconfigure");
+  }
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "rostest_impedance_controller");
+  ros::NodeHandle nh;
+  omav_inspection::g_h = std::make_unique<omav_inspection::ControllerHarness>();
+  if (!omav_inspection::g_h->connect()) {
+    ADD_FAILURE() << "impedance_controller nodelet did not come up";
+    return 1;
+  }
+  const int result = RUN_ALL_TESTS();
+  omav_inspection::g_h.reset();
+  return result;
+}

@@ -1,0 +1,319 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Wiring of the wrench estimator nodelet. The test node plays the plant (odometry, at rest, stamps 4 ms apart
+// from 100 s) and the allocator (wrench_applied of each sample, read by the estimator with the next one), and
+// mirrors every accepted sample into a core WrenchEstimator to know the exact answer. It checks:
+//   - one wrench_estimate per odometry sample, with its stamp, in base_link; ~0 at hover;
+//   - a constant external force (+5 N along x_b) is found as the first-order rise of Eq. (3);
+//   - NaN and mis-framed odometry are dropped (no estimate, dropped_odometry + 2), the estimate continues;
+//   - ~reset zeroes the estimate; a stamp 1 s back restarts it (time_resets + 1).
+// The TESTs share one nodelet and run in the order written; each starts its own phase with a 1 s gap in the
+// stamps (> max_dt_s), which restarts the observer from zero.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/wrench_estimator.h"
+
+namespace omav_inspection {
+namespace {
+
+constexpr std::int64_t kStart_ns = 100'000'000'000;  // first odometry stamp: 100 s
+constexpr std::int64_t kSample_ns = 4'000'000;       // 250 Hz
+constexpr double kSample_s = 0.004;
+constexpr double kExternalForce_n = 5.0;             // [N] along +x_b
+
+ros::Time stampOf(std::int64_t ns) {
+  ros::Time t;
+  t.fromNSec(static_cast<std::uint64_t>(ns));
+  return t;
+}
+
+Wrench toWrench(const geometry_msgs::Wrench& m) {
+  Wrench w;
+  w << m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z;
+  return w;
+}
+
+class EstimatorHarness {
+ public:
+  EstimatorHarness() {
+    ros::NodeHandle pnh("~");
+    std::string vehicle_path, controller_path;
+    if (!pnh.getParam("vehicle_config", vehicle_path) || !pnh.getParam("controller_config", controller_path))
+      throw std::invalid_argument("~vehicle_config and ~controller_config are required");
+    vehicle_ = loadVehicleModel(vehicle_path);
+    core_ = std::make_unique<WrenchEstimator>(
+        vehicle_, wrenchEstimatorParamsFromYaml(YAML::LoadFile(controller_path)["wrench_estimator"]));
+    hover_ << 0.0, 0.0, vehicle_.mass_kg * vehicle_.gravity_m_s2, 0.0, 0.0, 0.0;
+    applied_now_ = hover_;
+    odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    applied_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 10);
+    estimate_sub_ = nh_.subscribe("wrench_estimate", 100, &EstimatorHarness::onEstimate, this);
+    diag_sub_ = nh_.subscribe("/diagnostics", 100, &EstimatorHarness::onDiagnostics, this);
+  }
+
+  bool connect() {
+    const bool up = waitFor([&] {
+      return odometry_pub_.getNumSubscribers() > 0 && applied_pub_.getNumSubscribers() > 0 &&
+             estimate_sub_.getNumPublishers() > 0;
+    }, 20.0);
+    ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
+    return up && ros::service::waitForService("wrench_estimator/reset", ros::Duration(10.0));
+  }
+
+  template <typename Pred>
+  bool waitFor(Pred pred, double timeout_s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      ros::spinOnce();
+      if (pred()) return true;
+      ros::WallDuration(0.001).sleep();
+    }
+    return pred();
+  }
+
+  // One sample at rest (or with twist v, attitude q): first the allocator's wrench_applied stamped t_k (what
+  // the estimator integrates with sample k+1; sent a round trip early so it is there in time), then the
+  // odometry t_k; returns the estimate stamped t_k. The reference core sees the same inputs.
+  std::optional<geometry_msgs::WrenchStamped> step(const Twist& v = Twist::Zero(),
+                                                   const Quaternion& q = Quaternion::Identity()) {
+    const std::int64_t t_ns = next_ns_;
+    publishApplied(t_ns, applied_now_);
+    const auto prev = applied_sent_.find(last_ns_);
+    core_->update(stampOf(t_ns).toSec(), q, v, prev != applied_sent_.end() ? prev->second : Wrench::Zero());
+    estimates_.erase(t_ns);  // after a jump back a stamp may come again
+    publishOdometry(t_ns, v, q, "base_link");
+    ++odometry_sent_;
+    last_ns_ = t_ns;
+    next_ns_ = t_ns + kSample_ns;
+    if (!waitFor([&] { return estimates_.count(t_ns) > 0; }, 3.0)) return std::nullopt;
+    return estimates_.at(t_ns);
+  }
+
+  // The next sample comes dt_ns after the last one (negative: time goes backwards).
+  void jump(std::int64_t dt_ns) { next_ns_ = last_ns_ + dt_ns; }
+
+  // A new phase: a 1 s gap (> max_dt_s) restarts the observer; this sample's estimate is zero.
+  std::optional<geometry_msgs::WrenchStamped> restart() {
+    if (last_ns_ > 0) jump(1'000'000'000);
+    return step();
+  }
+
+  void publishOdometry(std::int64_t t_ns, const Twist& v, const Quaternion& q, const std::string& child) {
+    nav_msgs::Odometry m;
+    m.header.stamp = stampOf(t_ns);
+    m.header.frame_id = "world";
+    m.child_frame_id = child;
+    m.pose.pose.position.z = 1.0;
+    m.pose.pose.orientation.w = q.w();
+    m.pose.pose.orientation.x = q.x();
+    m.pose.pose.orientation.y = q.y();
+    m.pose.pose.orientation.z = q.z();
+    m.twist.twist.linear.x = v[0];
+    m.twist.twist.linear.y = v[1];
+    m.twist.twist.linear.z = v[2];
+    m.twist.twist.angular.x = v[3];
+    m.twist.twist.angular.y = v[4];
+    m.twist.twist.angular.z = v[5];
+    odometry_pub_.publish(m);
+  }
+
+  void publishApplied(std::int64_t t_ns, const Wrench& w) {
+    geometry_msgs::WrenchStamped m;
+    m.header.stamp = stampOf(t_ns);
+    m.header.frame_id = "base_link";
+    m.wrench.force.x = w[0];
+    m.wrench.force.y = w[1];
+    m.wrench.force.z = w[2];
+    m.wrench.torque.x = w[3];
+    m.wrench.torque.y = w[4];
+    m.wrench.torque.z = w[5];
+    applied_pub_.publish(m);
+    applied_sent_[t_ns] = w;
+  }
+
+  // A diagnostics value from a snapshot taken after everything sent so far was handled: two new snapshots
+  // (the first may have been in flight). -1 if none came.
+  long freshDiagnostic(const std::string& key) {
+    const int count = diag_count_;
+    waitFor([&] { return diag_count_ >= count + 2; }, 3.0);
+    const auto it = diag_.find(key);
+    return it == diag_.end() ? -1 : it->second;
+  }
+
+  void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    estimates_[static_cast<std::int64_t>(m->header.stamp.toNSec())] = *m;
+    ++estimate_count_;
+  }
+
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    for (const auto& s : m->status) {
+      if (s.name.find("wrench_estimator") == std::string::npos) continue;
+      for (const auto& kv : s.values) diag_[kv.key] = std::stol(kv.value);
+      ++diag_count_;
+    }
+  }
+
+  ros::NodeHandle nh_;
+  VehicleModel vehicle_;
+  std::unique_ptr<WrenchEstimator> core_;  // the answer: the same core fed the same samples
+  Wrench hover_ = Wrench::Zero();          // [0 0 m g 0 0 0]: cancels the estimator's gravity term at rest
+  Wrench applied_now_ = Wrench::Zero();    // what the "allocator" reports for the coming samples
+  ros::Publisher odometry_pub_, applied_pub_;
+  ros::Subscriber estimate_sub_, diag_sub_;
+  std::map<std::int64_t, Wrench> applied_sent_;
+  std::map<std::int64_t, geometry_msgs::WrenchStamped> estimates_;
+  std::map<std::string, long> diag_;
+  std::int64_t next_ns_ = kStart_ns, last_ns_ = 0;
+  int estimate_count_ = 0, odometry_sent_ = 0, diag_count_ = 0;
+};
+
+std::unique_ptr<EstimatorHarness> g_h;
+
+// An external +5 N along x_b with the vehicle at rest: the allocator reports hover minus (5, 0, 0), since
+// M v_dot = 0 = tau_a + tau_e - g gives tau_e = g - tau_a.
+Wrench pushedHover() {
+  Wrench w = g_h->hover_;
+  w[0] -= kExternalForce_n;
+  return w;
+}
+
+// Eq. (3) by forward Euler, K_I = 1: the estimate n samples after the restart sample.
+double firstOrderRise(int n) { return kExternalForce_n * (1.0 - std::pow(1.0 - 1.0 * kSample_s, n)); }
+
+void expectEstimate(const std::optional<geometry_msgs::WrenchStamped>& e, const Wrench& expected, double tol,
+                    const std::string& what) {
+  ASSERT_TRUE(e.has_value()) << what << ": no wrench_estimate";
+  const Wrench w = toWrench(e->wrench);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(w[i], expected[i], tol) << what << ", axis " << i;
+}
+
+TEST(WrenchEstimatorWiring, AnswersEverySampleWithItsStampAndStaysAtZeroInHover) {
+  g_h->applied_now_ = g_h->hover_;
+  const int sent_before = g_h->odometry_sent_, received_before = g_h->estimate_count_;
+  for (int k = 0; k < 50; ++k) {
+    const std::int64_t t_ns = g_h->next_ns_;
+    const auto e = k == 0 ? g_h->restart() : g_h->step();
+    ASSERT_TRUE(e.has_value()) << "no estimate for sample " << k;
+    EXPECT_EQ(e->header.stamp, stampOf(t_ns));
+    EXPECT_EQ(e->header.frame_id, "base_link");
+    expectEstimate(e, Wrench::Zero(), 1e-6, "hover sample " + std::to_string(k));
+  }
+  // Exactly one answer per sample (no duplicates arrive late).
+  ros::WallDuration(0.2).sleep();
+  ros::spinOnce();
+  EXPECT_EQ(g_h->estimate_count_ - received_before, g_h->odometry_sent_ - sent_before);
+  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), 0) << "a wrench_applied did not reach the estimator in time";
+}
+
+TEST(WrenchEstimatorWiring, FindsAConstantExternalForceAsTheFirstOrderRiseOfEq3) {
+  g_h->applied_now_ = pushedHover();
+  expectEstimate(g_h->restart(), Wrench::Zero(), 1e-9, "restart sample");
+  std::optional<geometry_msgs::WrenchStamped> e;
+  for (int n = 1; n <= 250; ++n) {
+    e = g_h->step();
+    ASSERT_TRUE(e.has_value()) << "no estimate " << n << " samples after the restart";
+  }
+  const double expected_x = firstOrderRise(250);  // 5 (1 - 0.996^250) = 3.16 N after 1 s at K_I = 1
+  const Wrench w = toWrench(e->wrench);
+  EXPECT_NEAR(w[0], expected_x, 0.02 * expected_x);
+  for (int i = 1; i < 6; ++i) EXPECT_NEAR(w[i], 0.0, 1e-6) << "axis " << i;
+  expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "vs the core");
+}
+
+TEST(WrenchEstimatorWiring, DropsNanAndMisframedOdometryAndContinuesUnchanged) {
+  g_h->applied_now_ = pushedHover();
+  ASSERT_TRUE(g_h->restart().has_value());
+  for (int n = 1; n <= 50; ++n) ASSERT_TRUE(g_h->step().has_value());
+  const long dropped_before = g_h->freshDiagnostic("dropped_odometry");
+  ASSERT_GE(dropped_before, 0) << "no diagnostics from the estimator";
+
+  // Two bad messages carrying the next sample's stamp: neither may be answered nor touch the observer.
+  const int received_before = g_h->estimate_count_;
+  Twist nan_twist = Twist::Zero();
+  nan_twist[4] = std::numeric_limits<double>::quiet_NaN();
+  g_h->publishOdometry(g_h->next_ns_, nan_twist, Quaternion::Identity(), "base_link");
+  g_h->publishOdometry(g_h->next_ns_, Twist::Zero(), Quaternion::Identity(), "tool");
+  EXPECT_FALSE(g_h->waitFor([&] { return g_h->estimate_count_ > received_before; }, 0.5))
+      << "a NaN or mis-framed odometry message was answered";
+  EXPECT_TRUE(g_h->waitFor([&] { return g_h->diag_["dropped_odometry"] >= dropped_before + 2; }, 3.0));
+  EXPECT_EQ(g_h->freshDiagnostic("dropped_odometry"), dropped_before + 2);
+
+  // The same stamp, valid: the rise continues as if nothing had come in between.
+  const auto e = g_h->step();
+  expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "after the dropped messages, vs the core");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NEAR(e->wrench.force.x, firstOrderRise(51), 1e-6);
+}
+
+TEST(WrenchEstimatorWiring, ResetServiceZeroesTheEstimateOnTheNextSample) {
+  g_h->applied_now_ = pushedHover();
+  ASSERT_TRUE(g_h->restart().has_value());
+  std::optional<geometry_msgs::WrenchStamped> e;
+  for (int n = 1; n <= 50; ++n) e = g_h->step();
+  ASSERT_TRUE(e.has_value());
+  ASSERT_GT(e->wrench.force.x, 0.5) << "nothing to reset";
+
+  std_srvs::Trigger srv;
+  ASSERT_TRUE(ros::service::call("wrench_estimator/reset", srv));
+  EXPECT_TRUE(srv.response.success);
+  g_h->core_->reset();
+  expectEstimate(g_h->step(), Wrench::Zero(), 1e-12, "first sample after ~reset");
+  // ... and it integrates again from there.
+  e = g_h->step();
+  expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "second sample after ~reset, vs the core");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NEAR(e->wrench.force.x, firstOrderRise(1), 1e-9);
+}
+
+TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
+  g_h->applied_now_ = pushedHover();
+  ASSERT_TRUE(g_h->restart().has_value());
+  std::optional<geometry_msgs::WrenchStamped> e;
+  for (int n = 1; n <= 50; ++n) e = g_h->step();
+  ASSERT_TRUE(e.has_value());
+  ASSERT_GT(e->wrench.force.x, 0.5);
+  const long resets_before = g_h->freshDiagnostic("time_resets");
+  ASSERT_GE(resets_before, 0);
+
+  g_h->jump(-1'000'000'000);  // a bag loop: the next stamp is 1 s before the last one
+  const std::int64_t t_ns = g_h->next_ns_;
+  e = g_h->step();
+  expectEstimate(e, Wrench::Zero(), 1e-12, "first sample after time went backwards");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->header.stamp, stampOf(t_ns));
+  EXPECT_EQ(g_h->freshDiagnostic("time_resets"), resets_before + 1);
+  e = g_h->step();
+  expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "second sample after the jump back, vs the core");
+  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), 0);
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "rostest_wrench_estimator");
+  ros::NodeHandle nh;
+  omav_inspection::g_h = std::make_unique<omav_inspection::EstimatorHarness>();
+  if (!omav_inspection::g_h->connect()) {
+    ADD_FAILURE() << "wrench_estimator nodelet did not come up";
+    return 1;
+  }
+  const int result = RUN_ALL_TESTS();
+  omav_inspection::g_h.reset();
+  return result;
+}
