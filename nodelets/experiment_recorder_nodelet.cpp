@@ -37,7 +37,7 @@ class ExperimentRecording {
     pnh.getParam("presets_config", presets_config);
     spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
     preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
-    gains_ = impedanceControllerParamsFromYaml(YAML::LoadFile(controller_config)["impedance_controller"]);
+    gains_ = impedanceControllerParamsFromYaml(loadYamlFile(controller_config, "controller config")["impedance_controller"]);
     controller_ = std::make_unique<ImpedanceController>(vehicle_, gains_, preset_);
     recorder_ = std::make_unique<ExperimentRecorder>(spec_, static_cast<std::size_t>(spec_.duration_s * 260.0));
     reference_q_ = Quaternion(Eigen::AngleAxisd(spec_.reference_yaw_rad, Vector3::UnitZ()));

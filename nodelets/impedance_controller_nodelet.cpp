@@ -69,7 +69,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       throw std::invalid_argument("~failsafe_thrust_fraction must be in (0, 1)");
     presets_ = loadImpedancePresets(presets);
     controller_ = std::make_unique<ImpedanceController>(
-        vehicle_, impedanceControllerParamsFromYaml(YAML::LoadFile(config)["impedance_controller"]),
+        vehicle_, impedanceControllerParamsFromYaml(loadYamlFile(config, "controller config")["impedance_controller"]),
         selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
   }
 

@@ -78,7 +78,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if (!(lockstep_timeout_s_ > 0.0)) throw std::invalid_argument("~lockstep_timeout_s must be > 0");
     lockstep_ = (mode == "lockstep");
 
-    YAML::Node plant_yaml = YAML::LoadFile(plant_config);
+    YAML::Node plant_yaml = loadYamlFile(plant_config, "plant config");
     if (!experiment.empty()) {
       const std::string overrides = experimentPlantOverrides(experiment, experiments_dir);
       if (!overrides.empty()) mergeYamlInto(plant_yaml, YAML::Load(overrides));

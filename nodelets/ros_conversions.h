@@ -11,6 +11,7 @@
 
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/experiment.h"
+#include "omav_inspection/yaml_file.h"
 #include "omav_inspection/types.h"
 #include "omav_inspection/vehicle_model.h"
 

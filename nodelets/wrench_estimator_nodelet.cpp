@@ -29,7 +29,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       std::string config;
       if (!pnh.getParam("controller_config", config))
         throw std::invalid_argument("parameter ~controller_config (path to controller.yaml) is missing");
-      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(YAML::LoadFile(config)["wrench_estimator"]));
+      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(loadYamlFile(config, "controller config")["wrench_estimator"]));
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
       return;

@@ -18,6 +18,7 @@ PACKAGES=(
   libdiagnostic-updater-dev libactionlib-dev python3-actionlib ros-robot-state-publisher liburdf-dev
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libmujoco-dev
   python3-yaml python3-numpy
+  rviz xvfb
 )
 
 missing=()

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/experiment.h"
+#include "omav_inspection/yaml_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -11,14 +12,6 @@ namespace omav_inspection {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-YAML::Node loadFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("experiment: cannot read '" + path + "': " + e.what());
-  }
-}
 
 template <typename T>
 T required(const YAML::Node& node, const std::string& key, const std::string& where) {
@@ -46,7 +39,7 @@ std::string resolveConfigPath(const std::string& name_or_path, const std::string
 ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string& experiments_dir,
                               double tool_length_m) {
   const std::string path = resolveConfigPath(name_or_path, experiments_dir);
-  const YAML::Node root = loadFile(path);
+  const YAML::Node root = loadYamlFile(path, "experiment");
   ExperimentSpec e;
   e.name = required<std::string>(root, "name", path);
   e.description = root["description"] ? root["description"].as<std::string>() : "";
@@ -107,7 +100,7 @@ void mergeYamlInto(YAML::Node base, const YAML::Node& overlay) {
 }
 
 std::string experimentPlantOverrides(const std::string& name_or_path, const std::string& experiments_dir) {
-  const YAML::Node root = loadFile(resolveConfigPath(name_or_path, experiments_dir));
+  const YAML::Node root = loadYamlFile(resolveConfigPath(name_or_path, experiments_dir), "experiment");
   if (!root["plant"]) return "";
   YAML::Emitter out;
   out << root["plant"];

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/impedance_presets.h"
+#include "omav_inspection/yaml_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -96,13 +97,7 @@ ImpedancePresetMap impedancePresetsFromYaml(const YAML::Node& root) {
 }
 
 ImpedancePresetMap loadImpedancePresets(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("impedance presets: cannot read '" + path + "': " + e.what());
-  }
-  return impedancePresetsFromYaml(root);
+  return impedancePresetsFromYaml(loadYamlFile(path, "impedance presets"));
 }
 
 ImpedancePreset selectPreset(const ImpedancePresetMap& presets, const std::string& name,

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/plant_params.h"
+#include "omav_inspection/yaml_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -228,13 +229,7 @@ PlantParams plantParamsFromYaml(const YAML::Node& node) {
 }
 
 PlantParams loadPlantParams(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("plant params: cannot read '" + path + "': " + e.what());
-  }
-  return plantParamsFromYaml(root);
+  return plantParamsFromYaml(loadYamlFile(path, "plant params"));
 }
 
 }  // namespace omav_inspection

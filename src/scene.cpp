@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/scene.h"
+#include "omav_inspection/yaml_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -157,13 +158,7 @@ Scene sceneFromYaml(const YAML::Node& node) {
 }
 
 Scene loadScene(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("scene: cannot read '" + path + "': " + e.what());
-  }
-  return sceneFromYaml(root);
+  return sceneFromYaml(loadYamlFile(path, "scene"));
 }
 
 }  // namespace omav_inspection

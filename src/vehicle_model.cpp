@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/yaml_file.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -231,13 +232,7 @@ VehicleModel vehicleModelFromYaml(const YAML::Node& node) {
 }
 
 VehicleModel loadVehicleModel(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("vehicle model: cannot read '" + path + "': " + e.what());
-  }
-  return vehicleModelFromYaml(root);
+  return vehicleModelFromYaml(loadYamlFile(path, "vehicle model"));
 }
 
 }  // namespace omav_inspection
