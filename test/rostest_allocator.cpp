@@ -13,6 +13,7 @@
 
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/allocation.h"
+#include "ros_test_helpers.h"
 
 namespace omav_inspection {
 namespace {
@@ -33,13 +34,7 @@ class AllocatorWiring : public ::testing::Test {
 
   template <typename Pred>
   bool waitFor(Pred pred, double timeout_s) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      if (pred()) return true;
-      ros::WallDuration(0.005).sleep();
-    }
-    return pred();
+    return test::waitFor(pred, timeout_s);
   }
 
   void publish(const Wrench& w, const ros::Time& stamp, const std::string& frame = "base_link") {

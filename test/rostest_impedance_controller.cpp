@@ -27,7 +27,9 @@
 #include <string>
 #include <utility>
 
+#include "../nodelets/ros_conversions.h"  // toWrench / toMsg, as the nodelets convert
 #include "omav_inspection/SetPreset.h"
+#include "ros_test_helpers.h"
 #include "omav_inspection/types.h"
 #include "omav_inspection/vehicle_model.h"
 
@@ -45,22 +47,6 @@ ros::Time stampOf(std::int64_t ns) {
   return t;
 }
 
-Wrench toWrench(const geometry_msgs::Wrench& m) {
-  Wrench w;
-  w << m.force.x, m.force.y, m.force.z, m.torque.x, m.torque.y, m.torque.z;
-  return w;
-}
-
-geometry_msgs::Wrench toMsg(const Wrench& w) {
-  geometry_msgs::Wrench m;
-  m.force.x = w[0];
-  m.force.y = w[1];
-  m.force.z = w[2];
-  m.torque.x = w[3];
-  m.torque.y = w[4];
-  m.torque.z = w[5];
-  return m;
-}
 
 struct Diagnostics {
   int level = -1;
@@ -112,13 +98,7 @@ class ControllerHarness {
 
   template <typename Pred>
   bool waitFor(Pred pred, double timeout_s) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      if (pred()) return true;
-      ros::WallDuration(0.001).sleep();
-    }
-    return pred();
+    return test::waitFor(pred, timeout_s);
   }
 
   // One sample 4 ms after the last: /clock (unless told not to), odometry and estimate with that stamp; the

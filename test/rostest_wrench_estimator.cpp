@@ -26,6 +26,7 @@
 
 #include "omav_inspection/vehicle_model.h"
 #include "omav_inspection/wrench_estimator.h"
+#include "ros_test_helpers.h"
 
 namespace omav_inspection {
 namespace {
@@ -76,13 +77,7 @@ class EstimatorHarness {
 
   template <typename Pred>
   bool waitFor(Pred pred, double timeout_s) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      if (pred()) return true;
-      ros::WallDuration(0.001).sleep();
-    }
-    return pred();
+    return test::waitFor(pred, timeout_s);
   }
 
   // One sample at rest (or with twist v, attitude q): first the allocator's wrench_applied stamped t_k (what
