@@ -85,7 +85,8 @@ void Allocator::reset(const TiltAngles& tilt_rad) {
 
 double Allocator::unwrapNearest(double target, double current) const {
   const double diff = target - current;
-  double candidate = current + (diff - kTwoPi * std::nearbyint(diff / kTwoPi));  // nearest equivalent
+  double candidate = target;
+  if (std::abs(diff) > 0.5 * kTwoPi) candidate = current + (diff - kTwoPi * std::nearbyint(diff / kTwoPi));
   if (candidate > vehicle_.tilt_max_rad) candidate -= kTwoPi;
   if (candidate < vehicle_.tilt_min_rad) candidate += kTwoPi;
   return candidate;
@@ -131,6 +132,7 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
   const double max_step = (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s)
                                                                       : kTwoPi * 4.0;
   const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
+  GroupVector u_achieved;
   for (int g = 0; g < kNumGroups; ++g) {
     const double vertical = u[2 * g];
     const double lateral = u[2 * g + 1];
@@ -148,8 +150,9 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
       tilt += step;
     }
     if (on_target) {  // the axis is the requested direction: no trigonometry needed
-      cos_tilt = vertical / magnitude;
-      sin_tilt = lateral / magnitude;
+      const double inverse_magnitude = 1.0 / magnitude;
+      cos_tilt = vertical * inverse_magnitude;
+      sin_tilt = lateral * inverse_magnitude;
     } else {
       cos_tilt = std::cos(tilt);
       sin_tilt = std::sin(tilt);
@@ -163,8 +166,13 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
     result.command.tilt_rad[g] = tilt;
     result.command.rotor_speed_rad_s[2 * g] = speed;
     result.command.rotor_speed_rad_s[2 * g + 1] = speed;
-    result.achieved_B += forward_.groupWrench(g, cos_tilt, sin_tilt, speed * speed, speed * speed);
+    const double thrust = kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2 * speed * speed;
+    u_achieved[2 * g] = thrust * cos_tilt;
+    u_achieved[2 * g + 1] = thrust * sin_tilt;
   }
+  // Both rotors of a group get the same speed and counter-rotate (validated), so their drag torques cancel and
+  // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested).
+  result.achieved_B = A_ * u_achieved;
   return result;
 }
 

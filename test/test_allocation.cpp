@@ -149,6 +149,8 @@ TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
       w = wrench(1.0, 0.0, 46.5975 * std::cos(M_PI * (k - 4000) / 2000.0), 0, 0, 0);
     }
     const AllocationResult r = alloc.allocate(w, dt);
+    // What the allocator reports as achieved is the forward model of what it commands (lagging tilts, clamps).
+    ASSERT_TRUE(near(r.achieved_B, forwardWrench(v, r.command), 1e-9)) << "step " << k;
     for (int g = 0; g < kNumGroups; ++g) {
       ASSERT_LE(std::abs(r.command.tilt_rad[g] - previous[g]), max_step) << "step " << k << " group " << g;
       ASSERT_GE(r.command.tilt_rad[g], v.tilt_min_rad);
