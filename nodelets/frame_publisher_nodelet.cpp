@@ -45,19 +45,11 @@ class FramePublisherNodelet : public nodelet::Nodelet {
   }
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
-    const auto& p = msg->pose.pose;
-    if (!std::isfinite(p.position.x + p.position.y + p.position.z + p.orientation.w + p.orientation.x +
-                       p.orientation.y + p.orientation.z) ||
-        msg->header.stamp == last_stamp_)
-      return;
+    OdometryState s;
+    if (!fromMsg(*msg, &s) || msg->header.stamp == last_stamp_) return;
     last_stamp_ = msg->header.stamp;
-    geometry_msgs::TransformStamped t;
+    geometry_msgs::TransformStamped t = fixed(msg->child_frame_id, s.p_W, s.q_WB);
     t.header = msg->header;
-    t.child_frame_id = msg->child_frame_id;
-    t.transform.translation.x = p.position.x;
-    t.transform.translation.y = p.position.y;
-    t.transform.translation.z = p.position.z;
-    t.transform.rotation = p.orientation;
     broadcaster_->sendTransform(t);
   }
 

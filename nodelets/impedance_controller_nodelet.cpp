@@ -74,16 +74,13 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   }
 
   static bool parseOdometry(const nav_msgs::Odometry& m, ControlState* s) {
-    const auto& p = m.pose.pose;
-    s->p_W = Vector3(p.position.x, p.position.y, p.position.z);
-    s->q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-    s->v_B = Vector3(m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z);
-    s->omega_B = Vector3(m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z);
-    const double qn = s->q_WB.norm();
-    if (!s->p_W.allFinite() || !s->v_B.allFinite() || !s->omega_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
-      return false;
-    s->q_WB.normalize();
-    return m.child_frame_id == "base_link";
+    OdometryState o;
+    if (!fromMsg(m, &o)) return false;
+    s->p_W = o.p_W;
+    s->q_WB = o.q_WB;
+    s->v_B = o.v_B.head<3>();
+    s->omega_B = o.v_B.tail<3>();
+    return true;
   }
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {

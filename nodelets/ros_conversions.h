@@ -39,6 +39,28 @@ inline void toMsg(const ActuatorState& s, Actuators* m) {
   m->angular_velocities.assign(s.rotor_speed_rad_s.data(), s.rotor_speed_rad_s.data() + kNumRotors);
 }
 
+// Odometry as the stack uses it: world pose of base_link and its body-frame twist [v_B; omega_B].
+struct OdometryState {
+  Vector3 p_W = Vector3::Zero();
+  Quaternion q_WB = Quaternion::Identity();  // normalised
+  Twist v_B = Twist::Zero();
+};
+
+// False unless the pose and twist are finite, the child frame is base_link and the quaternion is not
+// degenerate (it is normalised here). The world frame is not checked: a VI estimator names its own.
+inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
+  const auto& p = m.pose.pose;
+  const auto& t = m.twist.twist;
+  s->p_W = Vector3(p.position.x, p.position.y, p.position.z);
+  s->q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+  s->v_B << t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z;
+  const double qn = s->q_WB.norm();
+  if (m.child_frame_id != "base_link" || !s->p_W.allFinite() || !s->v_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
+    return false;
+  s->q_WB.normalize();
+  return true;
+}
+
 // False (and the reason) unless the message has 6 finite angles and 12 finite, non-negative speeds.
 inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
   if (m.angles.size() != static_cast<size_t>(kNumGroups) ||

@@ -66,13 +66,10 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
     if (!initialized_) return;
-    const auto& p = msg->pose.pose;
-    const Quaternion q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-    Twist v;
-    v << msg->twist.twist.linear.x, msg->twist.twist.linear.y, msg->twist.twist.linear.z, msg->twist.twist.angular.x,
-        msg->twist.twist.angular.y, msg->twist.twist.angular.z;
+    OdometryState odometry;
+    const bool valid = fromMsg(*msg, &odometry);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (msg->child_frame_id != "base_link" || !v.allFinite() || !q.coeffs().allFinite()) {
+    if (!valid) {
       ++dropped_odometry_;
       NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed odometry message");
       return;
@@ -94,7 +91,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       estimator_->reset();
     }
     last_stamp_ = msg->header.stamp;
-    if (!estimator_->update(msg->header.stamp.toSec(), q, v, applied)) {
+    if (!estimator_->update(msg->header.stamp.toSec(), odometry.q_WB, odometry.v_B, applied)) {
       ++dropped_odometry_;
       return;
     }
