@@ -46,7 +46,11 @@ class FramePublisherNodelet : public nodelet::Nodelet {
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
     OdometryState s;
-    if (!fromMsg(*msg, &s) || msg->header.stamp == last_stamp_) return;
+    if (!fromMsg(*msg, &s)) {
+      NODELET_WARN_THROTTLE(1.0, "frame_publisher: dropped a non-finite or mis-framed odometry message (no tf)");
+      return;
+    }
+    if (msg->header.stamp == last_stamp_) return;  // a re-published sample: tf has it already
     last_stamp_ = msg->header.stamp;
     geometry_msgs::TransformStamped t = fixed(msg->child_frame_id, s.p_W, s.q_WB);
     t.header = msg->header;
