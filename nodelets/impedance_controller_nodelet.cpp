@@ -58,9 +58,13 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     std::string experiment, experiments_dir;
     pnh.param<std::string>("experiment", experiment, "");
     pnh.param<std::string>("experiments_dir", experiments_dir, ".");
-    if (!experiment.empty())  // an experiment names its preset
-      preset = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m).preset;
-    else if (!pnh.getParam("preset", preset))
+    if (!experiment.empty()) {  // an experiment names its preset and the pose to hold from the first sample
+      const ExperimentSpec spec = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
+      preset = spec.preset;
+      reference_.p_W = spec.reference_position_W;
+      reference_.q_WB = Quaternion(Eigen::AngleAxisd(spec.reference_yaw_rad, Vector3::UnitZ()));
+      have_reference_ = true;  // deterministic: no race with the recorder's command/pose
+    } else if (!pnh.getParam("preset", preset))
       throw std::invalid_argument("parameter ~preset (a Table III row) is missing");
     pnh.param("odometry_timeout_s", odometry_timeout_s_, 0.1);
     pnh.param("failsafe_thrust_fraction", failsafe_thrust_fraction_, 0.9);

@@ -26,12 +26,15 @@ class PlantPublishers {
   }
 
   // Ground truth first, then the measured odometry: a recorder keyed on odometry finds the truth already there.
+  // A repeated stamp (the start-up re-publishes its first sample) repeats the same measurement: measuring
+  // again would advance the noise by a timing-dependent number of draws and break run-to-run determinism.
   void publishState(PlantSim& sim, const ros::Time& stamp) {
     truth_odometry_pub_.publish(toOdometry(sim.groundTruth(), stamp));
     truth_external_pub_.publish(wrench(sim.externalWrench_B(), stamp, "base_link"));
     truth_contact_pub_.publish(wrench(sim.contactWrench_T(), stamp, "tool"));
     truth_disturbance_pub_.publish(wrench(sim.disturbanceWrench_B(), stamp, "base_link"));
-    odometry_pub_.publish(toOdometry(sim.measureOdometry(), stamp));
+    if (!last_odometry_ || last_odometry_->header.stamp != stamp) last_odometry_ = toOdometry(sim.measureOdometry(), stamp);
+    odometry_pub_.publish(last_odometry_);
   }
 
   int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
@@ -89,6 +92,7 @@ class PlantPublishers {
   }
 
   VehicleModel vehicle_;
+  nav_msgs::Odometry::ConstPtr last_odometry_;
   ros::Publisher odometry_pub_, truth_odometry_pub_, truth_external_pub_, truth_contact_pub_, truth_disturbance_pub_,
       tof_pub_;
 };
