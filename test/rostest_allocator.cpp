@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 
+#include "../nodelets/ros_conversions.h"  // toMsg, as the nodelets convert
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/allocation.h"
 #include "ros_test_helpers.h"
@@ -41,12 +42,7 @@ class AllocatorWiring : public ::testing::Test {
     geometry_msgs::WrenchStamped m;
     m.header.stamp = stamp;
     m.header.frame_id = frame;
-    m.wrench.force.x = w[0];
-    m.wrench.force.y = w[1];
-    m.wrench.force.z = w[2];
-    m.wrench.torque.x = w[3];
-    m.wrench.torque.y = w[4];
-    m.wrench.torque.z = w[5];
+    m.wrench = toMsg(w);
     wrench_pub_.publish(m);
   }
 

@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 
+#include "../nodelets/ros_conversions.h"  // toMsg, as the nodelets convert
 #include "omav_inspection/vehicle_model.h"
 #include "omav_inspection/wrench_estimator.h"
 #include "ros_test_helpers.h"
@@ -130,12 +131,7 @@ class EstimatorHarness {
     geometry_msgs::WrenchStamped m;
     m.header.stamp = stampOf(t_ns);
     m.header.frame_id = "base_link";
-    m.wrench.force.x = w[0];
-    m.wrench.force.y = w[1];
-    m.wrench.force.z = w[2];
-    m.wrench.torque.x = w[3];
-    m.wrench.torque.y = w[4];
-    m.wrench.torque.z = w[5];
+    m.wrench = toMsg(w);
     applied_pub_.publish(m);
     applied_sent_[t_ns] = w;
   }
