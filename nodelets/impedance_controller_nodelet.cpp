@@ -16,6 +16,7 @@
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
 #include "omav_inspection/impedance_controller.h"
+#include "reference_conversions.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -162,54 +163,29 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     publish(w, now);
   }
 
-  bool setReference(const geometry_msgs::Pose& pose, const ros::Time&, ControlReference r) {
-    r.p_W = Vector3(pose.position.x, pose.position.y, pose.position.z);
-    r.q_WB = Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z);
-    const double qn = r.q_WB.norm();
-    if (!r.p_W.allFinite() || !std::isfinite(qn) || qn < 0.5 || !r.v_W.allFinite() || !r.a_W.allFinite() ||
-        !r.omega_W.allFinite() || !r.alpha_W.allFinite()) {
-      ++dropped_reference_;
-      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite reference");
-      return false;
-    }
-    r.q_WB.normalize();
+  void setReference(bool frame_ok, bool converted, const ControlReference& r) {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!frame_ok || !converted) {
+      ++dropped_reference_;
+      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed reference (need world)");
+      return;
+    }
     reference_ = r;
     have_reference_ = true;
-    return true;
   }
 
   void onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
     if (!initialized_) return;
-    if (msg->header.frame_id != "world") {
-      ++dropped_reference_;
-      return;
-    }
-    setReference(msg->pose, msg->header.stamp, ControlReference());
+    ControlReference r;
+    const bool converted = fromMsg(msg->pose, &r);
+    setReference(msg->header.frame_id == "world", converted, r);
   }
 
   void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     if (!initialized_) return;
-    if (msg->header.frame_id != "world" || msg->points.empty() || msg->points.front().transforms.empty()) {
-      ++dropped_reference_;
-      return;
-    }
-    const auto& pt = msg->points.front();
     ControlReference r;
-    if (!pt.velocities.empty()) {
-      r.v_W = Vector3(pt.velocities[0].linear.x, pt.velocities[0].linear.y, pt.velocities[0].linear.z);
-      r.omega_W = Vector3(pt.velocities[0].angular.x, pt.velocities[0].angular.y, pt.velocities[0].angular.z);
-    }
-    if (!pt.accelerations.empty()) {
-      r.a_W = Vector3(pt.accelerations[0].linear.x, pt.accelerations[0].linear.y, pt.accelerations[0].linear.z);
-      r.alpha_W = Vector3(pt.accelerations[0].angular.x, pt.accelerations[0].angular.y, pt.accelerations[0].angular.z);
-    }
-    geometry_msgs::Pose pose;
-    pose.position.x = pt.transforms[0].translation.x;
-    pose.position.y = pt.transforms[0].translation.y;
-    pose.position.z = pt.transforms[0].translation.z;
-    pose.orientation = pt.transforms[0].rotation;
-    setReference(pose, msg->header.stamp, r);
+    const bool converted = !msg->points.empty() && fromMsg(msg->points.front(), &r);
+    setReference(msg->header.frame_id == "world", converted, r);
   }
 
   bool onSetPreset(SetPreset::Request& req, SetPreset::Response& res) {
