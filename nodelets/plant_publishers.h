@@ -63,24 +63,11 @@ class PlantPublishers {
 
  private:
   static nav_msgs::Odometry::Ptr toOdometry(const OdometrySample& s, const ros::Time& stamp) {
-    auto m = boost::make_shared<nav_msgs::Odometry>();
-    m->header.stamp = stamp;
-    m->header.frame_id = "world";
-    m->child_frame_id = "base_link";
-    m->pose.pose.position.x = s.position_W.x();
-    m->pose.pose.position.y = s.position_W.y();
-    m->pose.pose.position.z = s.position_W.z();
-    m->pose.pose.orientation.w = s.q_WB.w();
-    m->pose.pose.orientation.x = s.q_WB.x();
-    m->pose.pose.orientation.y = s.q_WB.y();
-    m->pose.pose.orientation.z = s.q_WB.z();
-    m->twist.twist.linear.x = s.velocity_B.x();
-    m->twist.twist.linear.y = s.velocity_B.y();
-    m->twist.twist.linear.z = s.velocity_B.z();
-    m->twist.twist.angular.x = s.omega_B.x();
-    m->twist.twist.angular.y = s.omega_B.y();
-    m->twist.twist.angular.z = s.omega_B.z();
-    return m;
+    OdometryState state;
+    state.p_W = s.position_W;
+    state.q_WB = s.q_WB;
+    state.v_B << s.velocity_B, s.omega_B;
+    return boost::make_shared<nav_msgs::Odometry>(toMsg(state, stamp));
   }
 
   static geometry_msgs::WrenchStamped::Ptr wrench(const Wrench& w, const ros::Time& stamp, const char* frame) {

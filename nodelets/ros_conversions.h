@@ -61,6 +61,25 @@ inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
   return true;
 }
 
+// The inverse: world pose of base_link and its body-frame twist as nav_msgs/Odometry (world -> base_link).
+inline nav_msgs::Odometry toMsg(const OdometryState& s, const ros::Time& stamp) {
+  nav_msgs::Odometry m;
+  m.header.stamp = stamp;
+  m.header.frame_id = "world";
+  m.child_frame_id = "base_link";
+  m.pose.pose.position.x = s.p_W.x();
+  m.pose.pose.position.y = s.p_W.y();
+  m.pose.pose.position.z = s.p_W.z();
+  m.pose.pose.orientation.w = s.q_WB.w();
+  m.pose.pose.orientation.x = s.q_WB.x();
+  m.pose.pose.orientation.y = s.q_WB.y();
+  m.pose.pose.orientation.z = s.q_WB.z();
+  auto& t = m.twist.twist;
+  t.linear.x = s.v_B[0], t.linear.y = s.v_B[1], t.linear.z = s.v_B[2];
+  t.angular.x = s.v_B[3], t.angular.y = s.v_B[4], t.angular.z = s.v_B[5];
+  return m;
+}
+
 // False (and the reason) unless the message has 6 finite angles and 12 finite, non-negative speeds.
 inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
   if (m.angles.size() != static_cast<size_t>(kNumGroups) ||

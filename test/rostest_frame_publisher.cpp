@@ -17,6 +17,7 @@
 #include <mutex>
 #include <vector>
 
+#include "../nodelets/ros_conversions.h"  // toMsg, as the plant builds odometry
 #include "omav_inspection/types.h"
 #include "ros_test_helpers.h"
 
@@ -65,18 +66,10 @@ class FramePublisherWiring : public ::testing::Test {
   }
 
   void publish(const Vector3& p, const Quaternion& q, const ros::Time& stamp) {
-    nav_msgs::Odometry m;
-    m.header.stamp = stamp;
-    m.header.frame_id = "world";
-    m.child_frame_id = "base_link";
-    m.pose.pose.position.x = p.x();
-    m.pose.pose.position.y = p.y();
-    m.pose.pose.position.z = p.z();
-    m.pose.pose.orientation.w = q.w();
-    m.pose.pose.orientation.x = q.x();
-    m.pose.pose.orientation.y = q.y();
-    m.pose.pose.orientation.z = q.z();
-    odometry_pub_.publish(m);
+    OdometryState state;
+    state.p_W = p;
+    state.q_WB = q;  // as given: a NaN pose must reach the nodelet unchanged
+    odometry_pub_.publish(toMsg(state, stamp));
   }
 
   // Raw /tf (the buffer itself refuses NaN, so only the wire shows whether the nodelet dropped it).

@@ -132,18 +132,10 @@ class ControllerHarness {
   }
 
   void publishOdometry(std::int64_t t_ns, const Vector3& p_W, const Quaternion& q_WB) {
-    nav_msgs::Odometry m;
-    m.header.stamp = stampOf(t_ns);
-    m.header.frame_id = "world";
-    m.child_frame_id = "base_link";
-    m.pose.pose.position.x = p_W.x();
-    m.pose.pose.position.y = p_W.y();
-    m.pose.pose.position.z = p_W.z();
-    m.pose.pose.orientation.w = q_WB.w();
-    m.pose.pose.orientation.x = q_WB.x();
-    m.pose.pose.orientation.y = q_WB.y();
-    m.pose.pose.orientation.z = q_WB.z();
-    odometry_pub_.publish(m);
+    OdometryState state;
+    state.p_W = p_W;
+    state.q_WB = q_WB;
+    odometry_pub_.publish(toMsg(state, stampOf(t_ns)));
   }
 
   void publishEstimate(std::int64_t t_ns, const Wrench& w) {

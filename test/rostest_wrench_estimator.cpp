@@ -109,21 +109,12 @@ class EstimatorHarness {
   }
 
   void publishOdometry(std::int64_t t_ns, const Twist& v, const Quaternion& q, const std::string& child) {
-    nav_msgs::Odometry m;
-    m.header.stamp = stampOf(t_ns);
-    m.header.frame_id = "world";
-    m.child_frame_id = child;
-    m.pose.pose.position.z = 1.0;
-    m.pose.pose.orientation.w = q.w();
-    m.pose.pose.orientation.x = q.x();
-    m.pose.pose.orientation.y = q.y();
-    m.pose.pose.orientation.z = q.z();
-    m.twist.twist.linear.x = v[0];
-    m.twist.twist.linear.y = v[1];
-    m.twist.twist.linear.z = v[2];
-    m.twist.twist.angular.x = v[3];
-    m.twist.twist.angular.y = v[4];
-    m.twist.twist.angular.z = v[5];
+    OdometryState state;
+    state.p_W = Vector3(0.0, 0.0, 1.0);
+    state.q_WB = q;
+    state.v_B = v;
+    nav_msgs::Odometry m = toMsg(state, stampOf(t_ns));
+    m.child_frame_id = child;  // the mis-framed case
     odometry_pub_.publish(m);
   }
 
