@@ -143,7 +143,6 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     out->header.frame_id = "base_link";
     out->wrench = toMsg(wrench_B);
     wrench_pub_.publish(out);
-    last_command_stamp_ = stamp;
   }
 
   // Stale state estimate: a controller without state cannot hold a pose. Command a slow descent — thrust
@@ -288,7 +287,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   ControlReference reference_;
   bool have_reference_ = false;
   bool failsafe_active_ = false;
-  ros::Time last_odometry_stamp_, last_command_stamp_;
+  ros::Time last_odometry_stamp_;
   double odometry_timeout_s_ = 0.1;
   double failsafe_thrust_fraction_ = 0.9;
   std::mutex mutex_;

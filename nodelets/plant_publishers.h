@@ -16,7 +16,7 @@ namespace omav_inspection {
 
 class PlantPublishers {
  public:
-  PlantPublishers(ros::NodeHandle& nh, const VehicleModel& vehicle) : vehicle_(vehicle) {
+  explicit PlantPublishers(ros::NodeHandle& nh) {
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 100);
     truth_odometry_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odometry", 100);
     truth_external_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/external_wrench", 100);
@@ -78,7 +78,6 @@ class PlantPublishers {
     return m;
   }
 
-  VehicleModel vehicle_;
   nav_msgs::Odometry::ConstPtr last_odometry_;
   ros::Publisher odometry_pub_, truth_odometry_pub_, truth_external_pub_, truth_contact_pub_, truth_disturbance_pub_,
       tof_pub_;

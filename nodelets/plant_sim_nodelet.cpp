@@ -46,7 +46,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
       return;
     }
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
-    publishers_ = std::make_unique<PlantPublishers>(nh, sim_->vehicle());
+    publishers_ = std::make_unique<PlantPublishers>(nh);
     actuators_sub_ = nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
     running_ = true;
