@@ -11,8 +11,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
-  visualization_msgs diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen rosgraph_msgs
-  dynamic_reconfigure)
+  diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -23,82 +22,95 @@ add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 
+set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_nodelets
-  CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime)
+  LIBRARIES omav_core omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+  CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime
+  DEPENDS EIGEN3 YAML_CPP mujoco)
 
-# ---- ROS-free core: one class per file in src/, headers in include/omav_inspection/ ----
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(${PROJECT_NAME}_core ${CORE_SOURCES})
-target_include_directories(${PROJECT_NAME}_core PUBLIC include)
-target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(${PROJECT_NAME}_core PUBLIC yaml-cpp mujoco::mujoco)
+# ---- libraries by heavy dependency (README.md "Layout"); one class per file, no ROS below nodelets/ ----
+# omav_core: Eigen + yaml-cpp only. What flies: types and parameters, allocation, estimation, control.
+add_library(omav_core
+  src/common/types.cpp
+  src/common/yaml_reader.cpp
+  src/common/failsafe.cpp
+  src/common/vehicle_model.cpp
+  src/common/rigid_body_dynamics.cpp
+  src/allocation/forward_model.cpp
+  src/allocation/allocator.cpp
+  src/allocation/actuator_predictor.cpp
+  src/estimation/wrench_estimator.cpp
+  src/control/impedance_presets.cpp
+  src/control/impedance_controller.cpp)
+target_include_directories(omav_core PUBLIC include)
+target_include_directories(omav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(omav_core PUBLIC yaml-cpp)
 
-# ---- nodelets: thin ROS wrappers, one per file in nodelets/ ----
-file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS nodelets/*.cpp)
-add_library(${PROJECT_NAME}_nodelets ${NODELET_SOURCES})
-target_include_directories(${PROJECT_NAME}_nodelets PUBLIC include)
-target_include_directories(${PROJECT_NAME}_nodelets SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_core ${catkin_LIBRARIES})
-add_dependencies(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg
-  ${catkin_EXPORTED_TARGETS})
+# omav_sim: + MuJoCo. The simulated machine: plant, scenes, MJCF, odometry noise, the ToF ray-caster.
+add_library(omav_sim
+  src/sim/odometry_noise.cpp
+  src/sim/tof_raycaster.cpp
+  src/sim/plant_params.cpp
+  src/sim/scene.cpp
+  src/sim/mjcf_builder.cpp
+  src/sim/plant_sim.cpp)
+target_link_libraries(omav_sim PUBLIC omav_core mujoco::mujoco)
 
-# ---- stand-alone executables (tools/), e.g. the experiment runner ----
-file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
-foreach(src ${TOOL_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_core ${catkin_LIBRARIES})
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+# omav_experiments: experiment files, metrics, checks (no MuJoCo: the plant reads its part itself).
+add_library(omav_experiments
+  src/experiments/time_series.cpp
+  src/experiments/checks.cpp
+  src/experiments/experiment.cpp
+  src/experiments/experiment_metrics.cpp
+  src/experiments/impedance_law.cpp)
+target_link_libraries(omav_experiments PUBLIC omav_core)
+
+# ---- nodelets: thin ROS wrappers, one per file. Flight nodelets link no MuJoCo and read no experiment. ----
+add_library(omav_flight_nodelets
+  nodelets/wrench_estimator_nodelet.cpp
+  nodelets/impedance_controller_nodelet.cpp
+  nodelets/allocator_nodelet.cpp
+  nodelets/frame_publisher_nodelet.cpp)
+add_library(omav_sim_nodelets
+  nodelets/plant_sim_nodelet.cpp
+  nodelets/experiment_recorder_nodelet.cpp)
+target_link_libraries(omav_flight_nodelets omav_core ${catkin_LIBRARIES})
+target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES})
+foreach(lib omav_flight_nodelets omav_sim_nodelets)
+  target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+  add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 endforeach()
 
-install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_nodelets
+# ---- stand-alone executables ----
+add_executable(experiment_runner tools/experiment_runner.cpp)
+target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(experiment_runner ${catkin_LIBRARIES})
+
+install(TARGETS omav_core omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-# ---- tests: test/test_<name>.cpp is a gtest of a core class; test/rostest_<name>.{test,cpp} a rostest ----
+# ---- tests: gtest per core class, rostest per nodelet, closed-loop scenarios (test/CMakeLists.txt) ----
 if(CATKIN_ENABLE_TESTING)
-  find_package(rostest REQUIRED)
-  file(GLOB GTEST_SOURCES CONFIGURE_DEPENDS test/test_*.cpp)
-  foreach(src ${GTEST_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    target_link_libraries(${name} ${PROJECT_NAME}_core gtest_main)
-    target_compile_definitions(${name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  endforeach()
-  file(GLOB ROSTEST_LAUNCHES CONFIGURE_DEPENDS test/rostest_*.test)
-  foreach(launch ${ROSTEST_LAUNCHES})
-    get_filename_component(name ${launch} NAME_WE)
-    add_rostest_gtest(${name} ${launch} test/${name}.cpp)
-    target_link_libraries(${name} ${PROJECT_NAME}_core ${catkin_LIBRARIES})
-    add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_nodelets)
-  endforeach()
-  # closed-loop scenarios: test/closed_loop_<experiment>.test runs that experiment file through the whole
-  # stack and the plant; one checker (test/closed_loop_check.cpp) asserts the paper's and the law's numbers.
-  catkin_add_executable_with_gtest(closed_loop_check test/closed_loop_check.cpp)
-  target_link_libraries(closed_loop_check ${PROJECT_NAME}_core ${catkin_LIBRARIES})
-  add_dependencies(closed_loop_check ${PROJECT_NAME}_nodelets experiment_runner)
-  add_dependencies(tests closed_loop_check)
-  file(GLOB CLOSED_LOOP_LAUNCHES CONFIGURE_DEPENDS test/closed_loop_*.test)
-  foreach(launch ${CLOSED_LOOP_LAUNCHES})
-    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${launch})
-    add_rostest(${rel} DEPENDENCIES closed_loop_check)
-  endforeach()
+  add_subdirectory(test)
 endif()
 
 # ---- benchmarks: bench/bench_<name>.cpp (Google Benchmark), run by `make bench`, never by ctest ----
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.cpp)
   add_custom_target(benchmarks)
-  foreach(src ${BENCH_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} EXCLUDE_FROM_ALL ${src})
-    target_link_libraries(${name} ${PROJECT_NAME}_core benchmark::benchmark)
+  function(omav_add_benchmark name)
+    add_executable(${name} EXCLUDE_FROM_ALL bench/${name}.cpp)
+    target_link_libraries(${name} ${ARGN} benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(benchmarks ${name})
-  endforeach()
+  endfunction()
+  omav_add_benchmark(bench_allocation omav_core)
+  omav_add_benchmark(bench_control omav_core)
+  omav_add_benchmark(bench_plant omav_sim)
+  omav_add_benchmark(bench_plant_lockstep omav_sim)
 endif()

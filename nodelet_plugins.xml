@@ -1,20 +1,26 @@
-<library path="lib/libomav_inspection_nodelets">
-  <class name="omav_inspection/Allocator" type="omav_inspection::AllocatorNodelet" base_class_type="nodelet::Nodelet">
-    <description>Tilt-rotor allocation: command/wrench to 12 rotor speeds and 6 tilt angles, within limits; publishes wrench_applied.</description>
-  </class>
-  <class name="omav_inspection/PlantSim" type="omav_inspection::PlantSimNodelet" base_class_type="nodelet::Nodelet">
-    <description>MuJoCo plant standing in for the hexarotor: /clock, odometry, ToF points, ground truth; lockstep or realtime.</description>
-  </class>
-  <class name="omav_inspection/WrenchEstimator" type="omav_inspection::WrenchEstimatorNodelet" base_class_type="nodelet::Nodelet">
-    <description>Momentum-based external wrench estimator (Eq. 2-3): odometry + wrench_applied to wrench_estimate.</description>
-  </class>
-  <class name="omav_inspection/ImpedanceController" type="omav_inspection::ImpedanceControllerNodelet" base_class_type="nodelet::Nodelet">
-    <description>Selective impedance controller (Eq. 4-6): odometry + wrench_estimate + reference to command/wrench.</description>
-  </class>
-  <class name="omav_inspection/FramePublisher" type="omav_inspection::FramePublisherNodelet" base_class_type="nodelet::Nodelet">
-    <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>
-  </class>
-  <class name="omav_inspection/ExperimentRecorder" type="omav_inspection::ExperimentRecorderNodelet" base_class_type="nodelet::Nodelet">
-    <description>Experiments (sim): sends the reference, records ground truth and estimates, writes results/&lt;name&gt;.yaml and .csv.</description>
-  </class>
-</library>
+<class_libraries>
+  <!-- The onboard flight stack: no MuJoCo, no experiment files. -->
+  <library path="lib/libomav_flight_nodelets">
+    <class name="omav_inspection/WrenchEstimator" type="omav_inspection::WrenchEstimatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>Momentum-based external wrench estimator (Eq. 2-3): odometry + wrench_applied to wrench_estimate.</description>
+    </class>
+    <class name="omav_inspection/ImpedanceController" type="omav_inspection::ImpedanceControllerNodelet" base_class_type="nodelet::Nodelet">
+      <description>Selective impedance controller (Eq. 4-6): odometry + wrench_estimate + reference to command/wrench.</description>
+    </class>
+    <class name="omav_inspection/Allocator" type="omav_inspection::AllocatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>Tilt-rotor allocation: command/wrench to 12 rotor speeds and 6 tilt angles, within limits; publishes wrench_applied.</description>
+    </class>
+    <class name="omav_inspection/FramePublisher" type="omav_inspection::FramePublisherNodelet" base_class_type="nodelet::Nodelet">
+      <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>
+    </class>
+  </library>
+  <!-- Simulation only: the MuJoCo plant and the experiment recorder. -->
+  <library path="lib/libomav_sim_nodelets">
+    <class name="omav_inspection/PlantSim" type="omav_inspection::PlantSimNodelet" base_class_type="nodelet::Nodelet">
+      <description>MuJoCo plant standing in for the hexarotor: /clock, odometry, ToF points, ground truth; lockstep or realtime.</description>
+    </class>
+    <class name="omav_inspection/ExperimentRecorder" type="omav_inspection::ExperimentRecorderNodelet" base_class_type="nodelet::Nodelet">
+      <description>Experiments (sim): sends the reference, records ground truth and estimates, writes results/&lt;name&gt;.yaml and .csv.</description>
+    </class>
+  </library>
+</class_libraries>

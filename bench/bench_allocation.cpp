@@ -4,7 +4,7 @@
 
 #include <Eigen/SVD>
 
-#include "omav_inspection/allocation.h"
+#include "omav_inspection/allocation/allocator.h"
 
 namespace omav_inspection {
 namespace {

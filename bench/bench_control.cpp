@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "omav_inspection/impedance_controller.h"
-#include "omav_inspection/impedance_presets.h"
-#include "omav_inspection/vehicle_model.h"
-#include "omav_inspection/wrench_estimator.h"
+#include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/estimation/wrench_estimator.h"
 
 namespace {
 

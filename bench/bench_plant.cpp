@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "omav_inspection/plant_sim.h"
-#include "omav_inspection/tof_camera.h"
+#include "omav_inspection/sim/plant_sim.h"
+#include "omav_inspection/sim/tof_raycaster.h"
 
 namespace omav_inspection {
 namespace {
@@ -48,7 +48,7 @@ void BM_TofCast(benchmark::State& state) {
   const PlantParams p = loadPlantParams(path("config/plant.yaml"));
   PlantSim sim(v, p, loadScene(path("config/scenes/whiteboard.yaml")));
   sim.reset(Vector3(0.0, 0.0, 1.2), 0.0, nominalHoverCommand(v));  // board 0.88 m from the camera
-  TofCamera camera(p.tof, p.seed + 1);
+  TofRaycaster camera(p.tof, p.seed + 1);
   Vector3 p_WC;
   Matrix3 R_WC;
   sim.tofPose_W(p_WC, R_WC);

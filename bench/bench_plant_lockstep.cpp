@@ -9,8 +9,9 @@
 #include <cmath>
 #include <string>
 
-#include "omav_inspection/allocation.h"
-#include "omav_inspection/plant_sim.h"
+#include "omav_inspection/allocation/actuator_predictor.h"
+#include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/sim/plant_sim.h"
 
 namespace omav_inspection {
 namespace {

@@ -1,6 +1,7 @@
-# Gains of the momentum wrench estimator (Eq. 2-3) and the selective impedance controller (Eq. 4-6).
-# Loaded by omav_inspection::wrenchEstimatorParamsFromYaml / impedanceControllerParamsFromYaml (one section
-# each, no ROS needed). The apparent inertia (Table III) is not here: an experiment names its preset in
+# The onboard stack: gains of the momentum wrench estimator (Eq. 2-3) and the selective impedance controller
+# (Eq. 4-6), the stale-odometry failsafe and the allocator.
+# Loaded by omav_inspection::{wrenchEstimator,impedanceController,failsafe,allocator}ParamsFromYaml (one section
+# each, no ROS needed). The apparent inertia (Table III) is not here: the `preset` parameter names a row of
 # config/impedance_presets.yaml.
 
 wrench_estimator:
@@ -26,3 +27,15 @@ impedance_controller:                        # normalised gains of Eq. (6), D~ =
                                                     # 4x below the rotor bandwidth; one gain set for every preset
   max_position_error_m: 1.0                         # [m] assumption: clamp on the position error norm; the
                                                     # attitude error is bounded by pi (rotation vector)
+
+failsafe:                                    # stale state estimate (Section "Time and determinism" of the contract)
+  odometry_timeout_s: 0.1                    # [s] assumption: 25 missed samples at 250 Hz; then the controller
+                                             # commands a slow level descent and reports ERROR
+  thrust_fraction: 0.9                       # [-] of m g along the last known world z: sinks at ~1 m/s^2
+
+allocator:
+  hold_force_n: 0.3                          # [N] assumption: below this group force the tilt direction is
+                                             # undefined (idle is 0.45 N per group): the tilt is held
+  nominal_dt_s: 0.004                        # [s] one 250 Hz sample: the tilt rate limit's step for the first
+                                             # command and after a restart
+  max_dt_s: 0.1                              # [s] a longer gap between commands counts as 0.1 s

@@ -1,8 +1,11 @@
 <launch>
   <!-- One experiment, headless, exits when done:
-       roslaunch omav_inspection experiment.launch name:=rope_pull_3 results_dir:=results
+       roslaunch omav_inspection experiment.launch name:=rope_pull_3 results_dir:=$PWD/results
        The file config/experiments/<name>.yaml (or a path) names scene, arm, preset, estimation, reference,
-       the pinned pulls and model-error overrides; results go to <results_dir>/<name>.{yaml,csv}. -->
+       the pinned pulls, model-error overrides and its checks; results go to <results_dir>/<name>.{yaml,csv}.
+       The onboard stack reads no experiment file: this launch file resolves the experiment's arm, preset and
+       initial hold pose into the stack's plain parameters (scripts/experiment_param.py, like a
+       robot_description made by a command); only the plant and the recorder read the file itself. -->
   <arg name="name"/>
   <arg name="results_dir" default="results"/>
   <arg name="seed" default="1"/>
@@ -10,20 +13,33 @@
   <arg name="publish_tof" default="false"/>   <!-- the rope pulls do not use the ToF camera -->
   <arg name="experiments_dir" default="$(find omav_inspection)/config/experiments"/>
   <arg name="required" default="true"/>        <!-- the run ends with the runner (false in rostests) -->
+  <arg name="resolve" value="$(find omav_inspection)/scripts/experiment_param.py $(arg name) $(arg experiments_dir)"/>
 
   <include file="$(find omav_inspection)/launch/sim.launch">
     <arg name="experiment" value="$(arg name)"/>
+    <arg name="preset" value=""/>             <!-- resolved below, from the experiment -->
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="publish_tof" value="$(arg publish_tof)"/>
     <arg name="min_truth_subscribers" value="1"/>  <!-- the recorder below -->
   </include>
 
+  <!-- The experiment's choices as plain parameters of the onboard nodelets (and the plant's arm). -->
+  <param name="frame_publisher/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+  <param name="wrench_estimator/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+  <param name="impedance_controller/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+  <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+  <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+  <param name="impedance_controller/preset" type="str" command="$(arg resolve) preset"/>
+  <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) reference.position_m"/>
+  <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) reference.yaw_deg"/>
+
   <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager">
     <param name="experiment" value="$(arg name)"/>
     <param name="experiments_dir" value="$(arg experiments_dir)"/>
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="vehicle_config" value="$(find omav_inspection)/config/vehicle.yaml"/>
+    <param name="arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
     <param name="controller_config" value="$(find omav_inspection)/config/controller.yaml"/>
     <param name="presets_config" value="$(find omav_inspection)/config/impedance_presets.yaml"/>
   </node>

@@ -1,19 +1,23 @@
 <launch>
-  <!-- The stack flying the MuJoCo plant, all nodelets in one manager, on the plant's /clock.
+  <!-- The stack flying the MuJoCo plant, all nodelets in one manager, on the plant's /clock:
+       stack.launch (the onboard nodelets, unchanged) plus the plant.
        roslaunch omav_inspection sim.launch scene:=whiteboard arm_pitch_deg:=90 mode:=lockstep rviz:=false -->
   <arg name="scene" default="free_flight"/>          <!-- name in config/scenes or a path -->
-  <arg name="arm_pitch_deg" default=""/>             <!-- [deg] phi_t; empty: from the experiment, else vehicle.yaml -->
+  <arg name="arm_pitch_deg" default=""/>             <!-- [deg] phi_t; empty: tool.pitch_deg of vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
+  <arg name="hold_position_m" default=""/>           <!-- [m] "[x, y, z]": pose held until a reference; empty: first odometry -->
+  <arg name="hold_yaw_deg" default="0.0"/>           <!-- [deg] -->
   <arg name="mode" default="lockstep"/>              <!-- lockstep (deterministic, as fast as the stack) | realtime -->
   <arg name="estimation" default=""/>                <!-- external | onboard; empty: plant.yaml / experiment -->
   <arg name="seed" default="1"/>                     <!-- odometry and ToF noise seed -->
   <arg name="publish_tof" default="true"/>
   <arg name="rviz" default="false"/>
-  <arg name="experiment" default=""/>                <!-- set by experiment.launch: scripted pulls, model errors -->
+  <arg name="experiment" default=""/>                <!-- plant only (set by experiment.launch): scene, pulls, model errors -->
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
   <arg name="manager" default="omav_manager"/>
   <arg name="min_truth_subscribers" default="0"/>  <!-- lockstep waits for this many ground-truth recorders -->
+  <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample -->
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
@@ -25,12 +29,13 @@
     <arg name="vehicle_config" value="$(arg vehicle_config)"/>
     <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
     <arg name="preset" value="$(arg preset)"/>
-    <arg name="experiment" value="$(arg experiment)"/>
+    <arg name="hold_position_m" value="$(arg hold_position_m)"/>
+    <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
   </include>
 
   <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager)" output="screen">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
-    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <param name="plant_config" value="$(arg plant_config)"/>
     <param name="scene" value="$(arg scene)"/>
     <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
@@ -41,6 +46,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_tof" value="$(arg publish_tof)"/>
     <param name="min_truth_subscribers" value="$(arg min_truth_subscribers)"/>
+    <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>

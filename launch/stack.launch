@@ -1,41 +1,41 @@
 <launch>
-  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator. Loaded into an existing
-       nodelet manager; sim.launch adds the plant, vehicle.launch (later) the real drivers. -->
+  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, loaded into an existing
+       nodelet manager. sim.launch adds the plant; vehicle.launch (later) the real drivers. It reads no
+       experiment file: what a run chooses arrives as plain arguments.
+       Configuration files: vehicle.yaml (what the stack believes about the vehicle), controller.yaml (gains,
+       failsafe, allocator), impedance_presets.yaml (Table III). -->
   <arg name="manager" default="omav_manager"/>
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
   <arg name="presets_config" default="$(find omav_inspection)/config/impedance_presets.yaml"/>
-  <arg name="arm_pitch_deg" default=""/>   <!-- [deg] phi_t; empty: from the experiment, else vehicle.yaml -->
-  <arg name="preset" default="rope_pull_5"/>
-  <arg name="experiment" default=""/>
-  <arg name="experiments_dir" default="$(find omav_inspection)/config/experiments"/>
+  <arg name="arm_pitch_deg" default=""/>     <!-- [deg] phi_t, the arm (hardware); empty: tool.pitch_deg of vehicle.yaml -->
+  <arg name="preset" default="rope_pull_5"/>  <!-- Table III row; empty: set by the including launch file -->
+  <arg name="hold_position_m" default=""/>   <!-- [m] "[x, y, z]" in world, held from the first sample until a
+                                                  reference arrives; empty: the first odometry pose -->
+  <arg name="hold_yaw_deg" default="0.0"/>   <!-- [deg] yaw of that hold pose (level) -->
 
   <node pkg="nodelet" type="nodelet" name="frame_publisher" args="load omav_inspection/FramePublisher $(arg manager)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
-    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
-    <param name="experiment" value="$(arg experiment)"/>
-    <param name="experiments_dir" value="$(arg experiments_dir)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="load omav_inspection/WrenchEstimator $(arg manager)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
-    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
-    <param name="experiment" value="$(arg experiment)"/>
-    <param name="experiments_dir" value="$(arg experiments_dir)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="impedance_controller" args="load omav_inspection/ImpedanceController $(arg manager)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(arg presets_config)"/>
-    <param name="preset" value="$(arg preset)"/>
-    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
-    <param name="experiment" value="$(arg experiment)"/>
-    <param name="experiments_dir" value="$(arg experiments_dir)"/>
+    <param if="$(eval arg('preset') != '')" name="preset" value="$(arg preset)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
+    <rosparam if="$(eval arg('hold_position_m') != '')" subst_value="true">
+      initial_hold: {position_m: $(arg hold_position_m), yaw_deg: $(arg hold_yaw_deg)}
+    </rosparam>
   </node>
   <node pkg="nodelet" type="nodelet" name="allocator" args="load omav_inspection/Allocator $(arg manager)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
-    <param name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="str"/>
-    <param name="experiment" value="$(arg experiment)"/>
-    <param name="experiments_dir" value="$(arg experiments_dir)"/>
+    <param name="controller_config" value="$(arg controller_config)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
 </launch>

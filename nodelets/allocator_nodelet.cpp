@@ -7,7 +7,10 @@
 #include <memory>
 #include <mutex>
 
-#include "omav_inspection/allocation.h"
+#include "omav_inspection/allocation/actuator_predictor.h"
+#include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "param_loader.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -37,16 +40,13 @@ class AllocatorNodelet : public nodelet::Nodelet {
                  vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
   }
 
+  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section).
   void loadParams(ros::NodeHandle& pnh) {
-    vehicle_ = loadVehicleFromParams(pnh);
-    Allocator::Params params;
-    pnh.param("hold_force_n", params.hold_force_n, params.hold_force_n);
-    pnh.param<std::string>("frame_id", frame_id_, "base_link");
-    pnh.param("nominal_dt_s", nominal_dt_s_, 0.004);
-    pnh.param("max_dt_s", max_dt_s_, 0.1);
-    if (!(nominal_dt_s_ > 0.0 && nominal_dt_s_ <= max_dt_s_))
-      throw std::invalid_argument("nominal_dt_s = " + std::to_string(nominal_dt_s_) + " must be in (0, max_dt_s]");
-    allocator_ = std::make_unique<Allocator>(vehicle_, params);
+    ParamLoader params(pnh);
+    const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+    vehicle_ = loadVehicle(params);
+    params_ = allocatorParamsFromYaml(loadYamlFile(config, "controller config"), config);
+    allocator_ = std::make_unique<Allocator>(vehicle_, params_);
     predictor_ = std::make_unique<ActuatorPredictor>(vehicle_);
     forward_ = std::make_unique<ForwardModel>(vehicle_);
     resetState();
@@ -71,10 +71,10 @@ class AllocatorNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(1.0, "allocator: dropped a non-finite wrench (%lu so far)", dropped_nonfinite_);
       return;
     }
-    if (msg->header.frame_id != frame_id_) {
+    if (msg->header.frame_id != kBodyFrame) {
       ++dropped_frame_;
       NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')", msg->header.frame_id.c_str(),
-                            frame_id_.c_str());
+                            kBodyFrame);
       return;
     }
     if (!last_stamp_.isZero() && msg->header.stamp == last_stamp_ && last_actuators_) {
@@ -83,15 +83,15 @@ class AllocatorNodelet : public nodelet::Nodelet {
       actuators_pub_.publish(last_actuators_);
       return;
     }
-    double dt = nominal_dt_s_;
+    double dt = params_.nominal_dt_s;
     if (!last_stamp_.isZero()) {
       dt = (msg->header.stamp - last_stamp_).toSec();
       if (dt < 0.0) {  // time went backwards (bag loop, sim restart): start over, never integrate negative dt
         ++time_resets_;
         resetState();
-        dt = nominal_dt_s_;
-      } else if (dt > max_dt_s_) {
-        dt = max_dt_s_;
+        dt = params_.nominal_dt_s;
+      } else if (dt > params_.max_dt_s) {
+        dt = params_.max_dt_s;
       }
     }
     last_stamp_ = msg->header.stamp;
@@ -104,7 +104,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
 
     auto actuators = boost::make_shared<Actuators>();
     actuators->header.stamp = msg->header.stamp;
-    actuators->header.frame_id = frame_id_;
+    actuators->header.frame_id = kBodyFrame;
     toMsg(result.command, actuators.get());
     auto applied = boost::make_shared<geometry_msgs::WrenchStamped>();
     applied->header = actuators->header;
@@ -153,9 +153,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   ros::Timer diagnostics_timer_;
   ros::Subscriber wrench_sub_;
   ros::Publisher actuators_pub_, applied_pub_, achieved_pub_;
-  std::string frame_id_;
-  double nominal_dt_s_ = 0.004;
-  double max_dt_s_ = 0.1;
+  Allocator::Params params_;
   ros::Time last_stamp_;
   Actuators::ConstPtr last_actuators_;
   geometry_msgs::WrenchStamped::ConstPtr last_applied_;

@@ -17,10 +17,14 @@
 #include <memory>
 
 #include "omav_inspection/Actuators.h"
-#include "omav_inspection/experiment_metrics.h"
-#include "omav_inspection/impedance_controller.h"
-#include "omav_inspection/impedance_presets.h"
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/experiments/experiment_metrics.h"
+#include "omav_inspection/experiments/impedance_law.h"
+#include "param_loader.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -28,23 +32,26 @@ namespace omav_inspection {
 class ExperimentRecording {
  public:
   ExperimentRecording(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    vehicle_ = loadVehicleFromParams(pnh);
-    std::string experiment, experiments_dir, controller_config, presets_config;
-    pnh.getParam("experiment", experiment);
-    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
-    pnh.param<std::string>("results_dir", results_dir_, "results");
-    pnh.getParam("controller_config", controller_config);
-    pnh.getParam("presets_config", presets_config);
+    // ~experiment, ~experiments_dir, ~results_dir, ~vehicle_config, ~arm_pitch_deg, ~controller_config,
+    // ~presets_config: the run's file and what the law of its checks is computed from.
+    ParamLoader params(pnh);
+    const std::string experiment = params.required<std::string>("experiment", "name or path of the experiment file");
+    const std::string experiments_dir = params.optional<std::string>("experiments_dir", ".");
+    results_dir_ = params.optional<std::string>("results_dir", "results");
+    const std::string controller_config = params.required<std::string>("controller_config", "path to controller.yaml");
+    const std::string presets_config = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
+    vehicle_ = loadVehicle(params);
     spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
     preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
-    gains_ = impedanceControllerParamsFromYaml(loadYamlFile(controller_config, "controller config")["impedance_controller"]);
-    controller_ = std::make_unique<ImpedanceController>(vehicle_, gains_, preset_);
+    const ImpedanceController::Params gains =
+        impedanceControllerParamsFromYaml(loadYamlFile(controller_config, "controller config"), controller_config);
+    stiffness_B_ << gains.stiffness_translational_n_m, gains.stiffness_rotational_nm_rad;
     recorder_ = std::make_unique<ExperimentRecorder>(spec_, static_cast<std::size_t>(spec_.duration_s * 260.0));
     reference_q_ = Quaternion(Eigen::AngleAxisd(spec_.reference_yaw_rad, Vector3::UnitZ()));
 
     pose_pub_ = nh.advertise<geometry_msgs::PoseStamped>("command/pose", 1, true);
     geometry_msgs::PoseStamped ref;
-    ref.header.frame_id = "world";
+    ref.header.frame_id = kWorldFrame;
     ref.pose.position.x = spec_.reference_position_W.x();
     ref.pose.position.y = spec_.reference_position_W.y();
     ref.pose.position.z = spec_.reference_position_W.z();
@@ -131,14 +138,13 @@ class ExperimentRecording {
     }
   }
 
-  // Steady state of Eq. (4) once the estimate has converged: K~ x = M~^-1 tau_e (per axis, base_link).
+  // Steady state of Eq. (4) once the estimate has converged: K~ x = M~^-1 tau_e (per axis, base_link), from
+  // the preset's and the gains' numbers (impedance_law.h), not from the controller under test.
   Vector6 lawDisplacement(const PullSpec& pull) const {
     Wrench tau_e = Wrench::Zero();
     tau_e.head<3>() = pull.force_B_n;
     tau_e.tail<3>() = vehicle_.toolTip_B().cross(pull.force_B_n);
-    Vector6 stiffness;
-    stiffness << gains_.stiffness_translational_n_m, gains_.stiffness_rotational_nm_rad;
-    return (controller_->inverseApparentInertia_B() * tau_e).cwiseQuotient(stiffness);
+    return impedanceLawDisplacement_B(preset_, stiffness_B_, vehicle_.R_BT(), tau_e);
   }
 
   void finish() {
@@ -151,7 +157,7 @@ class ExperimentRecording {
     out << YAML::BeginMap << YAML::Key << "experiment" << YAML::Value << spec_.name;
     out << YAML::Key << "preset" << YAML::Value << spec_.preset;
     out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
- out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
+    out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
     out << YAML::Key << "longest_actuator_limit_s" << YAML::Value << longest_limit_s_;
     out << YAML::Key << "max_position_error_m" << YAML::Value << metrics.max_position_error_m;
     out << YAML::Key << "max_attitude_error_rad" << YAML::Value << metrics.max_attitude_error_rad;
@@ -195,8 +201,7 @@ class ExperimentRecording {
   VehicleModel vehicle_;
   ExperimentSpec spec_;
   ImpedancePreset preset_;
-  ImpedanceController::Params gains_;
-  std::unique_ptr<ImpedanceController> controller_;
+  Vector6 stiffness_B_ = Vector6::Zero();  // K~ [N/m; N m/rad]
   std::unique_ptr<ExperimentRecorder> recorder_;
   Quaternion reference_q_;
   std::string results_dir_;

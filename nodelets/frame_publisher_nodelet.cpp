@@ -8,6 +8,7 @@
 
 #include <memory>
 
+#include "param_loader.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -18,21 +19,22 @@ class FramePublisherNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     VehicleModel vehicle;
     try {
-      vehicle = loadVehicleFromParams(getPrivateNodeHandle());
+      ParamLoader params(getPrivateNodeHandle());  // ~vehicle_config, ~arm_pitch_deg (optional)
+      vehicle = loadVehicle(params);
     } catch (const std::exception& e) {
       NODELET_FATAL("frame_publisher: refusing to start: %s", e.what());
       return;
     }
     static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
     const Quaternion q_BT(vehicle.R_BT());
-    static_broadcaster_->sendTransform({fixed("tool", vehicle.toolTip_B(), q_BT), fixed("tof", vehicle.tofPosition_B(), q_BT)});
+    static_broadcaster_->sendTransform({fixed(kToolFrame, vehicle.toolTip_B(), q_BT), fixed(kTofFrame, vehicle.tofPosition_B(), q_BT)});
     broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
     odometry_sub_ = nh.subscribe("odometry", 4, &FramePublisherNodelet::onOdometry, this);
   }
 
   static geometry_msgs::TransformStamped fixed(const std::string& child, const Vector3& p_B, const Quaternion& q_B) {
     geometry_msgs::TransformStamped t;
-    t.header.frame_id = "base_link";
+    t.header.frame_id = kBodyFrame;
     t.child_frame_id = child;
     t.transform.translation.x = p_B.x();
     t.transform.translation.y = p_B.y();

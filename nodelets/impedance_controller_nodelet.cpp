@@ -7,15 +7,19 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
-#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
+#include <vector>
 
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
-#include "omav_inspection/impedance_controller.h"
+#include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/common/failsafe.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "param_loader.h"
 #include "reference_conversions.h"
 #include "ros_conversions.h"
 
@@ -51,31 +55,36 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                  frameName(controller_->preset().frame));
   }
 
+  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (sections impedance_controller, failsafe),
+  // ~presets_config, ~preset (a Table III row), ~initial_hold/{position_m [m] world, yaw_deg [deg]} (optional:
+  // the pose held from the first sample until a reference arrives; without it, the first odometry pose).
   void loadParams(ros::NodeHandle& pnh) {
-    vehicle_ = loadVehicleFromParams(pnh);
-    std::string config, presets, preset;
-    if (!pnh.getParam("controller_config", config)) throw std::invalid_argument("parameter ~controller_config is missing");
-    if (!pnh.getParam("presets_config", presets)) throw std::invalid_argument("parameter ~presets_config is missing");
-    std::string experiment, experiments_dir;
-    pnh.param<std::string>("experiment", experiment, "");
-    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
-    if (!experiment.empty()) {  // an experiment names its preset and the pose to hold from the first sample
-      const ExperimentSpec spec = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
-      preset = spec.preset;
-      reference_.p_W = spec.reference_position_W;
-      reference_.q_WB = Quaternion(Eigen::AngleAxisd(spec.reference_yaw_rad, Vector3::UnitZ()));
-      have_reference_ = true;  // deterministic: no race with the recorder's command/pose
-    } else if (!pnh.getParam("preset", preset))
-      throw std::invalid_argument("parameter ~preset (a Table III row) is missing");
-    pnh.param("odometry_timeout_s", odometry_timeout_s_, 0.1);
-    pnh.param("failsafe_thrust_fraction", failsafe_thrust_fraction_, 0.9);
-    if (!(odometry_timeout_s_ > 0.0)) throw std::invalid_argument("~odometry_timeout_s must be > 0");
-    if (!(failsafe_thrust_fraction_ > 0.0 && failsafe_thrust_fraction_ < 1.0))
-      throw std::invalid_argument("~failsafe_thrust_fraction must be in (0, 1)");
+    ParamLoader params(pnh);
+    const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+    const std::string presets = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
+    const std::string preset = params.required<std::string>("preset", "a Table III row");
+    if (params.has("initial_hold")) {
+      const auto p = params.required<std::vector<double>>("initial_hold/position_m", "[m] x, y, z in world");
+      const double yaw_deg = params.required<double>("initial_hold/yaw_deg", "[deg]");
+      if (p.size() != 3 || !std::isfinite(yaw_deg) || !Vector3(p[0], p[1], p[2]).allFinite())
+        params.refuse("initial_hold", "needs position_m: 3 finite numbers and a finite yaw_deg");
+      else
+        holdInitially(Vector3(p[0], p[1], p[2]), yaw_deg * (M_PI / 180.0));
+    }
+    vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
+    const YAML::Node config_yaml = loadYamlFile(config, "controller config");
+    failsafe_ = failsafeParamsFromYaml(config_yaml, config);
     presets_ = loadImpedancePresets(presets);
-    controller_ = std::make_unique<ImpedanceController>(
-        vehicle_, impedanceControllerParamsFromYaml(loadYamlFile(config, "controller config")["impedance_controller"]),
-        selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
+    controller_ = std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
+                                                        selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
+  }
+
+  // Holds (p_W, level at yaw) from the first sample on: deterministic, no race with a first command/pose.
+  void holdInitially(const Vector3& p_W, double yaw_rad) {
+    reference_ = ControlReference();
+    reference_.p_W = p_W;
+    reference_.q_WB = Quaternion(Eigen::AngleAxisd(yaw_rad, Vector3::UnitZ()));
+    have_reference_ = true;
   }
 
   static bool parseOdometry(const nav_msgs::Odometry& m, ControlState* s) {
@@ -116,7 +125,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     if (!initialized_) return;
     const Wrench tau_hat_B = toWrench(msg->wrench);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!tau_hat_B.allFinite() || msg->header.frame_id != "base_link") {
+    if (!tau_hat_B.allFinite() || msg->header.frame_id != kBodyFrame) {
       ++dropped_estimate_;
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed wrench estimate");
       return;
@@ -140,24 +149,25 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   void publish(const Wrench& wrench_B, const ros::Time& stamp) {
     auto out = boost::make_shared<geometry_msgs::WrenchStamped>();
     out->header.stamp = stamp;
-    out->header.frame_id = "base_link";
+    out->header.frame_id = kBodyFrame;
     out->wrench = toMsg(wrench_B);
     wrench_pub_.publish(out);
   }
 
   // Stale state estimate: a controller without state cannot hold a pose. Command a slow descent — thrust
-  // failsafe_thrust_fraction m g along the last known world z, no torque — and report ERROR until odometry returns.
+  // failsafe.thrust_fraction m g along the last known world z, no torque — and report ERROR until odometry returns.
   void onWatchdog(const ros::TimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_ || last_odometry_stamp_.isZero()) return;
     const ros::Time now = ros::Time::now();
     if (now < last_odometry_stamp_) last_odometry_stamp_ = now;  // the clock jumped back: count from here
-    if ((now - last_odometry_stamp_).toSec() <= odometry_timeout_s_) return;
-    if (!failsafe_active_) NODELET_ERROR("impedance_controller: odometry stale > %.2f s: failsafe descent", odometry_timeout_s_);
+    if ((now - last_odometry_stamp_).toSec() <= failsafe_.odometry_timeout_s) return;
+    if (!failsafe_active_)
+      NODELET_ERROR("impedance_controller: odometry stale > %.2f s: failsafe descent", failsafe_.odometry_timeout_s);
     failsafe_active_ = true;
     ++failsafe_commands_;
     Wrench w = Wrench::Zero();
-    w.head<3>() = failsafe_thrust_fraction_ * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
+    w.head<3>() = failsafe_.thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
                   (last_state_.q_WB.conjugate() * Vector3::UnitZ());
     publish(w, now);
   }
@@ -177,14 +187,14 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     if (!initialized_) return;
     ControlReference r;
     const bool converted = fromMsg(msg->pose, &r);
-    setReference(msg->header.frame_id == "world", converted, r);
+    setReference(msg->header.frame_id == kWorldFrame, converted, r);
   }
 
   void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     if (!initialized_) return;
     ControlReference r;
     const bool converted = !msg->points.empty() && fromMsg(msg->points.front(), &r);
-    setReference(msg->header.frame_id == "world", converted, r);
+    setReference(msg->header.frame_id == kWorldFrame, converted, r);
   }
 
   bool onSetPreset(SetPreset::Request& req, SetPreset::Response& res) {
@@ -288,8 +298,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   bool have_reference_ = false;
   bool failsafe_active_ = false;
   ros::Time last_odometry_stamp_;
-  double odometry_timeout_s_ = 0.1;
-  double failsafe_thrust_fraction_ = 0.9;
+  FailsafeParams failsafe_;
   std::mutex mutex_;
   unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
                 failsafe_commands_ = 0;

@@ -8,8 +8,8 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
-#include "omav_inspection/plant_sim.h"
-#include "omav_inspection/tof_camera.h"
+#include "omav_inspection/sim/plant_sim.h"
+#include "omav_inspection/sim/tof_raycaster.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -30,20 +30,20 @@ class PlantPublishers {
   // again would advance the noise by a timing-dependent number of draws and break run-to-run determinism.
   void publishState(PlantSim& sim, const ros::Time& stamp) {
     truth_odometry_pub_.publish(toOdometry(sim.groundTruth(), stamp));
-    truth_external_pub_.publish(wrench(sim.externalWrench_B(), stamp, "base_link"));
-    truth_contact_pub_.publish(wrench(sim.contactWrench_T(), stamp, "tool"));
-    truth_disturbance_pub_.publish(wrench(sim.disturbanceWrench_B(), stamp, "base_link"));
+    truth_external_pub_.publish(wrench(sim.externalWrench_B(), stamp, kBodyFrame));
+    truth_contact_pub_.publish(wrench(sim.contactWrench_T(), stamp, kToolFrame));
+    truth_disturbance_pub_.publish(wrench(sim.disturbanceWrench_B(), stamp, kBodyFrame));
     if (!last_odometry_ || last_odometry_->header.stamp != stamp) last_odometry_ = toOdometry(sim.measureOdometry(), stamp);
     odometry_pub_.publish(last_odometry_);
   }
 
   int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
 
-  void publishTof(const TofCamera& tof, const ros::Time& stamp) {
+  void publishTof(const TofRaycaster& tof, const ros::Time& stamp) {
     if (tof_pub_.getNumSubscribers() == 0) return;
     auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
     cloud->header.stamp = stamp;
-    cloud->header.frame_id = "tof";
+    cloud->header.frame_id = kTofFrame;
     sensor_msgs::PointCloud2Modifier modifier(*cloud);
     modifier.setPointCloud2FieldsByString(1, "xyz");
     cloud->width = static_cast<uint32_t>(tof.params().width_px);

@@ -14,10 +14,12 @@
 #include <thread>
 
 #include "omav_inspection/ApplyDisturbance.h"
-#include "omav_inspection/experiment.h"
-#include "omav_inspection/plant_sim.h"
-#include "omav_inspection/scene.h"
-#include "omav_inspection/tof_camera.h"
+#include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/sim/plant_sim.h"
+#include "omav_inspection/sim/scene.h"
+#include "omav_inspection/sim/tof_raycaster.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "param_loader.h"
 #include "plant_publishers.h"
 #include "ros_conversions.h"
 
@@ -55,28 +57,33 @@ class PlantSimNodelet : public nodelet::Nodelet {
                  lockstep_ ? "lockstep" : "realtime", sim_->params().odometry_rate_hz, sim_->physicsDt());
   }
 
+  // ~vehicle_config, ~arm_pitch_deg (optional), ~plant_config, ~scene and ~scenes_dir, ~experiment and
+  // ~experiments_dir (optional: scene, estimation, model errors and the pinned pulls), ~mode, ~estimation,
+  // ~seed, ~lockstep_timeout_s, ~publish_tof, ~min_truth_subscribers (defaults in sim.launch).
   void loadParams(ros::NodeHandle& pnh) {
-    const VehicleModel vehicle = loadVehicleFromParams(pnh);
-    std::string plant_config, scene, scenes_dir, experiment, experiments_dir, mode, estimation;
-    if (!pnh.getParam("plant_config", plant_config)) throw std::invalid_argument("parameter ~plant_config is missing");
-    pnh.param<std::string>("scene", scene, "");
-    pnh.param<std::string>("scenes_dir", scenes_dir, ".");
-    pnh.param<std::string>("experiment", experiment, "");
-    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
+    ParamLoader params(pnh);
+    const std::string plant_config = params.required<std::string>("plant_config", "path to plant.yaml");
+    std::string scene = params.optional<std::string>("scene", "");
+    const std::string scenes_dir = params.optional<std::string>("scenes_dir", ".");
+    const std::string experiment = params.optional<std::string>("experiment", "");
+    const std::string experiments_dir = params.optional<std::string>("experiments_dir", ".");
+    const std::string mode = params.optional<std::string>("mode", "lockstep");
+    std::string estimation = params.optional<std::string>("estimation", "");
+    lockstep_timeout_s_ = params.optional("lockstep_timeout_s", 5.0);
+    publish_tof_ = params.optional("publish_tof", true);
+    min_truth_subscribers_ = params.optional("min_truth_subscribers", 0);  // experiments: wait for the recorder
+    const bool seed_given = params.has("seed");
+    const int seed = params.optional("seed", 0);
+    if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
+    if (!(lockstep_timeout_s_ > 0.0)) params.refuse("lockstep_timeout_s", "must be > 0");
+    const VehicleModel vehicle = loadVehicle(params);  // throws the parameter problems collected so far
+    lockstep_ = (mode == "lockstep");
     std::unique_ptr<ExperimentSpec> spec;
     if (!experiment.empty()) {  // an experiment names its scene and estimation mode
       spec = std::make_unique<ExperimentSpec>(loadExperiment(experiment, experiments_dir, vehicle.tool_length_m));
       scene = spec->scene;
     }
     if (scene.empty()) throw std::invalid_argument("parameter ~scene is missing (and no ~experiment names one)");
-    pnh.param<std::string>("mode", mode, "lockstep");
-    pnh.param<std::string>("estimation", estimation, "");
-    pnh.param("lockstep_timeout_s", lockstep_timeout_s_, 5.0);
-    pnh.param("publish_tof", publish_tof_, true);
-    pnh.param("min_truth_subscribers", min_truth_subscribers_, 0);  // experiments: wait for the recorder
-    if (mode != "lockstep" && mode != "realtime") throw std::invalid_argument("~mode = '" + mode + "' (lockstep|realtime)");
-    if (!(lockstep_timeout_s_ > 0.0)) throw std::invalid_argument("~lockstep_timeout_s must be > 0");
-    lockstep_ = (mode == "lockstep");
 
     YAML::Node plant_yaml = loadYamlFile(plant_config, "plant config");
     if (!experiment.empty()) {
@@ -85,13 +92,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     if (estimation.empty() && spec) estimation = spec->estimation;
     if (!estimation.empty()) plant_yaml["odometry"]["mode"] = estimation;
-    int seed = 0;
-    if (pnh.getParam("seed", seed)) plant_yaml["physics"]["seed"] = seed;
-    const PlantParams params = plantParamsFromYaml(plant_yaml);
+    if (seed_given) plant_yaml["physics"]["seed"] = seed;
+    const PlantParams plant = plantParamsFromYaml(plant_yaml, plant_config + (experiment.empty() ? "" : " + " + experiment));
     const Scene scene_spec = loadScene(resolveConfigPath(scene, scenes_dir));
     scene_name_ = scene_spec.name;
-    sim_ = std::make_unique<PlantSim>(vehicle, params, scene_spec);
-    tof_ = std::make_unique<TofCamera>(params.tof, params.seed + 17);
+    sim_ = std::make_unique<PlantSim>(vehicle, plant, scene_spec);
+    tof_ = std::make_unique<TofRaycaster>(plant.tof, plant.seed + 17);
     if (spec) {
       for (const PullSpec& p : spec->pulls) {
         Disturbance d;
@@ -130,10 +136,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
     d.torque = Vector3(req.torque.x, req.torque.y, req.torque.z);
     d.at_tool_tip = req.at_tool_tip;
     d.point_B = Vector3(req.point.x, req.point.y, req.point.z);
-    d.frame = req.frame == "world" ? Disturbance::kWorld : Disturbance::kBody;
+    d.frame = req.frame == kWorldFrame ? Disturbance::kWorld : Disturbance::kBody;
     d.ramp_s = req.ramp_s;
     d.hold_s = req.duration_s;
-    if ((req.frame != "world" && req.frame != "base_link") || !d.force.allFinite() || !d.torque.allFinite() ||
+    if ((req.frame != kWorldFrame && req.frame != kBodyFrame) || !d.force.allFinite() || !d.torque.allFinite() ||
         !d.point_B.allFinite() || !(req.ramp_s >= 0.0) || !(req.duration_s > 0.0) || !(req.start_delay_s >= 0.0)) {
       res.success = false;
       res.message = "refused: frame must be base_link|world, values finite, ramp_s >= 0, duration_s > 0, start_delay_s >= 0";
@@ -233,7 +239,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   }
 
   std::unique_ptr<PlantSim> sim_;
-  std::unique_ptr<TofCamera> tof_;
+  std::unique_ptr<TofRaycaster> tof_;
   std::unique_ptr<PlantPublishers> publishers_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "omav_inspection/impedance_controller.h"
+#include "omav_inspection/control/impedance_controller.h"
 
 namespace omav_inspection {
 

@@ -10,12 +10,15 @@
 #include <string>
 
 #include "omav_inspection/Actuators.h"
-#include "omav_inspection/experiment.h"
-#include "omav_inspection/yaml_file.h"
-#include "omav_inspection/types.h"
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/common/types.h"
 
 namespace omav_inspection {
+
+// Frame names (README.md, "Frames and time").
+constexpr const char* kWorldFrame = "world";
+constexpr const char* kBodyFrame = "base_link";
+constexpr const char* kToolFrame = "tool";
+constexpr const char* kTofFrame = "tof";
 
 inline Wrench toWrench(const geometry_msgs::Wrench& m) {
   Wrench w;
@@ -55,7 +58,7 @@ inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
   s->q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   s->v_B << t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z;
   const double qn = s->q_WB.norm();
-  if (m.child_frame_id != "base_link" || !s->p_W.allFinite() || !s->v_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
+  if (m.child_frame_id != kBodyFrame || !s->p_W.allFinite() || !s->v_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
     return false;
   s->q_WB.normalize();
   return true;
@@ -65,8 +68,8 @@ inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
 inline nav_msgs::Odometry toMsg(const OdometryState& s, const ros::Time& stamp) {
   nav_msgs::Odometry m;
   m.header.stamp = stamp;
-  m.header.frame_id = "world";
-  m.child_frame_id = "base_link";
+  m.header.frame_id = kWorldFrame;
+  m.child_frame_id = kBodyFrame;
   m.pose.pose.position.x = s.p_W.x();
   m.pose.pose.position.y = s.p_W.y();
   m.pose.pose.position.z = s.p_W.z();
@@ -95,30 +98,6 @@ inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
     return false;
   }
   return true;
-}
-
-// The vehicle model from the `vehicle_config` YAML file. The arm declination (hardware, chosen at launch)
-// comes from `arm_pitch_deg` when set, else from the `experiment` file when one is given, else from the
-// vehicle file. Throws std::invalid_argument.
-inline VehicleModel loadVehicleFromParams(const ros::NodeHandle& pnh) {
-  std::string path, experiment, experiments_dir;
-  if (!pnh.getParam("vehicle_config", path))
-    throw std::invalid_argument("parameter " + pnh.resolveName("vehicle_config") + " (path to vehicle.yaml) is missing");
-  VehicleModel v = loadVehicleModel(path);
-  double arm_pitch_deg = 0.0;
-  std::string arm_pitch_text;
-  const bool arm_given = pnh.getParam("arm_pitch_deg", arm_pitch_deg) ||
-                         (pnh.getParam("arm_pitch_deg", arm_pitch_text) && !arm_pitch_text.empty() &&
-                          (arm_pitch_deg = std::stod(arm_pitch_text), true));
-  if (!arm_given && pnh.getParam("experiment", experiment) && !experiment.empty()) {
-    pnh.param<std::string>("experiments_dir", experiments_dir, ".");
-    arm_pitch_deg = loadExperiment(experiment, experiments_dir, v.tool_length_m).arm_pitch_deg;
-  } else if (!arm_given) {
-    return v;
-  }
-  v.tool_pitch_rad = arm_pitch_deg * M_PI / 180.0;
-  v.validate();
-  return v;
 }
 
 }  // namespace omav_inspection

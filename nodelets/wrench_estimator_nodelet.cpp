@@ -4,13 +4,14 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
-#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
 
-#include "omav_inspection/wrench_estimator.h"
+#include "omav_inspection/estimation/wrench_estimator.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "param_loader.h"
 #include "ros_conversions.h"
 
 namespace omav_inspection {
@@ -25,11 +26,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
     diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
     try {
-      const VehicleModel vehicle = loadVehicleFromParams(pnh);
-      std::string config;
-      if (!pnh.getParam("controller_config", config))
-        throw std::invalid_argument("parameter ~controller_config (path to controller.yaml) is missing");
-      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(loadYamlFile(config, "controller config")["wrench_estimator"]));
+      // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section).
+      ParamLoader params(pnh);
+      const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+      const VehicleModel vehicle = loadVehicle(params);
+      estimator_ = std::make_unique<WrenchEstimator>(
+          vehicle, wrenchEstimatorParamsFromYaml(loadYamlFile(config, "controller config"), config));
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
       return;
@@ -45,7 +47,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     if (!initialized_) return;
     const Wrench w = toWrench(msg->wrench);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!w.allFinite() || msg->header.frame_id != "base_link") {
+    if (!w.allFinite() || msg->header.frame_id != kBodyFrame) {
       ++dropped_applied_;
       NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed wrench_applied");
       return;
@@ -101,7 +103,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   void publishEstimate(const ros::Time& stamp) {
     auto out = boost::make_shared<geometry_msgs::WrenchStamped>();
     out->header.stamp = stamp;
-    out->header.frame_id = "base_link";
+    out->header.frame_id = kBodyFrame;
     out->wrench = toMsg(estimator_->estimate_B());
     estimate_pub_.publish(out);
   }

@@ -13,7 +13,7 @@
 
 #include "../nodelets/ros_conversions.h"  // toMsg, as the nodelets convert
 #include "omav_inspection/Actuators.h"
-#include "omav_inspection/allocation.h"
+#include "omav_inspection/allocation/allocator.h"
 #include "ros_test_helpers.h"
 
 namespace omav_inspection {

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "../nodelets/ros_conversions.h"  // toMsg, as the plant builds odometry
-#include "omav_inspection/types.h"
+#include "omav_inspection/common/types.h"
 #include "ros_test_helpers.h"
 
 namespace omav_inspection {

@@ -30,8 +30,8 @@
 #include "../nodelets/ros_conversions.h"  // toWrench / toMsg, as the nodelets convert
 #include "omav_inspection/SetPreset.h"
 #include "ros_test_helpers.h"
-#include "omav_inspection/types.h"
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/common/types.h"
+#include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
 namespace {

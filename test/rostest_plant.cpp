@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "omav_inspection/ApplyDisturbance.h"
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
 namespace {

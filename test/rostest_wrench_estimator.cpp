@@ -25,8 +25,8 @@
 #include <string>
 
 #include "../nodelets/ros_conversions.h"  // toMsg, as the nodelets convert
-#include "omav_inspection/vehicle_model.h"
-#include "omav_inspection/wrench_estimator.h"
+#include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/estimation/wrench_estimator.h"
 #include "ros_test_helpers.h"
 
 namespace omav_inspection {
@@ -58,7 +58,7 @@ class EstimatorHarness {
       throw std::invalid_argument("~vehicle_config and ~controller_config are required");
     vehicle_ = loadVehicleModel(vehicle_path);
     core_ = std::make_unique<WrenchEstimator>(
-        vehicle_, wrenchEstimatorParamsFromYaml(YAML::LoadFile(controller_path)["wrench_estimator"]));
+        vehicle_, wrenchEstimatorParamsFromYaml(YAML::LoadFile(controller_path), controller_path));
     hover_ << 0.0, 0.0, vehicle_.mass_kg * vehicle_.gravity_m_s2, 0.0, 0.0, 0.0;
     applied_now_ = hover_;
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "omav_inspection/allocation.h"
+#include "omav_inspection/allocation/actuator_predictor.h"
+#include "omav_inspection/allocation/allocator.h"
 #include "test_helpers.h"
 
 using namespace omav_inspection;  // NOLINT: test file

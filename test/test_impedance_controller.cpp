@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "omav_inspection/impedance_controller.h"
-#include "omav_inspection/impedance_presets.h"
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/common/vehicle_model.h"
 #include "test_helpers.h"
 
 using omav_inspection::ControlReference;
@@ -320,19 +320,21 @@ TEST(ImpedanceController, DefaultsAndControllerYaml) {
   EXPECT_TRUE(near(d.damping_rotational_nm_s_rad, Vector3(1.187, 1.187, 1.592), 0.005));
   const YAML::Node root = YAML::LoadFile(sourcePath("config/controller.yaml"));
   const ImpedanceController::Params y =
-      omav_inspection::impedanceControllerParamsFromYaml(root["impedance_controller"]);
+      omav_inspection::impedanceControllerParamsFromYaml(root, "config/controller.yaml");
   EXPECT_EQ(y.stiffness_translational_n_m, d.stiffness_translational_n_m);
   EXPECT_EQ(y.damping_translational_n_s_m, d.damping_translational_n_s_m);
   EXPECT_EQ(y.stiffness_rotational_nm_rad, d.stiffness_rotational_nm_rad);
   EXPECT_EQ(y.damping_rotational_nm_s_rad, d.damping_rotational_nm_s_rad);
   EXPECT_DOUBLE_EQ(y.max_position_error_m, d.max_position_error_m);
   try {
-    omav_inspection::impedanceControllerParamsFromYaml(YAML::Load("{stiffness_translational_n_m: [1, 2]}"));
+    omav_inspection::impedanceControllerParamsFromYaml(
+        YAML::Load("{impedance_controller: {stiffness_translational_n_m: [1, 2]}}"), "broken.yaml");
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();  // every problem at once
     for (const char* key : {"stiffness_translational_n_m", "damping_translational_n_s_m", "stiffness_rotational_nm_rad",
                             "damping_rotational_nm_s_rad", "max_position_error_m"})
-      EXPECT_NE(what.find(key), std::string::npos) << key << " in " << what;
+      EXPECT_NE(what.find(std::string("impedance_controller.") + key), std::string::npos) << key << " in " << what;
+    EXPECT_NE(what.find("broken.yaml"), std::string::npos) << what;
   }
 }

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "omav_inspection/impedance_presets.h"
+#include "omav_inspection/control/impedance_presets.h"
 #include "test_helpers.h"
 
 using omav_inspection::ImpedancePreset;

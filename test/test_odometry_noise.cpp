@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "omav_inspection/odometry_noise.h"
-#include "omav_inspection/plant_params.h"
+#include "omav_inspection/sim/odometry_noise.h"
+#include "omav_inspection/sim/plant_params.h"
 #include "test_helpers.h"
 
 namespace omav_inspection {

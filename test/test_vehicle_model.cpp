@@ -6,7 +6,7 @@
 #include <functional>
 #include <stdexcept>
 
-#include "omav_inspection/vehicle_model.h"
+#include "omav_inspection/common/vehicle_model.h"
 #include "test_helpers.h"
 
 using omav_inspection::loadVehicleModel;

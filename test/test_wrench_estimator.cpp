@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "omav_inspection/vehicle_model.h"
-#include "omav_inspection/wrench_estimator.h"
+#include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/estimation/wrench_estimator.h"
 #include "test_helpers.h"
 
 using omav_inspection::Matrix3;
@@ -277,16 +277,17 @@ TEST(WrenchEstimator, BodyHeldAtRestSeesItsWeightAsExternalSupport) {
 
 TEST(WrenchEstimator, LoadsControllerYaml) {
   const YAML::Node root = YAML::LoadFile(sourcePath("config/controller.yaml"));
-  const WrenchEstimator::Params p = omav_inspection::wrenchEstimatorParamsFromYaml(root["wrench_estimator"]);
+  const WrenchEstimator::Params p = omav_inspection::wrenchEstimatorParamsFromYaml(root, "config/controller.yaml");
   EXPECT_TRUE(near(p.gain_per_s, Vector6::Ones(), 0.0));  // Sec. VI-A: all diagonal values of K_I unity
   EXPECT_DOUBLE_EQ(p.max_dt_s, 0.1);
-  const YAML::Node broken = YAML::Load("{gain_per_s: [1, 1], max_dt_s: fast}");
+  const YAML::Node broken = YAML::Load("{wrench_estimator: {gain_per_s: [1, 1], max_dt_s: fast}}");
   try {
-    omav_inspection::wrenchEstimatorParamsFromYaml(broken);
+    omav_inspection::wrenchEstimatorParamsFromYaml(broken, "broken.yaml");
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("gain_per_s"), std::string::npos) << what;
-    EXPECT_NE(what.find("max_dt_s"), std::string::npos) << what;
+    EXPECT_NE(what.find("broken.yaml"), std::string::npos) << what;  // the file is named
+    EXPECT_NE(what.find("wrench_estimator.gain_per_s"), std::string::npos) << what;
+    EXPECT_NE(what.find("wrench_estimator.max_dt_s"), std::string::npos) << what;
   }
 }

@@ -18,3 +18,8 @@ pulls:
   rest_s: 1.0
   sequence:
     - {force_n: [-10.0, 0.0, 0.0]}
+checks:                      # asserted by the closed-loop test (schema: README.md); zero missed steps is implied
+  - {quantity: {column: est_fx, divided_by: gt_fx, at_s: 5.0}, near: 0.6321206, rel_tol: 0.15,
+     source: "Eq. (3): 1 - 1/e of the step after 1/K_I = 1 s (step at 4 s), within 15 %"}
+  - {quantity: "pulls[*].end_hold_estimate[0]", near: "pulls[*].end_hold_truth[0]", rel_tol: 0.05,
+     source: "estimator: end-of-hold fx within 5 % of ground truth (issue 4)"}

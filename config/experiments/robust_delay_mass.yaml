@@ -19,3 +19,9 @@ pulls:
   rest_s: 5.0
   sequence:
     - {force_n: [-25.0, 0.0, 0.0]}
+checks:                      # asserted by the closed-loop test (schema: README.md); zero missed steps is implied
+  - {quantity: "pulls[0].peak_translation_m", lt: 0.4, source: "issue 4: stable through a 25 N pull"}
+  - {quantity: max_attitude_error_rad, lt: 0.1, source: "issue 4: stable through a 25 N pull"}
+  - {quantity: longest_actuator_limit_s, le: 0.5, source: "issue 4: no rotor at a limit for more than 0.5 s"}
+  - {quantity: "pulls[*].end_hold_estimate[0]", near: "pulls[*].end_hold_truth[0]", rel_tol: 0.05,
+     source: "estimator: end-of-hold fx within 5 % of ground truth (issue 4)"}

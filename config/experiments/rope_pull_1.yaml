@@ -21,3 +21,8 @@ pulls:
   sequence:                  # force at the tool tip, direction fixed in base_link [N]
     - {force_n: [-5.0, 0.0, 0.0]}
     - {force_n: [-5.0, 0.0, 0.0]}
+checks:                      # asserted by the closed-loop test (schema: README.md); zero missed steps is implied
+  - {quantity: "pulls[*].end_hold_along_pull_m", near: "pulls[*].law_end_hold_along_pull_m", rel_tol: 0.15,
+     source: "law: end of hold = K~^-1 M~^-1 F (Eq. 4 at rest), within 15 % (issue 4)"}
+  - {quantity: "pulls[*].end_hold_estimate[0]", near: "pulls[*].end_hold_truth[0]", rel_tol: 0.05,
+     source: "estimator: end-of-hold fx within 5 % of ground truth (issue 4)"}

@@ -23,3 +23,10 @@ pulls:
     - {yaw_torque_nm: 1.0}
     - {yaw_torque_nm: 1.0}
     - {yaw_torque_nm: 1.0}
+checks:                      # asserted by the closed-loop test (schema: README.md); zero missed steps is implied
+  - {quantity: "pulls[*].end_hold_yaw_rad", near: "pulls[*].law_end_hold_yaw_rad", rel_tol: 0.15,
+     source: "law: end-of-hold yaw = tau_z / (I*_zz K~_r) (Eq. 4 at rest), within 15 % (issue 4)"}
+  - {quantity: "pulls[*].end_hold_estimate[5]", near: "pulls[*].end_hold_truth[5]", rel_tol: 0.05,
+     source: "estimator: end-of-hold tz within 5 % of ground truth (issue 4)"}
+  - {quantity: "pulls[*].end_hold_yaw_rad", gt: 0.5, source: "paper VI-B test 4: the yaw yields to 1 N m (I*_zz = 0.25)"}
+  - {quantity: "pulls[*].peak_translation_m", lt: 0.05, source: "paper VI-B test 4: other axes rejected"}

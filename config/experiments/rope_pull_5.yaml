@@ -23,3 +23,19 @@ pulls:
     - {yaw_torque_nm: 3.0}
     - {yaw_torque_nm: 3.0}
     - {force_n: [-8.0, 0.0, 0.0]}
+checks:                      # asserted by the closed-loop test (schema: README.md); zero missed steps is implied
+  - {quantity: "pulls[0].end_hold_yaw_rad", near: "pulls[0].law_end_hold_yaw_rad", rel_tol: 0.15,
+     source: "law: end-of-hold yaw = tau_z / (I*_zz K~_r), within 15 % (issue 4)"}
+  - {quantity: "pulls[1].end_hold_yaw_rad", near: "pulls[1].law_end_hold_yaw_rad", rel_tol: 0.15,
+     source: "law: end-of-hold yaw = tau_z / (I*_zz K~_r), within 15 % (issue 4)"}
+  - {quantity: "pulls[2].end_hold_along_pull_m", near: "pulls[2].law_end_hold_along_pull_m", rel_tol: 0.15,
+     source: "law: end of hold = K~^-1 M~^-1 F, within 15 % (issue 4)"}
+  - {quantity: "pulls[0].end_hold_estimate[5]", near: "pulls[0].end_hold_truth[5]", rel_tol: 0.05,
+     source: "estimator: end-of-hold tz within 5 % of ground truth (issue 4)"}
+  - {quantity: "pulls[1].end_hold_estimate[5]", near: "pulls[1].end_hold_truth[5]", rel_tol: 0.05,
+     source: "estimator: end-of-hold tz within 5 % of ground truth (issue 4)"}
+  - {quantity: "pulls[2].end_hold_estimate[0]", near: "pulls[2].end_hold_truth[0]", rel_tol: 0.05,
+     source: "estimator: end-of-hold fx within 5 % of ground truth (issue 4)"}
+  - {quantity: "pulls[0].peak_yaw_rad", le: 0.5, source: "paper VI-B test 5: yaw deviation reduced to 0.5 rad under 3 N m"}
+  - {quantity: "pulls[1].peak_yaw_rad", le: 0.5, source: "paper VI-B test 5: yaw deviation reduced to 0.5 rad under 3 N m"}
+  - {quantity: "pulls[2].peak_translation_m", lt: 0.1, source: "paper VI-B test 5: < 0.1 m under 8 N"}

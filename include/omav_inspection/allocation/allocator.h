@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "omav_inspection/allocation/forward_model.h"
+#include "omav_inspection/common/types.h"
+#include "omav_inspection/common/vehicle_model.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace omav_inspection {
+
+using AllocationMatrix = Eigen::Matrix<double, 6, 2 * kNumGroups>;
+
+// Outcome of one allocation.
+struct AllocationResult {
+  ActuatorState command;                       // what goes to the actuators
+  Wrench requested_B = Wrench::Zero();         // the wrench asked for
+  Wrench achieved_B = Wrench::Zero();          // forwardWrench(command): what the command produces at rest
+  double force_scale = 1.0;                    // fraction of the requested force kept by desaturation
+  double torque_scale = 1.0;                   // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
+  int rate_limited_groups = 0;                 // groups whose tilt was clipped by the rate limit
+  int held_groups = 0;                         // groups whose tilt was held (force near zero)
+  bool saturated() const { return force_scale < 1.0 || torque_scale < 1.0; }
+};
+
+// Tilt-rotor allocation after Bodie 2018 / Kamel 2018: each group's force split into its vertical
+// (along z_b) and lateral (along e_t,g) components makes the map to the body wrench a constant 6x12 matrix A,
+// pseudo-inverted once (minimum sum of squared group forces). Per group, tilt = atan2(lateral, vertical) and
+// the magnitude gives the two (equal) rotor speeds. Beyond the textbook version:
+//  - group thrust and rotor speed limits always hold; an infeasible wrench keeps its torque and scales its
+//    force by the largest feasible factor (closed form per group), torque is scaled only if it alone is
+//    infeasible;
+//  - each tilt is unwrapped to the equivalent angle nearest the current tilt inside the travel limits,
+//    rate limited to tilt_rate_max * dt, and held where the group's force is below hold_force_n;
+//  - a group whose tilt lags its target produces only the projection of its force on its actual axis.
+class Allocator {
+ public:
+  struct Params {
+    double hold_force_n = 0.3;  // [N] below this group force magnitude the tilt direction is undefined: hold it
+    bool rate_limit = true;     // false: tilts jump to the solution (tests, static analysis)
+    // The time step the caller derives from the command stamps: nominal_dt_s for the first command (and
+    // after a restart), gaps longer than max_dt_s count as max_dt_s (a tilt rate limit over a long silence
+    // would otherwise allow a jump).
+    double nominal_dt_s = 0.004;  // [s] one 250 Hz control sample
+    double max_dt_s = 0.1;        // [s]
+    // Throws std::invalid_argument naming the field and value.
+    void validate() const;
+  };
+
+  Allocator(const VehicleModel& vehicle, const Params& params);
+
+  // One allocation for `wrench_B` (base_link, at O_b). dt_s is the time since the previous call, used by the
+  // tilt rate limit (ignored when rate_limit is false). Updates the internal tilt state. No allocation.
+  AllocationResult allocate(const Wrench& wrench_B, double dt_s);
+
+  // Sets the current tilts (e.g. from the actuator feedback or a restart).
+  void reset(const TiltAngles& tilt_rad = TiltAngles::Zero());
+
+  const AllocationMatrix& matrix() const { return A_; }
+  const TiltAngles& tilt() const { return tilt_rad_; }
+  const VehicleModel& vehicle() const { return vehicle_; }
+
+ private:
+  double desaturateForce(const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_torque,
+                         const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_force) const;
+  double unwrapNearest(double target, double current) const;
+
+  VehicleModel vehicle_;
+  Params params_;
+  ForwardModel forward_;
+  AllocationMatrix A_;
+  Eigen::Matrix<double, 2 * kNumGroups, 6> A_pinv_;
+  TiltAngles tilt_rad_ = TiltAngles::Zero();
+  double f_max_ = 0.0;  // [N] per group
+  double f_min_ = 0.0;  // [N] per group (idle)
+};
+
+// Reads Allocator::Params from the `allocator` section of a controller config (config/controller.yaml):
+//   allocator:
+//     hold_force_n: 0.3    # [N]
+//     nominal_dt_s: 0.004  # [s]
+//     max_dt_s: 0.1        # [s]
+// (rate_limit is always on when loaded). Every missing or malformed key is reported in one
+// std::invalid_argument naming `source`; the result is validated.
+Allocator::Params allocatorParamsFromYaml(const YAML::Node& root, const std::string& source = "");
+
+}  // namespace omav_inspection

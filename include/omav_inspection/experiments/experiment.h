@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "omav_inspection/common/types.h"
+#include "omav_inspection/experiments/checks.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace omav_inspection {
+
+// One pinned pull of an experiment (the paper's rope pull): a force at the tool tip, its direction fixed in
+// base_link so a torque pull keeps its lever as the vehicle yaws. Trapezoid: ramp up, hold, ramp down.
+struct PullSpec {
+  Vector3 force_B_n = Vector3::Zero();  // [N] at the tool tip, base_link
+  double yaw_torque_nm = 0.0;           // [N m] as written in the file (0 for force pulls); force = torque / arm
+  double start_s = 0.0;                 // [s] sim time the ramp starts
+  double ramp_s = 0.5;                  // [s]
+  double hold_s = 5.0;                  // [s]
+  double holdEnd_s() const { return start_s + ramp_s + hold_s; }
+  double end_s() const { return holdEnd_s() + ramp_s; }
+};
+
+// An experiment file (config/experiments/<name>.yaml): everything a run needs; a new experiment is a new
+// file, never new code. Schema, with units, in config/experiments/README.md.
+struct ExperimentSpec {
+  std::string name;
+  std::string description;
+  std::string scene;        // scene name (config/scenes/<scene>.yaml) or path
+  std::string preset;       // impedance preset name (config/impedance_presets.yaml)
+  std::string estimation;   // "external" | "onboard"
+  double arm_pitch_deg = 90.0;      // [deg] phi_t
+  double duration_s = 0.0;          // [s] sim time of the run
+  Vector3 reference_position_W = Vector3::Zero();  // [m] pose held by the controller
+  double reference_yaw_rad = 0.0;                  // [rad]
+  std::vector<PullSpec> pulls;
+  std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
+};
+
+// Reads an experiment; `name_or_path` is a file path or a name looked up in `experiments_dir`. Pull starts are
+// laid out from `first_pull_s`, each pull followed by `rest_s`; a yaw-torque pull becomes a tip force along
+// +y_b of torque / tool_length_m. Every missing or malformed key is reported in one std::invalid_argument
+// naming the file.
+ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string& experiments_dir,
+                              double tool_length_m);
+ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& source, double tool_length_m);
+
+// The `plant:` section of the experiment file (model errors, delays) as YAML text, "" when absent; merged over
+// config/plant.yaml by the plant.
+std::string experimentPlantOverrides(const std::string& name_or_path, const std::string& experiments_dir);
+
+}  // namespace omav_inspection

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/common/types.h"
+
+namespace omav_inspection {
+
+// One recorded sample of a closed-loop run (ground truth where it says so).
+struct ExperimentSample {
+  double t = 0.0;                                  // [s] sim time
+  Vector3 position_W = Vector3::Zero();            // [m] ground-truth O_b
+  Quaternion q_WB = Quaternion::Identity();        // ground-truth attitude
+  Vector3 reference_position_W = Vector3::Zero();  // [m]
+  Quaternion reference_q_WB = Quaternion::Identity();
+  Wrench estimate_B = Wrench::Zero();              // [N, N m] wrench_estimate
+  Wrench external_truth_B = Wrench::Zero();        // [N, N m] ground_truth/external_wrench
+};
+
+// What one pull did.
+struct PullMetrics {
+  Vector3 force_B_n = Vector3::Zero();  // [N] applied at the tip
+  double yaw_torque_nm = 0.0;           // [N m] about z_b (tip lever), 0 for force pulls
+  double peak_translation_m = 0.0;      // [m] max |p - p_ref| from ramp start to ramp end
+  double end_hold_translation_m = 0.0;  // [m] |mean(p - p_ref)| over the last 1 s of the hold
+  double end_hold_along_pull_m = 0.0;   // [m] that mean along the pull direction (positive = yielding)
+  double peak_yaw_rad = 0.0;            // [rad] max |yaw - yaw_ref|
+  double end_hold_yaw_rad = 0.0;        // [rad] mean signed yaw deviation over the last 1 s (sign of the torque)
+  double peak_attitude_rad = 0.0;       // [rad] max angle of R_ref^T R
+  double end_hold_attitude_rad = 0.0;   // [rad] mean over the last 1 s
+  Wrench end_hold_estimate_B = Wrench::Zero();  // [N, N m] mean estimate over the last 1 s
+  Wrench end_hold_truth_B = Wrench::Zero();     // [N, N m] mean ground truth over the last 1 s
+};
+
+struct ExperimentMetrics {
+  std::vector<PullMetrics> pulls;
+  Wrench estimate_rmse = Wrench::Zero();  // [N, N m] per axis, estimate vs ground truth over the whole run
+  double max_position_error_m = 0.0;      // [m] over the whole run
+  double max_attitude_error_rad = 0.0;    // [rad] over the whole run
+  double settled_position_error_m = 0.0;  // [m] max |p - p_ref| after settle_s (no pulls in that window)
+  double settled_attitude_error_rad = 0.0;
+  int samples = 0;
+};
+
+// Accumulates samples (preallocated) and computes the metrics of an experiment; writes the results.
+class ExperimentRecorder {
+ public:
+  explicit ExperimentRecorder(const ExperimentSpec& spec, std::size_t expected_samples = 0);
+  void add(const ExperimentSample& s);
+  // `settle_s`: start of the window for settled_* (ignored when the run has pulls after it).
+  ExperimentMetrics compute(double settle_s = 5.0) const;
+  const std::vector<ExperimentSample>& samples() const { return samples_; }
+
+  // results/<name>.csv: time, pose and reference, estimate and ground truth.
+  void writeCsv(const std::string& path) const;
+
+ private:
+  PullMetrics pullMetrics(const PullSpec& pull) const;
+  ExperimentSpec spec_;
+  std::vector<ExperimentSample> samples_;
+};
+
+// Signed yaw deviation of R from R_ref [rad] (wrapped to (-pi, pi]) and the full attitude error angle [rad].
+double yawDeviation(const Quaternion& q, const Quaternion& q_ref);
+double attitudeDeviation(const Quaternion& q, const Quaternion& q_ref);
+
+}  // namespace omav_inspection

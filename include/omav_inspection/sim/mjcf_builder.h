@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <string>
+
+#include "omav_inspection/sim/plant_params.h"
+#include "omav_inspection/sim/scene.h"
+#include "omav_inspection/common/vehicle_model.h"
+
+namespace omav_inspection {
+
+// Names of the MJCF elements the plant and the ToF camera look up.
+constexpr const char* kVehicleBodyName = "vehicle";
+constexpr const char* kToolTipGeomName = "tool_tip";
+
+// Builds the MJCF model of the plant: one free body "vehicle" (frame = base_link, origin O_b) carrying the
+// plant's mass m (1 + mass_error) and diagonal inertia J (1 + inertia_error) about its true COM at com_offset_m,
+// with collision geoms for the hull, the six rotor groups (spheres enclosing the discs at any tilt), the tool
+// arm and the tool tip sphere "tool_tip"; the scene's ground and surfaces as static geoms. The surfaces have
+// priority, so their friction and contact settings decide every contact. Numbers are written with 17
+// significant digits so the hover balance is exact. Rotor forces are applied by PlantSim, not by MJCF actuators.
+std::string buildMjcf(const VehicleModel& vehicle, const PlantParams& params, const Scene& scene);
+
+}  // namespace omav_inspection

@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "omav_inspection/sim/odometry_noise.h"
+#include "omav_inspection/sim/plant_params.h"
+#include "omav_inspection/sim/scene.h"
+#include "omav_inspection/common/types.h"
+#include "omav_inspection/common/vehicle_model.h"
+
+namespace omav_inspection {
+
+// An external push on the vehicle with a trapezoid profile: 0 before start_s, linear ramp to full over ramp_s,
+// hold for hold_s, linear ramp back to 0 over ramp_s. Applied at the tool tip or at point_B (base_link).
+// kBody: force/torque fixed in base_link (turns with the vehicle); kWorld: fixed in world.
+struct Disturbance {
+  enum Frame { kBody, kWorld };
+  Vector3 force = Vector3::Zero();    // [N] full-scale force in `frame`
+  Vector3 torque = Vector3::Zero();   // [N m] full-scale pure torque in `frame`
+  bool at_tool_tip = false;           // true: applied at toolTip_B(), point_B ignored
+  Vector3 point_B = Vector3::Zero();  // [m] application point in base_link
+  Frame frame = kWorld;
+  double start_s = 0.0;            // [s] absolute sim time
+  double ramp_s = 0.0;             // [s] ramp up and ramp down duration each (0: step)
+  double hold_s = 0.0;             // [s] time at full scale
+  double scale(double t_s) const;  // [-] profile value in [0, 1] at sim time t_s
+};
+
+// Tilts 0 and every rotor at sqrt(m g / (12 k_f)) with the vehicle's nominal values: the open-loop hover.
+ActuatorState nominalHoverCommand(const VehicleModel& vehicle);
+
+// MuJoCo plant of the hexarotor: stands in for the real vehicle, its drivers and sensors. MuJoCo integrates the
+// rigid-body dynamics of Eq. (1), M v' + C v + g = tau_a + tau_e, without the paper's simplifications: rotor
+// transients, tilt rate, command delay, COM offset and mass/inertia/thrust errors are all in the plant;
+// externalWrench_B() is the tau_e of Eq. (1).
+// Per physics step (dt = physics_dt_s): the command queued command_delay_s ago becomes active; rotor speeds
+// follow it first order (exact discretisation exp(-dt/tau)), tilts move toward it at <= the tilt rate; each
+// rotor's thrust k_f (1 + thrust_coefficient_error) w^2 along its tilted axis d_g at rotorPosition_B and its
+// drag torque -s k_d w^2 d_g, body drag on the air-relative velocity, wind and the active disturbances are
+// applied with mj_applyFT; then MuJoCo integrates (mj_step1 / mj_step2, Euler).
+// Odometry reports base_link (O_b), which sits com_offset_m away from the true COM.
+// Not thread safe; no allocation, clock reads or logging in step()/measureOdometry()/queries.
+class PlantSim {
+ public:
+  static constexpr int kMaxDisturbances = 16;
+
+  // Throws std::invalid_argument on invalid params (PlantParams::validateFor) or a model MuJoCo refuses.
+  // Ends in reset(scene start, nominal hover).
+  PlantSim(const VehicleModel& vehicle, const PlantParams& params, const Scene& scene);
+  ~PlantSim();
+  PlantSim(const PlantSim&) = delete;
+  PlantSim& operator=(const PlantSim&) = delete;
+
+  // Places O_b at position_W (level, yaw_rad), at rest, with the actuators at `actuators` (clamped) and that
+  // also the active command; time 0; clears disturbances and the delay queue; re-seeds the noise.
+  void reset(const Vector3& position_W, double yaw_rad, const ActuatorState& actuators);
+
+  // A command that arrives now; active after command_delay_s (whole physics steps). Rotor speeds are clamped
+  // to [w_min, w_max], tilts to the travel limits. A later command for the same step replaces the earlier.
+  void setCommand(const ActuatorState& command);
+
+  // Integrates whole physics steps up to time() + duration_s (remainders carry over to the next call).
+  void step(double duration_s);
+  double time() const;  // [s] sim time
+  double physicsDt() const { return dt_s_; }
+  long stepCount() const { return step_count_; }
+
+  OdometrySample groundTruth() const;  // exact base_link pose and body twist at time()
+  OdometrySample measureOdometry();    // groundTruth + estimator noise, advances noise by 1/odometry_rate
+
+  // Returns its id; throws std::invalid_argument on non-finite values or negative times, std::length_error
+  // beyond kMaxDisturbances. Cleared by reset().
+  int addDisturbance(const Disturbance& d);
+  void clearDisturbances();
+  Wrench disturbanceWrench_B() const;  // active disturbances at O_b in base_link, as applied in the last step
+
+  // Contact force [N] and torque [N m] on the tool tip geom, in the tool frame, about the tip sphere centre:
+  // the paper's 6-axis force sensor. From the last step's contacts.
+  Wrench contactWrench_T() const;
+  // Everything external at O_b in base_link, as applied in the last step: disturbances + all contacts on the
+  // vehicle + body drag and wind. This is what the momentum-based estimator should find.
+  Wrench externalWrench_B() const;
+  // Rotor thrusts and drag torques at O_b in base_link, summed from the per-rotor world forces the plant applies
+  // for the current actuator state and pose.
+  Wrench actuatorWrench_B() const;
+
+  ActuatorState actuatorState() const { return actual_; }  // real rotor speeds and tilts
+  const ActuatorState& activeCommand() const { return active_; }
+  const VehicleModel& vehicle() const { return vehicle_; }
+  const PlantParams& params() const { return params_; }
+  const OdometryNoise& odometryNoise() const { return noise_; }
+  // MuJoCo's count of bad accelerations since reset (it resets the state when it diverges): 0 in a sane run.
+  int instabilityCount() const { return d_->warning[mjWARN_BADQACC].number; }
+
+  // For the ToF camera and inspection: MuJoCo model/data and ids.
+  const mjModel* model() const { return m_; }
+  const mjData* data() const { return d_; }
+  int vehicleBodyId() const { return body_id_; }
+  int toolTipGeomId() const { return tip_geom_id_; }
+  // World pose of the ToF camera (position tofPosition_B, orientation R_BT) at time().
+  void tofPose_W(Vector3& p_WC, Matrix3& R_WC) const;
+
+ private:
+  struct RotorLoads {  // per-rotor forces in world, as applied
+    std::array<Vector3, kNumRotors> force_W;
+    std::array<Vector3, kNumRotors> torque_W;
+    std::array<Vector3, kNumRotors> point_W;
+  };
+  struct QueuedCommand {
+    long activation_step = 0;
+    ActuatorState command;
+  };
+
+  void physicsStep();
+  void activateDueCommands();
+  void updateActuators();
+  void computeRotorLoads(const Vector3& p_WB, const Matrix3& R_WB, RotorLoads& loads) const;
+  void applyLoads(const Vector3& p_WB, const Matrix3& R_WB);
+  Wrench contactWrenchAt_W(const Vector3& point_W, bool tip_only) const;  // on the vehicle (tip geom only)
+  ActuatorState clampCommand(const ActuatorState& c) const;
+  Vector3 bodyPosition_W() const;
+  Matrix3 bodyRotation_W() const;
+
+  VehicleModel vehicle_;
+  PlantParams params_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  int body_id_ = -1;
+  int tip_geom_id_ = -1;
+  double dt_s_ = 0.0005;
+  double k_f_ = 0.0;            // [N/(rad/s)^2] the plant's true thrust coefficient
+  double rotor_alpha_ = 0.0;    // [-] 1 - exp(-dt/tau)
+  double tilt_step_rad_ = 0.0;  // [rad] max tilt change per physics step
+  long delay_steps_ = 0;
+  long step_count_ = 0;
+  double target_time_s_ = 0.0;
+  ActuatorState actual_, active_;
+  std::vector<QueuedCommand> queue_;  // ring buffer, capacity delay_steps_ + 2
+  std::size_t queue_head_ = 0, queue_len_ = 0;
+  std::array<Disturbance, kMaxDisturbances> disturbances_;
+  int num_disturbances_ = 0;
+  RotorLoads loads_;
+  // last step's applied external loads about O_b, world frame, and the rotation they were applied with
+  Wrench disturbance_W_ = Wrench::Zero();
+  Wrench drag_W_ = Wrench::Zero();
+  Matrix3 R_WB_applied_ = Matrix3::Identity();
+  OdometryNoise noise_;
+};
+
+}  // namespace omav_inspection

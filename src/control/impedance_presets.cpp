@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/common/yaml_reader.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kArmPitchToleranceRad = 0.5 * kDeg;
+const char* const kMultiplierKeys[6] = {"m_x", "m_y", "m_z", "I_xx", "I_yy", "I_zz"};
+
+[[noreturn]] void refuse(const std::string& preset, const std::string& field, double value, const std::string& why) {
+  std::ostringstream s;
+  s << "impedance preset '" << preset << "': " << field << " = " << value << " is invalid: " << why;
+  throw std::invalid_argument(s.str());
+}
+
+// One preset, read from the reader of its map (problems are recorded with the full path).
+ImpedancePreset presetFromYaml(const std::string& name, YamlReader y) {
+  ImpedancePreset p;
+  p.name = name;
+  p.arm_pitch_rad = y.number("arm_pitch_deg") * kDeg;
+  const std::string frame = y.text("frame");
+  if (frame == "body")
+    p.frame = ImpedancePreset::Frame::kBody;
+  else if (frame == "tool")
+    p.frame = ImpedancePreset::Frame::kTool;
+  else
+    y.fail("frame", "not 'body' | 'tool': '" + frame + "'");
+  for (int i = 0; i < 6; ++i) p.multipliers[i] = y.number(std::string("multipliers.") + kMultiplierKeys[i]);
+  return p;
+}
+
+}  // namespace
+
+void ImpedancePreset::validate() const {
+  if (!std::isfinite(arm_pitch_rad) || arm_pitch_rad < 0.0 || arm_pitch_rad > kPi)
+    refuse(name, "arm_pitch_deg", arm_pitch_rad / kDeg, "must be in [0, 180]");
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(multipliers[i]) || multipliers[i] <= 0.0)
+      refuse(name, std::string("multipliers.") + kMultiplierKeys[i], multipliers[i], "must be finite and > 0");
+  }
+}
+
+const char* frameName(ImpedancePreset::Frame frame) { return frame == ImpedancePreset::Frame::kTool ? "tool" : "body"; }
+
+void checkPresetArmPitch(const ImpedancePreset& preset, double vehicle_tool_pitch_rad) {
+  if (std::abs(preset.arm_pitch_rad - vehicle_tool_pitch_rad) <= kArmPitchToleranceRad) return;
+  std::ostringstream s;
+  s << "impedance preset '" << preset.name << "' is for arm_pitch_deg = " << preset.arm_pitch_rad / kDeg
+    << " but the vehicle's arm is at " << vehicle_tool_pitch_rad / kDeg << " deg (tolerance 0.5 deg)";
+  throw std::invalid_argument(s.str());
+}
+
+ImpedancePresetMap impedancePresetsFromYaml(const YAML::Node& root, const std::string& source) {
+  YamlReader y(root, "impedance presets", source);
+  const YAML::Node presets = y.node("presets");
+  if (!presets.IsMap() || presets.size() == 0) throw std::invalid_argument(y.context() + ": no 'presets' map");
+  ImpedancePresetMap out;
+  for (const auto& kv : presets) {
+    const std::string name = kv.first.as<std::string>();
+    out[name] = presetFromYaml(name, y.at("presets." + name));
+  }
+  y.throwIfProblems();
+  for (const auto& kv : out) y.validated([&] { kv.second.validate(); });
+  return out;
+}
+
+ImpedancePresetMap loadImpedancePresets(const std::string& path) {
+  return impedancePresetsFromYaml(loadYamlFile(path, "impedance presets"), path);
+}
+
+ImpedancePreset selectPreset(const ImpedancePresetMap& presets, const std::string& name,
+                             double vehicle_tool_pitch_rad) {
+  const auto it = presets.find(name);
+  if (it == presets.end()) {
+    std::string msg = "impedance presets: unknown preset '" + name + "'; known:";
+    for (const auto& kv : presets) msg += " " + kv.first;
+    throw std::invalid_argument(msg);
+  }
+  checkPresetArmPitch(it->second, vehicle_tool_pitch_rad);
+  return it->second;
+}
+
+}  // namespace omav_inspection

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/common/yaml_reader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+}  // namespace
+
+ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& source, double tool_length_m) {
+  YamlReader y(root, "experiment", source);
+  ExperimentSpec e;
+  e.name = y.text("name");
+  e.description = y.has("description") ? y.text("description") : "";
+  e.scene = y.text("scene");
+  e.preset = y.text("preset");
+  e.estimation = y.text("estimation");
+  if (!e.estimation.empty() && e.estimation != "external" && e.estimation != "onboard")
+    y.fail("estimation", "'" + e.estimation + "' is neither external nor onboard");
+  e.arm_pitch_deg = y.number("arm_pitch_deg");
+  e.duration_s = y.number("duration_s");
+  e.reference_position_W = y.vector3("reference.position_m");
+  e.reference_yaw_rad = y.number("reference.yaw_deg") * kDeg;
+  if (y.has("pulls")) {
+    YamlReader pulls = y.at("pulls");
+    const double ramp = pulls.number("ramp_s");
+    const double hold = pulls.number("hold_s");
+    const double rest = pulls.number("rest_s");
+    double start = pulls.number("first_pull_s");
+    if (ramp < 0.0 || hold <= 0.0 || rest < 0.0 || start < 0.0)
+      pulls.fail("ramp_s", "pulls need ramp_s >= 0, hold_s > 0, rest_s >= 0, first_pull_s >= 0");
+    const std::size_t n = pulls.listSize("sequence");
+    if (n == 0) pulls.fail("sequence", "missing or empty");
+    for (std::size_t i = 0; i < n; ++i) {
+      YamlReader pull = pulls.element("sequence", i);
+      PullSpec p;
+      if (pull.has("force_n")) {
+        p.force_B_n = pull.vector3("force_n");
+      } else if (pull.has("yaw_torque_nm")) {
+        p.yaw_torque_nm = pull.number("yaw_torque_nm");
+        p.force_B_n = Vector3(0.0, p.yaw_torque_nm / tool_length_m, 0.0);  // tip at L z_t = L x_b: L x (F y) = L F z
+      } else {
+        pull.fail("force_n", "a pull needs force_n or yaw_torque_nm");
+      }
+      p.start_s = start;
+      p.ramp_s = ramp;
+      p.hold_s = hold;
+      e.pulls.push_back(p);
+      start = p.end_s() + rest;
+    }
+  }
+  if (y.has("checks")) e.checks = checksFromYaml(y);
+  y.throwIfProblems();
+  if (!(e.duration_s > 0.0)) throw std::invalid_argument(y.context() + ": duration_s must be > 0");
+  if (!e.pulls.empty() && e.pulls.back().end_s() > e.duration_s)
+    throw std::invalid_argument(y.context() + ": the last pull ends after duration_s");
+  return e;
+}
+
+ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string& experiments_dir,
+                              double tool_length_m) {
+  const std::string path = resolveConfigPath(name_or_path, experiments_dir);
+  return experimentFromYaml(loadYamlFile(path, "experiment"), path, tool_length_m);
+}
+
+std::string experimentPlantOverrides(const std::string& name_or_path, const std::string& experiments_dir) {
+  const YAML::Node root = loadYamlFile(resolveConfigPath(name_or_path, experiments_dir), "experiment");
+  if (!root["plant"]) return "";
+  YAML::Emitter out;
+  out << root["plant"];
+  return out.c_str();
+}
+
+}  // namespace omav_inspection

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/experiments/experiment_metrics.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+namespace omav_inspection {
+namespace {
+
+double yawOf(const Quaternion& q) {
+  const Matrix3 R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+}  // namespace
+
+double yawDeviation(const Quaternion& q, const Quaternion& q_ref) {
+  return std::remainder(yawOf(q) - yawOf(q_ref), 2.0 * M_PI);
+}
+
+double attitudeDeviation(const Quaternion& q, const Quaternion& q_ref) { return q_ref.angularDistance(q); }
+
+ExperimentRecorder::ExperimentRecorder(const ExperimentSpec& spec, std::size_t expected_samples) : spec_(spec) {
+  samples_.reserve(expected_samples);
+}
+
+void ExperimentRecorder::add(const ExperimentSample& s) { samples_.push_back(s); }
+
+PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
+  PullMetrics m;
+  m.force_B_n = pull.force_B_n;
+  m.yaw_torque_nm = pull.yaw_torque_nm;
+  const double sign_yaw = pull.yaw_torque_nm >= 0.0 ? 1.0 : -1.0;
+  Vector3 mean_offset = Vector3::Zero();
+  double mean_yaw = 0.0, mean_att = 0.0;
+  Wrench mean_est = Wrench::Zero(), mean_truth = Wrench::Zero();
+  int n = 0;
+  Vector3 pull_dir_W = Vector3::Zero();
+  for (const auto& s : samples_) {
+    if (s.t < pull.start_s || s.t > pull.end_s()) continue;
+    const Vector3 offset = s.position_W - s.reference_position_W;
+    const double yaw = yawDeviation(s.q_WB, s.reference_q_WB);
+    const double att = attitudeDeviation(s.q_WB, s.reference_q_WB);
+    m.peak_translation_m = std::max(m.peak_translation_m, offset.norm());
+    m.peak_yaw_rad = std::max(m.peak_yaw_rad, std::abs(yaw));
+    m.peak_attitude_rad = std::max(m.peak_attitude_rad, att);
+    if (s.t >= pull.holdEnd_s() - 1.0 && s.t <= pull.holdEnd_s()) {
+      mean_offset += offset;
+      mean_yaw += sign_yaw * yaw;
+      mean_att += att;
+      mean_est += s.estimate_B;
+      mean_truth += s.external_truth_B;
+      pull_dir_W = s.reference_q_WB * pull.force_B_n.normalized();
+      ++n;
+    }
+  }
+  if (n == 0)
+    throw std::invalid_argument("experiment metrics: no samples in the last second of the hold ending at t = " +
+                                std::to_string(pull.holdEnd_s()) + " s (" + std::to_string(samples_.size()) +
+                                " samples up to t = " +
+                                std::to_string(samples_.empty() ? 0.0 : samples_.back().t) + " s)");
+  mean_offset /= n;
+  m.end_hold_translation_m = mean_offset.norm();
+  m.end_hold_along_pull_m = mean_offset.dot(pull_dir_W);
+  m.end_hold_yaw_rad = mean_yaw / n;
+  m.end_hold_attitude_rad = mean_att / n;
+  m.end_hold_estimate_B = mean_est / n;
+  m.end_hold_truth_B = mean_truth / n;
+  return m;
+}
+
+ExperimentMetrics ExperimentRecorder::compute(double settle_s) const {
+  ExperimentMetrics out;
+  out.samples = static_cast<int>(samples_.size());
+  for (const auto& pull : spec_.pulls) out.pulls.push_back(pullMetrics(pull));
+  const double quiet_from = spec_.pulls.empty() ? settle_s : 1e300;
+  Wrench sq = Wrench::Zero();
+  for (const auto& s : samples_) {
+    const double pos = (s.position_W - s.reference_position_W).norm();
+    const double att = attitudeDeviation(s.q_WB, s.reference_q_WB);
+    out.max_position_error_m = std::max(out.max_position_error_m, pos);
+    out.max_attitude_error_rad = std::max(out.max_attitude_error_rad, att);
+    if (s.t >= quiet_from) {
+      out.settled_position_error_m = std::max(out.settled_position_error_m, pos);
+      out.settled_attitude_error_rad = std::max(out.settled_attitude_error_rad, att);
+    }
+    sq += (s.estimate_B - s.external_truth_B).cwiseAbs2();
+  }
+  if (!samples_.empty()) out.estimate_rmse = (sq / static_cast<double>(samples_.size())).cwiseSqrt();
+  return out;
+}
+
+void ExperimentRecorder::writeCsv(const std::string& path) const {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << "t,x,y,z,qw,qx,qy,qz,x_ref,y_ref,z_ref,qw_ref,qx_ref,qy_ref,qz_ref,"
+       "est_fx,est_fy,est_fz,est_tx,est_ty,est_tz,gt_fx,gt_fy,gt_fz,gt_tx,gt_ty,gt_tz\n";
+  f << std::setprecision(9);
+  for (const auto& s : samples_) {
+    f << s.t << ',' << s.position_W.x() << ',' << s.position_W.y() << ',' << s.position_W.z() << ',' << s.q_WB.w()
+      << ',' << s.q_WB.x() << ',' << s.q_WB.y() << ',' << s.q_WB.z() << ',' << s.reference_position_W.x() << ','
+      << s.reference_position_W.y() << ',' << s.reference_position_W.z() << ',' << s.reference_q_WB.w() << ','
+      << s.reference_q_WB.x() << ',' << s.reference_q_WB.y() << ',' << s.reference_q_WB.z();
+    for (int i = 0; i < 6; ++i) f << ',' << s.estimate_B[i];
+    for (int i = 0; i < 6; ++i) f << ',' << s.external_truth_B[i];
+    f << '\n';
+  }
+}
+
+}  // namespace omav_inspection

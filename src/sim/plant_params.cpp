@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/sim/plant_params.h"
+#include "omav_inspection/common/yaml_reader.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace omav_inspection {
+namespace {
+
+[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
+  std::ostringstream s;
+  s << "plant params: " << field << " = " << value << " is invalid: " << why;
+  throw std::invalid_argument(s.str());
+}
+
+void requireFinite(const std::string& field, double value) {
+  if (!std::isfinite(value)) refuse(field, value, "must be finite");
+}
+
+void requireNonNegative(const std::string& field, double value) {
+  if (!std::isfinite(value) || value < 0.0) refuse(field, value, "must be finite and >= 0");
+}
+
+void requireRelativeError(const std::string& field, double value) {
+  if (!std::isfinite(value) || std::abs(value) > 0.5) refuse(field, value, "relative error must be in [-0.5, 0.5]");
+}
+
+Vector3 rollPitch(const std::vector<double>& v) { return Vector3(v[0], v[1], 0.0); }
+
+void readOdometry(YamlReader& y, OdometryNoiseParams& o) {
+  const std::string mode = y.text("odometry.mode");
+  if (mode == "external") {
+    o.mode = EstimationMode::kExternal;
+  } else if (mode == "onboard") {
+    o.mode = EstimationMode::kOnboard;
+  } else {
+    y.fail("odometry.mode", "must be 'external' or 'onboard', got '" + mode + "'");
+  }
+  o.external_position_std_m = y.number("odometry.external.position_std_m");
+  o.external_attitude_std_rad = y.number("odometry.external.attitude_std_rad");
+  o.external_velocity_std_m_s = y.number("odometry.external.velocity_std_m_s");
+  o.external_omega_std_rad_s = y.number("odometry.external.omega_std_rad_s");
+  o.onboard_position_drift_std_m = y.vector3("odometry.onboard.position_drift_std_m");
+  o.onboard_position_drift_time_constant_s = y.number("odometry.onboard.position_drift_time_constant_s");
+  o.onboard_position_white_std_m = y.number("odometry.onboard.position_white_std_m");
+  o.onboard_yaw_drift_std_rad = y.number("odometry.onboard.yaw_drift_std_rad");
+  o.onboard_roll_pitch_drift_std_rad = y.number("odometry.onboard.roll_pitch_drift_std_rad");
+  o.onboard_attitude_drift_time_constant_s = y.number("odometry.onboard.attitude_drift_time_constant_s");
+  o.onboard_attitude_white_std_rad = y.number("odometry.onboard.attitude_white_std_rad");
+  o.onboard_roll_pitch_bias_rad = rollPitch(y.numbers("odometry.onboard.roll_pitch_bias_rad", 2));
+  o.onboard_velocity_white_std_m_s = y.number("odometry.onboard.velocity_white_std_m_s");
+  o.onboard_omega_white_std_rad_s = y.number("odometry.onboard.omega_white_std_rad_s");
+}
+
+void readTof(YamlReader& y, TofRaycasterParams& t) {
+  t.width_px = static_cast<int>(y.number("tof.width_px"));
+  t.height_px = static_cast<int>(y.number("tof.height_px"));
+  t.fov_x_deg = y.number("tof.fov_x_deg");
+  t.fov_y_deg = y.number("tof.fov_y_deg");
+  t.range_min_m = y.number("tof.range_min_m");
+  t.range_max_m = y.number("tof.range_max_m");
+  t.depth_noise_rel = y.number("tof.depth_noise_rel");
+  t.rate_hz = y.number("tof.rate_hz");
+}
+
+}  // namespace
+
+void PlantParams::validate() const {
+  if (!std::isfinite(physics_dt_s) || physics_dt_s <= 0.0 || physics_dt_s > kMaxPhysicsDt_s)
+    refuse("physics.dt_s", physics_dt_s, "must be in (0, 0.001] s for stiff contact");
+  if (!std::isfinite(odometry_rate_hz) || odometry_rate_hz <= 0.0 || odometry_rate_hz > 1.0 / physics_dt_s)
+    refuse("odometry.rate_hz", odometry_rate_hz, "must be > 0 and at most the physics rate");
+  odometry_noise.validate();
+  tof.validate();
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(com_offset_m[i]) || std::abs(com_offset_m[i]) > 0.1)
+      refuse("model_errors.com_offset_m[" + std::to_string(i) + "]", com_offset_m[i], "must be within +/- 0.1 m");
+  }
+  requireRelativeError("model_errors.mass_error", mass_error);
+  requireRelativeError("model_errors.inertia_error", inertia_error);
+  requireRelativeError("model_errors.thrust_coefficient_error", thrust_coefficient_error);
+  if (rotor_time_constant_s &&
+      !(*rotor_time_constant_s >= kMinRotorTimeConstant_s && std::isfinite(*rotor_time_constant_s)))
+    refuse("actuators.rotor_time_constant_s", *rotor_time_constant_s, "must be >= 0.020 s (realism floor)");
+  if (tilt_rate_max_rad_s && !(*tilt_rate_max_rad_s > 0.0 && *tilt_rate_max_rad_s <= kMaxTiltRate_rad_s))
+    refuse("actuators.tilt_rate_max_rad_s", *tilt_rate_max_rad_s, "must be in (0, pi] rad/s (realism ceiling)");
+  if (command_delay_s && !(*command_delay_s >= kMinCommandDelay_s && *command_delay_s <= 0.1))
+    refuse("actuators.command_delay_s", *command_delay_s, "must be in [0.004, 0.1] s (realism floor)");
+  requireNonNegative("aerodynamics.drag_linear_n_s_m", drag_linear_n_s_m);
+  requireNonNegative("aerodynamics.drag_quadratic_n_s2_m2", drag_quadratic_n_s2_m2);
+  for (int i = 0; i < 3; ++i) {
+    requireFinite("aerodynamics.wind_mean_m_s[" + std::to_string(i) + "]", wind_mean_W_m_s[i]);
+    requireFinite("aerodynamics.wind_gust_amplitude_m_s[" + std::to_string(i) + "]", wind_gust_amplitude_W_m_s[i]);
+  }
+  requireNonNegative("aerodynamics.wind_gust_frequency_hz", wind_gust_frequency_hz);
+  if (!std::isfinite(contact_time_constant_s) || contact_time_constant_s < 2.0 * physics_dt_s)
+    refuse("physics.contact_time_constant_s", contact_time_constant_s, "must be >= 2 physics.dt_s (stability)");
+  if (!std::isfinite(contact_damping_ratio) || contact_damping_ratio <= 0.0)
+    refuse("physics.contact_damping_ratio", contact_damping_ratio, "must be > 0");
+}
+
+void PlantParams::validateFor(const VehicleModel& vehicle) const {
+  validate();
+  // The vehicle's values are used where the plant does not override them: they must meet the same floors.
+  const double tau = rotorTimeConstant_s(vehicle);
+  if (!(tau >= kMinRotorTimeConstant_s))
+    refuse(rotor_time_constant_s ? "actuators.rotor_time_constant_s" : "rotor_groups.rotor_time_constant_s (vehicle)",
+           tau, "must be >= 0.020 s (realism floor)");
+  const double rate = tiltRateMax_rad_s(vehicle);
+  if (!(rate > 0.0 && rate <= kMaxTiltRate_rad_s))
+    refuse(tilt_rate_max_rad_s ? "actuators.tilt_rate_max_rad_s" : "tilt.rate_max_rad_s (vehicle)", rate,
+           "must be in (0, pi] rad/s (realism ceiling)");
+  const double delay = commandDelay_s(vehicle);
+  if (!(delay >= kMinCommandDelay_s && delay <= 0.1))
+    refuse(command_delay_s ? "actuators.command_delay_s" : "rotor_groups.command_delay_s (vehicle)", delay,
+           "must be in [0.004, 0.1] s (realism floor)");
+}
+
+PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& source) {
+  YamlReader y(root, "plant params", source);
+  PlantParams p;
+  p.physics_dt_s = y.number("physics.dt_s");
+  const double seed = y.number("physics.seed");
+  if (!(seed >= 0.0 && seed < 9.0e15 && seed == std::floor(seed)))
+    y.fail("physics.seed", "must be a non-negative integer");
+  p.seed = static_cast<std::uint64_t>(seed >= 0.0 ? seed : 0.0);
+  p.contact_time_constant_s = y.number("physics.contact_time_constant_s");
+  p.contact_damping_ratio = y.number("physics.contact_damping_ratio");
+  p.com_offset_m = y.vector3("model_errors.com_offset_m");
+  p.mass_error = y.number("model_errors.mass_error");
+  p.inertia_error = y.number("model_errors.inertia_error");
+  p.thrust_coefficient_error = y.number("model_errors.thrust_coefficient_error");
+  p.rotor_time_constant_s = y.optionalNumber("actuators.rotor_time_constant_s");
+  p.tilt_rate_max_rad_s = y.optionalNumber("actuators.tilt_rate_max_rad_s");
+  p.command_delay_s = y.optionalNumber("actuators.command_delay_s");
+  p.drag_linear_n_s_m = y.number("aerodynamics.drag_linear_n_s_m");
+  p.drag_quadratic_n_s2_m2 = y.number("aerodynamics.drag_quadratic_n_s2_m2");
+  p.wind_mean_W_m_s = y.vector3("aerodynamics.wind_mean_m_s");
+  p.wind_gust_amplitude_W_m_s = y.vector3("aerodynamics.wind_gust_amplitude_m_s");
+  p.wind_gust_frequency_hz = y.number("aerodynamics.wind_gust_frequency_hz");
+  p.odometry_rate_hz = y.number("odometry.rate_hz");
+  readOdometry(y, p.odometry_noise);
+  readTof(y, p.tof);
+  y.throwIfProblems();
+  y.validated([&] { p.validate(); });
+  return p;
+}
+
+PlantParams loadPlantParams(const std::string& path) {
+  return plantParamsFromYaml(loadYamlFile(path, "plant params"), path);
+}
+
+}  // namespace omav_inspection

@@ -1,0 +1,330 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/sim/plant_sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "omav_inspection/sim/mjcf_builder.h"
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+constexpr const char* kXmlName = "omav_plant.xml";
+
+// Compiles the MJCF string through MuJoCo's virtual file system (no temporary file).
+mjModel* compileXml(const std::string& xml) {
+  auto vfs = std::make_unique<mjVFS>();  // ~2 MB of file tables: heap, not stack
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), kXmlName, static_cast<int>(xml.size())) != 0)
+    throw std::runtime_error("plant sim: cannot create the MJCF file in the MuJoCo VFS");
+  const int index = mj_findFileVFS(vfs.get(), kXmlName);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(kXmlName, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (!m) throw std::invalid_argument(std::string("plant sim: MuJoCo refused the model: ") + error);
+  return m;
+}
+
+Vector3 toVector(const mjtNum* v) { return Vector3(v[0], v[1], v[2]); }
+
+Matrix3 toMatrix(const mjtNum* rowmajor) {
+  Matrix3 R;
+  R << rowmajor[0], rowmajor[1], rowmajor[2], rowmajor[3], rowmajor[4], rowmajor[5], rowmajor[6], rowmajor[7],
+      rowmajor[8];
+  return R;
+}
+
+}  // namespace
+
+double Disturbance::scale(double t_s) const {
+  const double tau = t_s - start_s;
+  if (tau < 0.0) return 0.0;
+  if (tau < ramp_s) return tau / ramp_s;  // ramp up (ramp_s > 0 here)
+  if (tau < ramp_s + hold_s) return 1.0;
+  if (tau < 2.0 * ramp_s + hold_s) return (2.0 * ramp_s + hold_s - tau) / ramp_s;  // ramp down
+  return 0.0;
+}
+
+ActuatorState nominalHoverCommand(const VehicleModel& vehicle) {
+  ActuatorState s;
+  s.rotor_speed_rad_s.setConstant(
+      std::sqrt(vehicle.mass_kg * vehicle.gravity_m_s2 / (kNumRotors * vehicle.thrust_coefficient_n_s2)));
+  s.tilt_rad.setZero();
+  return s;
+}
+
+PlantSim::PlantSim(const VehicleModel& vehicle, const PlantParams& params, const Scene& scene)
+    : vehicle_(vehicle), params_(params), noise_(params.odometry_noise, params.seed) {
+  vehicle_.validate();
+  params_.validateFor(vehicle_);
+  scene.validate();
+  m_ = compileXml(buildMjcf(vehicle_, params_, scene));
+  d_ = mj_makeData(m_);
+  body_id_ = mj_name2id(m_, mjOBJ_BODY, kVehicleBodyName);
+  tip_geom_id_ = mj_name2id(m_, mjOBJ_GEOM, kToolTipGeomName);
+  if (body_id_ < 0 || tip_geom_id_ < 0 || m_->nv != 6) throw std::logic_error("plant sim: MJCF lacks the vehicle");
+  dt_s_ = m_->opt.timestep;
+  k_f_ = vehicle_.thrust_coefficient_n_s2 * (1.0 + params_.thrust_coefficient_error);
+  rotor_alpha_ = 1.0 - std::exp(-dt_s_ / params_.rotorTimeConstant_s(vehicle_));
+  tilt_step_rad_ = params_.tiltRateMax_rad_s(vehicle_) * dt_s_;
+  delay_steps_ = std::max(1L, std::lround(params_.commandDelay_s(vehicle_) / dt_s_));
+  queue_.resize(static_cast<std::size_t>(delay_steps_ + 2));
+  reset(scene.start_position_W_m, scene.start_yaw_rad, nominalHoverCommand(vehicle_));
+}
+
+PlantSim::~PlantSim() {
+  mj_deleteData(d_);
+  mj_deleteModel(m_);
+}
+
+void PlantSim::reset(const Vector3& position_W, double yaw_rad, const ActuatorState& actuators) {
+  mj_resetData(m_, d_);
+  const Quaternion q_WB(Eigen::AngleAxisd(yaw_rad, Vector3::UnitZ()));
+  const int a = m_->jnt_qposadr[m_->body_jntadr[body_id_]];
+  d_->qpos[a + 0] = position_W.x();
+  d_->qpos[a + 1] = position_W.y();
+  d_->qpos[a + 2] = position_W.z();
+  d_->qpos[a + 3] = q_WB.w();
+  d_->qpos[a + 4] = q_WB.x();
+  d_->qpos[a + 5] = q_WB.y();
+  d_->qpos[a + 6] = q_WB.z();
+  mju_zero(d_->qvel, m_->nv);
+  mj_forward(m_, d_);
+  actual_ = clampCommand(actuators);
+  active_ = actual_;
+  queue_head_ = queue_len_ = 0;
+  clearDisturbances();
+  step_count_ = 0;
+  target_time_s_ = 0.0;
+  computeRotorLoads(bodyPosition_W(), bodyRotation_W(), loads_);
+  disturbance_W_.setZero();
+  drag_W_.setZero();
+  R_WB_applied_ = bodyRotation_W();
+  noise_.reset(params_.seed);
+}
+
+ActuatorState PlantSim::clampCommand(const ActuatorState& c) const {
+  ActuatorState out;
+  for (int i = 0; i < kNumRotors; ++i) {
+    const double w = std::isfinite(c.rotor_speed_rad_s[i]) ? c.rotor_speed_rad_s[i] : vehicle_.rotor_speed_min_rad_s;
+    out.rotor_speed_rad_s[i] = std::clamp(w, vehicle_.rotor_speed_min_rad_s, vehicle_.rotor_speed_max_rad_s);
+  }
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double t = std::isfinite(c.tilt_rad[g]) ? c.tilt_rad[g] : actual_.tilt_rad[g];
+    out.tilt_rad[g] = std::clamp(t, vehicle_.tilt_min_rad, vehicle_.tilt_max_rad);
+  }
+  return out;
+}
+
+void PlantSim::setCommand(const ActuatorState& command) {
+  const long activation = step_count_ + delay_steps_;
+  const std::size_t cap = queue_.size();
+  if (queue_len_ > 0) {
+    QueuedCommand& newest = queue_[(queue_head_ + queue_len_ - 1) % cap];
+    if (newest.activation_step == activation) {
+      newest.command = clampCommand(command);
+      return;
+    }
+  }
+  if (queue_len_ == cap) {  // cannot happen with one command per step; keep the order anyway
+    active_ = queue_[queue_head_].command;
+    queue_head_ = (queue_head_ + 1) % cap;
+    --queue_len_;
+  }
+  QueuedCommand& slot = queue_[(queue_head_ + queue_len_) % cap];
+  slot.activation_step = activation;
+  slot.command = clampCommand(command);
+  ++queue_len_;
+}
+
+void PlantSim::step(double duration_s) {
+  if (!(duration_s > 0.0)) return;
+  target_time_s_ += duration_s;
+  while ((static_cast<double>(step_count_) + 0.5) * dt_s_ < target_time_s_) physicsStep();
+}
+
+double PlantSim::time() const { return static_cast<double>(step_count_) * dt_s_; }
+
+void PlantSim::activateDueCommands() {
+  const std::size_t cap = queue_.size();
+  while (queue_len_ > 0 && queue_[queue_head_].activation_step <= step_count_) {
+    active_ = queue_[queue_head_].command;
+    queue_head_ = (queue_head_ + 1) % cap;
+    --queue_len_;
+  }
+}
+
+void PlantSim::updateActuators() {
+  // exact discretisation of dw/dt = (w_cmd - w) / tau over one step
+  actual_.rotor_speed_rad_s += rotor_alpha_ * (active_.rotor_speed_rad_s - actual_.rotor_speed_rad_s);
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double diff = active_.tilt_rad[g] - actual_.tilt_rad[g];
+    actual_.tilt_rad[g] += std::clamp(diff, -tilt_step_rad_, tilt_step_rad_);
+  }
+}
+
+void PlantSim::physicsStep() {
+  activateDueCommands();
+  updateActuators();
+  mj_step1(m_, d_);  // kinematics, collisions at the current state
+  mju_zero(d_->qfrc_applied, m_->nv);
+  const Vector3 p_WB = toVector(d_->xpos + 3 * body_id_);
+  const Matrix3 R_WB = toMatrix(d_->xmat + 9 * body_id_);
+  applyLoads(p_WB, R_WB);
+  mj_step2(m_, d_);  // constraint forces and integration
+  ++step_count_;
+}
+
+void PlantSim::computeRotorLoads(const Vector3& p_WB, const Matrix3& R_WB, RotorLoads& loads) const {
+  for (int g = 0; g < kNumGroups; ++g) {
+    const Vector3 axis_W = R_WB * vehicle_.thrustAxis_B(g, actual_.tilt_rad[g]);
+    for (int r = 0; r < kRotorsPerGroup; ++r) {
+      const int i = kRotorsPerGroup * g + r;
+      const double w2 = actual_.rotor_speed_rad_s[i] * actual_.rotor_speed_rad_s[i];
+      loads.force_W[i] = k_f_ * w2 * axis_W;
+      // reaction torque of the spinning rotor on the body
+      loads.torque_W[i] = -vehicle_.rotor_spin_direction[r] * vehicle_.drag_coefficient_nm_s2 * w2 * axis_W;
+      loads.point_W[i] = p_WB + R_WB * vehicle_.rotorPosition_B(g, r, actual_.tilt_rad[g]);
+    }
+  }
+}
+
+void PlantSim::applyLoads(const Vector3& p_WB, const Matrix3& R_WB) {
+  computeRotorLoads(p_WB, R_WB, loads_);
+  for (int i = 0; i < kNumRotors; ++i)
+    mj_applyFT(m_, d_, loads_.force_W[i].data(), loads_.torque_W[i].data(), loads_.point_W[i].data(), body_id_,
+               d_->qfrc_applied);
+  // body drag on the air-relative velocity of O_b (free joint: qvel[0:3] = world velocity of the body origin)
+  const double t = time();
+  const Vector3 wind_W = params_.wind_mean_W_m_s +
+                         std::sin(kTwoPi * params_.wind_gust_frequency_hz * t) * params_.wind_gust_amplitude_W_m_s;
+  const Vector3 v_air_W = toVector(d_->qvel) - wind_W;
+  const Vector3 drag_W = -(params_.drag_linear_n_s_m + params_.drag_quadratic_n_s2_m2 * v_air_W.norm()) * v_air_W;
+  const Vector3 zero = Vector3::Zero();
+  mj_applyFT(m_, d_, drag_W.data(), zero.data(), p_WB.data(), body_id_, d_->qfrc_applied);
+  drag_W_ << drag_W, Vector3::Zero();
+  // disturbances
+  disturbance_W_.setZero();
+  for (int k = 0; k < num_disturbances_; ++k) {
+    const Disturbance& dist = disturbances_[k];
+    const double s = dist.scale(t);
+    if (s == 0.0) continue;
+    const Matrix3 R = dist.frame == Disturbance::kBody ? R_WB : Matrix3::Identity();
+    const Vector3 f_W = s * (R * dist.force);
+    const Vector3 tau_W = s * (R * dist.torque);
+    const Vector3 point_W = p_WB + R_WB * (dist.at_tool_tip ? vehicle_.toolTip_B() : dist.point_B);
+    mj_applyFT(m_, d_, f_W.data(), tau_W.data(), point_W.data(), body_id_, d_->qfrc_applied);
+    disturbance_W_.head<3>() += f_W;
+    disturbance_W_.tail<3>() += tau_W + (point_W - p_WB).cross(f_W);
+  }
+  R_WB_applied_ = R_WB;
+}
+
+Vector3 PlantSim::bodyPosition_W() const { return toVector(d_->qpos + m_->jnt_qposadr[m_->body_jntadr[body_id_]]); }
+
+Matrix3 PlantSim::bodyRotation_W() const {
+  const mjtNum* q = d_->qpos + m_->jnt_qposadr[m_->body_jntadr[body_id_]] + 3;
+  return Quaternion(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+}
+
+OdometrySample PlantSim::groundTruth() const {
+  OdometrySample s;
+  s.t = time();
+  const mjtNum* qpos = d_->qpos + m_->jnt_qposadr[m_->body_jntadr[body_id_]];
+  const mjtNum* qvel = d_->qvel + m_->jnt_dofadr[m_->body_jntadr[body_id_]];
+  s.position_W = toVector(qpos);
+  s.q_WB = Quaternion(qpos[3], qpos[4], qpos[5], qpos[6]).normalized();
+  // free joint: linear velocity of the body origin in world, angular velocity in the body frame
+  s.velocity_B = s.q_WB.toRotationMatrix().transpose() * toVector(qvel);
+  s.omega_B = toVector(qvel + 3);
+  return s;
+}
+
+OdometrySample PlantSim::measureOdometry() { return noise_.apply(groundTruth(), 1.0 / params_.odometry_rate_hz); }
+
+int PlantSim::addDisturbance(const Disturbance& d) {
+  if (!d.force.allFinite() || !d.torque.allFinite() || !d.point_B.allFinite() || !std::isfinite(d.start_s) ||
+      !(d.ramp_s >= 0.0) || !(d.hold_s >= 0.0) || !std::isfinite(d.ramp_s + d.hold_s))
+    throw std::invalid_argument("plant sim: disturbance needs finite force, torque, point and ramp_s, hold_s >= 0");
+  if (num_disturbances_ >= kMaxDisturbances) throw std::length_error("plant sim: too many disturbances");
+  disturbances_[static_cast<std::size_t>(num_disturbances_)] = d;
+  return num_disturbances_++;
+}
+
+void PlantSim::clearDisturbances() { num_disturbances_ = 0; }
+
+Wrench PlantSim::disturbanceWrench_B() const {
+  Wrench w;
+  w << R_WB_applied_.transpose() * disturbance_W_.head<3>(), R_WB_applied_.transpose() * disturbance_W_.tail<3>();
+  return w;
+}
+
+Wrench PlantSim::contactWrenchAt_W(const Vector3& point_W, bool tip_only) const {
+  Wrench w = Wrench::Zero();
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    if (c.efc_address < 0) continue;  // excluded or not in the constraint set
+    const bool on1 = tip_only ? c.geom1 == tip_geom_id_ : m_->geom_bodyid[c.geom1] == body_id_;
+    const bool on2 = tip_only ? c.geom2 == tip_geom_id_ : m_->geom_bodyid[c.geom2] == body_id_;
+    if (on1 == on2) continue;
+    mjtNum f_C[6];
+    mj_contactForce(m_, d_, i, f_C);  // contact frame (rows of c.frame; normal first), force on geom2 from geom1
+    const Matrix3 frame = toMatrix(c.frame);
+    Vector3 force_W = frame.transpose() * toVector(f_C);
+    Vector3 torque_W = frame.transpose() * toVector(f_C + 3);
+    if (on1) {
+      force_W = -force_W;
+      torque_W = -torque_W;
+    }
+    w.head<3>() += force_W;
+    w.tail<3>() += torque_W + (toVector(c.pos) - point_W).cross(force_W);
+  }
+  return w;
+}
+
+Wrench PlantSim::contactWrench_T() const {
+  // contacts and body pose of d_ both belong to the state at the start of the last step
+  const Vector3 p_WB = toVector(d_->xpos + 3 * body_id_);
+  const Matrix3 R_WT = toMatrix(d_->xmat + 9 * body_id_) * vehicle_.R_BT();
+  const Vector3 tip_W = p_WB + toMatrix(d_->xmat + 9 * body_id_) * vehicle_.toolTip_B();
+  const Wrench w_W = contactWrenchAt_W(tip_W, true);
+  Wrench w_T;
+  w_T << R_WT.transpose() * w_W.head<3>(), R_WT.transpose() * w_W.tail<3>();
+  return w_T;
+}
+
+Wrench PlantSim::externalWrench_B() const {
+  const Vector3 p_WB = toVector(d_->xpos + 3 * body_id_);
+  const Wrench w_W = contactWrenchAt_W(p_WB, false) + disturbance_W_ + drag_W_;
+  Wrench w_B;
+  w_B << R_WB_applied_.transpose() * w_W.head<3>(), R_WB_applied_.transpose() * w_W.tail<3>();
+  return w_B;
+}
+
+Wrench PlantSim::actuatorWrench_B() const {
+  const Vector3 p_WB = bodyPosition_W();
+  const Matrix3 R_WB = bodyRotation_W();
+  RotorLoads loads;
+  computeRotorLoads(p_WB, R_WB, loads);
+  Vector3 force_W = Vector3::Zero(), torque_W = Vector3::Zero();
+  for (int i = 0; i < kNumRotors; ++i) {
+    force_W += loads.force_W[i];
+    torque_W += loads.torque_W[i] + (loads.point_W[i] - p_WB).cross(loads.force_W[i]);
+  }
+  Wrench w_B;
+  w_B << R_WB.transpose() * force_W, R_WB.transpose() * torque_W;
+  return w_B;
+}
+
+void PlantSim::tofPose_W(Vector3& p_WC, Matrix3& R_WC) const {
+  const Matrix3 R_WB = bodyRotation_W();
+  p_WC = bodyPosition_W() + R_WB * vehicle_.tofPosition_B();
+  R_WC = R_WB * vehicle_.R_BT();
+}
+
+}  // namespace omav_inspection

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/sim/scene.h"
+#include "omav_inspection/common/yaml_reader.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
+  std::ostringstream s;
+  s << "scene: " << field << " = " << value << " is invalid: " << why;
+  throw std::invalid_argument(s.str());
+}
+
+// A list of `size` numbers (size <= 3), zero-padded to 3.
+Vector3 padded(const std::vector<double>& v) {
+  Vector3 out = Vector3::Zero();
+  for (std::size_t i = 0; i < v.size() && i < 3; ++i) out[static_cast<int>(i)] = v[i];
+  return out;
+}
+
+SceneSurface readSurface(YamlReader y) {
+  SceneSurface s;
+  s.name = y.text("name");
+  const std::string type = y.text("type");
+  if (type == "box") {
+    s.type = SceneSurface::Type::kBox;
+  } else if (type == "cylinder") {
+    s.type = SceneSurface::Type::kCylinder;
+  } else if (!type.empty()) {
+    y.fail("type", "must be box or cylinder, got '" + type + "'");
+  }
+  s.position_W_m = y.vector3("position_m");
+  s.rpy_rad = y.vector3("rpy_deg") * kDeg;
+  s.size_m = padded(y.numbers("size_m", s.type == SceneSurface::Type::kBox ? 3 : 2));
+  s.friction = y.number("friction");
+  return s;
+}
+
+}  // namespace
+
+Matrix3 SceneSurface::R_WS() const {
+  return (Eigen::AngleAxisd(rpy_rad.z(), Vector3::UnitZ()) * Eigen::AngleAxisd(rpy_rad.y(), Vector3::UnitY()) *
+          Eigen::AngleAxisd(rpy_rad.x(), Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+void Scene::validate() const {
+  if (!std::isfinite(ground_friction) || ground_friction < 0.0)
+    refuse("ground.friction", ground_friction, "must be finite and >= 0");
+  if (!start_position_W_m.allFinite() || (ground && start_position_W_m.z() < 0.3))
+    refuse("vehicle_start.position_m[2]", start_position_W_m.z(), "must be finite and >= 0.3 m above the ground");
+  if (!std::isfinite(start_yaw_rad)) refuse("vehicle_start.yaw_deg", start_yaw_rad / kDeg, "must be finite");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < surfaces.size(); ++i) {
+    const SceneSurface& s = surfaces[i];
+    const std::string where = "surfaces[" + std::to_string(i) + "] (" + s.name + ").";
+    if (s.name.empty() || !names.insert(s.name).second)
+      throw std::invalid_argument("scene: " + where + "name must be non-empty and unique");
+    if (!s.position_W_m.allFinite() || !s.rpy_rad.allFinite())
+      refuse(where + "position_m/rpy_deg", s.position_W_m.norm() + s.rpy_rad.norm(), "must be finite");
+    const int n = s.type == SceneSurface::Type::kBox ? 3 : 2;
+    for (int k = 0; k < n; ++k) {
+      if (!std::isfinite(s.size_m[k]) || s.size_m[k] <= 0.0)
+        refuse(where + "size_m[" + std::to_string(k) + "]", s.size_m[k], "must be finite and > 0");
+    }
+    if (!std::isfinite(s.friction) || s.friction < 0.0) refuse(where + "friction", s.friction, "must be >= 0");
+  }
+}
+
+Scene sceneFromYaml(const YAML::Node& root, const std::string& source) {
+  YamlReader y(root, "scene", source);
+  Scene scene;
+  scene.name = y.text("name");
+  scene.ground = y.flag("ground.enabled");
+  scene.ground_friction = y.number("ground.friction");
+  scene.start_position_W_m = y.vector3("vehicle_start.position_m");
+  scene.start_yaw_rad = y.number("vehicle_start.yaw_deg") * kDeg;
+  const std::size_t surfaces = y.listSize("surfaces");
+  for (std::size_t i = 0; i < surfaces; ++i) scene.surfaces.push_back(readSurface(y.element("surfaces", i)));
+  y.throwIfProblems();
+  y.validated([&] { scene.validate(); });
+  return scene;
+}
+
+Scene loadScene(const std::string& path) { return sceneFromYaml(loadYamlFile(path, "scene"), path); }
+
+}  // namespace omav_inspection
