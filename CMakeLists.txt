@@ -34,6 +34,7 @@ catkin_package(
 add_library(omav_core
   src/common/types.cpp
   src/common/yaml_reader.cpp
+  src/common/refusals.cpp
   src/common/failsafe.cpp
   src/common/vehicle_model.cpp
   src/common/rigid_body_dynamics.cpp

@@ -7,7 +7,7 @@ BUILD ?= build
 JOBS ?= 2
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build test bench demo clean
+.PHONY: all deps build test bench demo format clean
 
 all: build
 
@@ -44,6 +44,10 @@ demo: build
 	    || { echo "demo: $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
 	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments $(ROPE_PULLS)
+
+# Formats every tracked C++ file in place (`make test` fails on an unformatted one).
+format:
+	git ls-files '*.cpp' '*.h' '*.hpp' | xargs clang-format -i
 
 clean:
 	rm -rf $(BUILD)

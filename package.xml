@@ -14,8 +14,9 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
   <build_depend>eigen</build_depend>
-  <build_depend>yaml-cpp</build_depend>
   <exec_depend>message_runtime</exec_depend>
+
+  <!-- libraries the code includes and links (CMakeLists.txt CATKIN_DEPS, Eigen, yaml-cpp, MuJoCo) -->
   <depend>roscpp</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
@@ -25,15 +26,21 @@
   <depend>nav_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>trajectory_msgs</depend>
-  <depend>visualization_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>rosgraph_msgs</depend>
-  <depend>tf2</depend>
   <depend>tf2_ros</depend>
-  <depend>tf2_eigen</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>yaml-cpp</depend>
+  <depend>mujoco</depend>
+
+  <!-- run time: rviz for sim.launch rviz:=true; PyYAML for scripts/experiment_param.py and demo_table.py -->
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
   <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Three tiers (STYLE.md): gtest per core class, rostest per nodelet, closed-loop scenarios.
 find_package(rostest REQUIRED)
+find_package(tf2_msgs REQUIRED)  # rostest_frame_publisher reads /tf_static
 
 # gtest of a core class: test/<name>.cpp linked against the core libraries it needs.
 function(omav_add_gtest name)
@@ -8,19 +9,29 @@ function(omav_add_gtest name)
   target_link_libraries(${name} ${ARGN} gtest_main)
   target_compile_definitions(${name} PRIVATE OMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+omav_add_gtest(test_yaml_reader omav_core)
 omav_add_gtest(test_vehicle_model omav_core)
+omav_add_gtest(test_rigid_body_dynamics omav_core)
+omav_add_gtest(test_failsafe omav_core)
 omav_add_gtest(test_allocation omav_core)
 omav_add_gtest(test_wrench_estimator omav_core)
 omav_add_gtest(test_impedance_presets omav_core)
 omav_add_gtest(test_impedance_controller omav_core)
 omav_add_gtest(test_odometry_noise omav_sim)
 omav_add_gtest(test_tof_raycaster omav_sim)
+omav_add_gtest(test_scene omav_sim)
+omav_add_gtest(test_plant_params omav_sim)
+omav_add_gtest(test_mjcf_builder omav_sim)
 omav_add_gtest(test_plant_sim omav_sim)
+omav_add_gtest(test_experiment omav_experiments)
+omav_add_gtest(test_checks omav_experiments)
+omav_add_gtest(test_experiment_metrics omav_experiments)
+omav_add_gtest(test_impedance_law omav_experiments)
 
 # rostest of one nodelet in a real manager: test/<name>.test starts it, test/<name>.cpp asserts.
 function(omav_add_rostest name)
   add_rostest_gtest(${name} ${name}.test ${name}.cpp)
-  target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${tf2_msgs_INCLUDE_DIRS})
   target_link_libraries(${name} omav_core ${catkin_LIBRARIES})
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${ARGN})
 endfunction()
@@ -68,3 +79,6 @@ foreach(file ${EXPERIMENT_FILES})
     set_tests_properties(${test_name} PROPERTIES FIXTURES_REQUIRED "${fixtures}")
   endif()
 endforeach()
+
+# static checks of the tree: the core includes no ROS header
+add_test(NAME core_is_ros_free COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.sh ros-free)

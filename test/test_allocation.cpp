@@ -10,6 +10,7 @@
 
 using namespace omav_inspection;  // NOLINT: test file
 using omav_inspection::test::near;
+using omav_inspection::test::wrench;
 
 namespace {
 
@@ -17,12 +18,6 @@ Allocator::Params staticParams() {
   Allocator::Params p;
   p.rate_limit = false;
   return p;
-}
-
-Wrench wrench(double fx, double fy, double fz, double tx, double ty, double tz) {
-  Wrench w;
-  w << fx, fy, fz, tx, ty, tz;
-  return w;
 }
 
 double groupThrust(const VehicleModel& v, const ActuatorState& s, int g) {

@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <functional>
+#include <stdexcept>
 #include <string>
+
+#include "omav_inspection/common/types.h"
 
 #ifndef OMAV_SOURCE_DIR
 #define OMAV_SOURCE_DIR "."
@@ -13,6 +17,23 @@
 namespace omav_inspection::test {
 
 inline std::string sourcePath(const std::string& relative) { return std::string(OMAV_SOURCE_DIR) + "/" + relative; }
+
+// [fx fy fz tx ty tz] as a Wrench.
+inline Wrench wrench(double fx, double fy, double fz, double tx, double ty, double tz) {
+  Wrench w;
+  w << fx, fy, fz, tx, ty, tz;
+  return w;
+}
+
+// The message of the std::invalid_argument that f() throws, "" if it throws none.
+inline std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
 
 // Element-wise |a - b| <= tol, with the first offending index in the failure message.
 template <typename A, typename B>

@@ -24,18 +24,13 @@ using omav_inspection::Vector6;
 using omav_inspection::VehicleModel;
 using omav_inspection::Wrench;
 using omav_inspection::test::near;
+using omav_inspection::test::wrench;
 using omav_inspection::test::sourcePath;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMg = 4.75 * 9.81;  // [N] 46.5975, the weight of the Table I vehicle
-
-Wrench wrench(double fx, double fy, double fz, double tx, double ty, double tz) {
-  Wrench w;
-  w << fx, fy, fz, tx, ty, tz;
-  return w;
-}
 
 // Round gains so the hand computations below stay readable (the defaults are tested separately).
 ImpedanceController::Params roundGains() {

@@ -17,6 +17,7 @@ using omav_inspection::loadImpedancePresets;
 using omav_inspection::selectPreset;
 using omav_inspection::Vector6;
 using omav_inspection::test::near;
+using omav_inspection::test::refusal;
 using omav_inspection::test::sourcePath;
 
 namespace {
@@ -27,15 +28,6 @@ Vector6 six(double a, double b, double c, double d, double e, double f) {
   Vector6 v;
   v << a, b, c, d, e, f;
   return v;
-}
-
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 struct Row {

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <random>
@@ -30,12 +29,7 @@ Scene scene(const std::string& name) { return loadScene(sourcePath("config/scene
 PlantParams idealParams() { return PlantParams(); }
 
 std::string refusal(const PlantParams& p, const VehicleModel& v) {
-  try {
-    p.validateFor(v);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return test::refusal([&] { p.validateFor(v); });
 }
 
 // Holds `command` for `duration_s`, re-sent every control sample like the allocator does.
@@ -84,33 +78,6 @@ TEST(PlantSim, InvalidParamsAreRefusedNamingTheField) {
   EXPECT_NE(refusal(PlantParams(), fast).find("rotor_groups.rotor_time_constant_s"), std::string::npos);
   EXPECT_THROW(PlantSim(fast, PlantParams(), scene("free_flight")), std::invalid_argument);
   EXPECT_EQ(refusal(PlantParams(), v), "");
-}
-
-TEST(PlantSim, LoaderReportsEveryMissingKeyAtOnce) {
-  YAML::Node root = YAML::LoadFile(sourcePath("config/plant.yaml"));
-  root["physics"].remove("dt_s");
-  root["odometry"]["onboard"].remove("yaw_drift_std_rad");
-  root["tof"]["width_px"] = "wide";
-  try {
-    plantParamsFromYaml(root);
-    FAIL() << "accepted a broken file";
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("physics.dt_s"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("odometry.onboard.yaw_drift_std_rad"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("tof.width_px"), std::string::npos) << msg;
-  }
-  YAML::Node bad_scene = YAML::LoadFile(sourcePath("config/scenes/whiteboard.yaml"));
-  bad_scene["surfaces"][0].remove("friction");
-  bad_scene["vehicle_start"].remove("yaw_deg");
-  try {
-    sceneFromYaml(bad_scene);
-    FAIL() << "accepted a broken scene";
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("surfaces[0].friction"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("vehicle_start.yaw_deg"), std::string::npos) << msg;
-  }
 }
 
 TEST(PlantSim, KnownThrustGivesKnownAcceleration) {

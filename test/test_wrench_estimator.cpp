@@ -20,6 +20,8 @@ using omav_inspection::VehicleModel;
 using omav_inspection::Wrench;
 using omav_inspection::WrenchEstimator;
 using omav_inspection::test::near;
+using omav_inspection::test::refusal;
+using omav_inspection::test::wrench;
 using omav_inspection::test::sourcePath;
 
 namespace {
@@ -57,12 +59,6 @@ struct Body {
     if (angle > 0.0) R_WB = R_WB * Eigen::AngleAxisd(angle, omega_B.normalized()).toRotationMatrix();
   }
 };
-
-Wrench wrench(double fx, double fy, double fz, double tx, double ty, double tz) {
-  Wrench w;
-  w << fx, fy, fz, tx, ty, tz;
-  return w;
-}
 
 // Hover with the actuators cancelling gravity exactly and a little attitude damping (the test plays the
 // controller; the estimator is told tau_a). An external wrench step at t = 1 s. Returns the estimate at
@@ -230,14 +226,7 @@ TEST(WrenchEstimator, TimeGoingBackwardsOrAGapRestarts) {
 }
 
 TEST(WrenchEstimator, ParamsRefuseImpossibleValues) {
-  auto message = [](const WrenchEstimator::Params& p) -> std::string {
-    try {
-      p.validate();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  auto message = [](const WrenchEstimator::Params& p) { return refusal([&] { p.validate(); }); };
   WrenchEstimator::Params p;
   EXPECT_EQ(message(p), "");
   p.gain_per_s[2] = 0.0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/allocation/allocator.h"
 
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <Eigen/LU>
@@ -19,12 +20,11 @@ using GroupVector = Eigen::Matrix<double, 2 * kNumGroups, 1>;  // [vertical_0, l
 }  // namespace
 
 void Allocator::Params::validate() const {
-  if (!std::isfinite(hold_force_n) || hold_force_n < 0.0)
-    throw std::invalid_argument("allocator: hold_force_n = " + std::to_string(hold_force_n) + " must be >= 0");
-  if (!std::isfinite(max_dt_s) || max_dt_s <= 0.0)
-    throw std::invalid_argument("allocator: max_dt_s = " + std::to_string(max_dt_s) + " must be finite and > 0");
-  if (!(nominal_dt_s > 0.0 && nominal_dt_s <= max_dt_s))
-    throw std::invalid_argument("allocator: nominal_dt_s = " + std::to_string(nominal_dt_s) + " must be in (0, max_dt_s]");
+  Refusals r("allocator");
+  r.nonNegative("hold_force_n", hold_force_n);
+  r.positive("max_dt_s", max_dt_s);
+  if (!(nominal_dt_s > 0.0 && nominal_dt_s <= max_dt_s)) r.refuse("nominal_dt_s", nominal_dt_s, "must be in (0, max_dt_s]");
+  r.throwIfAny();
 }
 
 Allocator::Params allocatorParamsFromYaml(const YAML::Node& root, const std::string& source) {

@@ -2,20 +2,18 @@
 #include "omav_inspection/common/failsafe.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 
 void FailsafeParams::validate() const {
-  std::ostringstream s;
-  if (!std::isfinite(odometry_timeout_s) || odometry_timeout_s <= 0.0)
-    s << "failsafe: odometry_timeout_s = " << odometry_timeout_s << " is invalid: must be finite and > 0";
-  else if (!(thrust_fraction > 0.0 && thrust_fraction < 1.0))
-    s << "failsafe: thrust_fraction = " << thrust_fraction << " is invalid: must be in (0, 1)";
-  if (!s.str().empty()) throw std::invalid_argument(s.str());
+  Refusals r("failsafe");
+  r.positive("odometry_timeout_s", odometry_timeout_s);
+  if (!(thrust_fraction > 0.0 && thrust_fraction < 1.0)) r.refuse("thrust_fraction", thrust_fraction, "must be in (0, 1)");
+  r.throwIfAny();
 }
 
 FailsafeParams failsafeParamsFromYaml(const YAML::Node& root, const std::string& source) {

@@ -52,12 +52,4 @@ Wrench RigidBodyDynamics::gravity_B(const Matrix3& R_WB) const {
   return g;
 }
 
-Twist RigidBodyDynamics::acceleration_B(const Matrix3& R_WB, const Twist& v_B, const Wrench& wrench_total_B) const {
-  const Wrench rhs = wrench_total_B - coriolis_B(v_B) - gravity_B(R_WB);  // Eq. (1) solved for v_dot
-  Twist v_dot;
-  v_dot.head<3>() = rhs.head<3>() / mass_kg_;
-  v_dot.tail<3>() = rhs.tail<3>().cwiseQuotient(J_);
-  return v_dot;
-}
-
 }  // namespace omav_inspection

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
+#include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -13,78 +14,66 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "vehicle model: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
-
-void requirePositive(const std::string& field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) refuse(field, value, "must be finite and > 0");
-}
-
-void requireNonNegative(const std::string& field, double value) {
-  if (!std::isfinite(value) || value < 0.0) refuse(field, value, "must be finite and >= 0");
-}
-
 }  // namespace
 
 void VehicleModel::validate() const {
-  requirePositive("body.mass_kg", mass_kg);
-  requirePositive("body.inertia_kg_m2[0]", inertia_kg_m2.x());
-  requirePositive("body.inertia_kg_m2[1]", inertia_kg_m2.y());
-  requirePositive("body.inertia_kg_m2[2]", inertia_kg_m2.z());
+  Refusals r("vehicle model");
+  r.positive("body.mass_kg", mass_kg);
+  r.positive("body.inertia_kg_m2[0]", inertia_kg_m2.x());
+  r.positive("body.inertia_kg_m2[1]", inertia_kg_m2.y());
+  r.positive("body.inertia_kg_m2[2]", inertia_kg_m2.z());
   for (int i = 0; i < 3; ++i) {  // a rigid body's principal moments obey the triangle inequality
     const double others = inertia_kg_m2.sum() - inertia_kg_m2[i];
     if (inertia_kg_m2[i] > others)
-      refuse("body.inertia_kg_m2[" + std::to_string(i) + "]", inertia_kg_m2[i],
+      r.refuse("body.inertia_kg_m2[" + std::to_string(i) + "]", inertia_kg_m2[i],
              "exceeds the sum of the other two principal moments (not a rigid body)");
   }
-  requirePositive("body.gravity_m_s2", gravity_m_s2);
-  requirePositive("rotor_groups.arm_length_m", arm_length_m);
-  requirePositive("rotor_groups.rotor_radius_m", rotor_radius_m);
+  r.positive("body.gravity_m_s2", gravity_m_s2);
+  r.positive("rotor_groups.arm_length_m", arm_length_m);
+  r.positive("rotor_groups.rotor_radius_m", rotor_radius_m);
   if (!std::isfinite(first_group_azimuth_rad))
-    refuse("rotor_groups.first_group_azimuth_deg", first_group_azimuth_rad / kDeg, "must be finite");
+    r.refuse("rotor_groups.first_group_azimuth_deg", first_group_azimuth_rad / kDeg, "must be finite");
   // Neighbouring groups are 60 deg apart: their chord is arm_length; the discs must not overlap.
   if (2.0 * rotor_radius_m >= arm_length_m)
-    refuse("rotor_groups.rotor_radius_m", rotor_radius_m, "neighbouring rotor discs overlap (2 r >= arm length)");
-  requirePositive("body.diameter_m", diameter_m);
+    r.refuse("rotor_groups.rotor_radius_m", rotor_radius_m, "neighbouring rotor discs overlap (2 r >= arm length)");
+  r.positive("body.diameter_m", diameter_m);
   if (std::abs(diameter_m - 2.0 * (arm_length_m + rotor_radius_m)) > 0.05)
-    refuse("body.diameter_m", diameter_m, "differs from 2 (arm_length + rotor_radius) by more than 5 cm");
-  requireNonNegative("rotor_groups.rotor_axial_offset_m", rotor_axial_offset_m);
-  requirePositive("rotor_groups.thrust_coefficient_n_s2", thrust_coefficient_n_s2);
-  requireNonNegative("rotor_groups.drag_coefficient_nm_s2", drag_coefficient_nm_s2);
-  requireNonNegative("rotor_groups.rotor_speed_min_rad_s", rotor_speed_min_rad_s);
-  requirePositive("rotor_groups.rotor_speed_max_rad_s", rotor_speed_max_rad_s);
+    r.refuse("body.diameter_m", diameter_m, "differs from 2 (arm_length + rotor_radius) by more than 5 cm");
+  r.nonNegative("rotor_groups.rotor_axial_offset_m", rotor_axial_offset_m);
+  r.positive("rotor_groups.thrust_coefficient_n_s2", thrust_coefficient_n_s2);
+  r.nonNegative("rotor_groups.drag_coefficient_nm_s2", drag_coefficient_nm_s2);
+  r.nonNegative("rotor_groups.rotor_speed_min_rad_s", rotor_speed_min_rad_s);
+  r.positive("rotor_groups.rotor_speed_max_rad_s", rotor_speed_max_rad_s);
   if (rotor_speed_min_rad_s >= rotor_speed_max_rad_s)
-    refuse("rotor_groups.rotor_speed_min_rad_s", rotor_speed_min_rad_s, "must be below rotor_speed_max_rad_s");
-  requirePositive("rotor_groups.max_group_thrust_n", max_group_thrust_n);
+    r.refuse("rotor_groups.rotor_speed_min_rad_s", rotor_speed_min_rad_s, "must be below rotor_speed_max_rad_s");
+  r.positive("rotor_groups.max_group_thrust_n", max_group_thrust_n);
   if (groupThrustMin_n() >= groupThrustMax_n())
-    refuse("rotor_groups.max_group_thrust_n", max_group_thrust_n, "is not above the idle thrust of the group");
+    r.refuse("rotor_groups.max_group_thrust_n", max_group_thrust_n, "is not above the idle thrust of the group");
   if (rotor_spin_direction[0] * rotor_spin_direction[1] != -1)
-    refuse("rotor_groups.rotor_spin_direction[1]", rotor_spin_direction[1],
+    r.refuse("rotor_groups.rotor_spin_direction[1]", rotor_spin_direction[1],
            "the two rotors of a group must be +1 and -1 (counter-rotating)");
-  requirePositive("rotor_groups.rotor_time_constant_s", rotor_time_constant_s);
-  requireNonNegative("rotor_groups.command_delay_s", command_delay_s);
-  if (!std::isfinite(tilt_min_rad)) refuse("tilt.min_deg", tilt_min_rad / kDeg, "must be finite");
+  r.positive("rotor_groups.rotor_time_constant_s", rotor_time_constant_s);
+  r.nonNegative("rotor_groups.command_delay_s", command_delay_s);
+  if (!std::isfinite(tilt_min_rad)) r.refuse("tilt.min_deg", tilt_min_rad / kDeg, "must be finite");
   if (!std::isfinite(tilt_max_rad) || tilt_max_rad - tilt_min_rad < 2.0 * kPi - 1e-9)
-    refuse("tilt.max_deg", tilt_max_rad / kDeg, "tilt travel must span at least 360 deg (full circle)");
-  requirePositive("tilt.rate_max_rad_s", tilt_rate_max_rad_s);
+    r.refuse("tilt.max_deg", tilt_max_rad / kDeg, "tilt travel must span at least 360 deg (full circle)");
+  r.positive("tilt.rate_max_rad_s", tilt_rate_max_rad_s);
   if (!std::isfinite(tool_pitch_rad) || tool_pitch_rad < 0.0 || tool_pitch_rad > kPi)
-    refuse("tool.pitch_deg", tool_pitch_rad / kDeg, "must be in [0, 180]");
-  requirePositive("tool.length_m", tool_length_m);
-  requirePositive("tool.tip_radius_m", tool_tip_radius_m);
+    r.refuse("tool.pitch_deg", tool_pitch_rad / kDeg, "must be in [0, 180]");
+  r.positive("tool.length_m", tool_length_m);
+  r.positive("tool.tip_radius_m", tool_tip_radius_m);
   if (!tof_offset_T_m.allFinite() || tof_offset_T_m.z() <= 0.0 || tof_offset_T_m.z() >= tool_length_m)
-    refuse("tof.offset_in_tool_axes_m[2]", tof_offset_T_m.z(), "the camera must sit on the arm, between O_b and the tip");
+    r.refuse("tof.offset_in_tool_axes_m[2]", tof_offset_T_m.z(), "the camera must sit on the arm, between O_b and the tip");
   // The tip must clear every rotor disc at any tilt: a disc tilting about its arm stays inside the
   // sphere of radius rotor_radius around the group centre.
   const Vector3 tip = toolTip_B();
-  for (int g = 0; g < kNumGroups; ++g) {
-    const double gap = (tip - groupPosition_B(g)).norm() - rotor_radius_m - tool_tip_radius_m;
-    if (gap < 0.02) refuse("tool.length_m", tool_length_m, "the tool tip comes within 2 cm of a rotor disc");
-  }
+  double gap = 1e300;
+  for (int g = 0; g < kNumGroups; ++g)
+    gap = std::min(gap, (tip - groupPosition_B(g)).norm() - rotor_radius_m - tool_tip_radius_m);
+  if (!(gap >= 0.02)) r.refuse("tool.length_m", tool_length_m, "the tool tip comes within 2 cm of a rotor disc");
   if (mass_kg * gravity_m_s2 > kNumGroups * groupThrustMax_n())
-    refuse("body.mass_kg", mass_kg, "the rotors cannot lift the vehicle");
+    r.refuse("body.mass_kg", mass_kg, "the rotors cannot lift the vehicle");
+  r.throwIfAny();
 }
 
 double VehicleModel::groupAzimuth(int g) const { return first_group_azimuth_rad + g * (2.0 * kPi / kNumGroups); }

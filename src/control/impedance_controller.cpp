@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/common/refusals.h"
 
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,17 +12,8 @@
 namespace omav_inspection {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "impedance controller: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
-
-void requirePositive(const std::string& field, const Vector3& v) {
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(v[i]) || v[i] <= 0.0)
-      refuse(field + "[" + std::to_string(i) + "]", v[i], "must be finite and > 0");
-  }
+void requirePositive(Refusals& r, const std::string& field, const Vector3& v) {
+  for (int i = 0; i < 3; ++i) r.positive(field + "[" + std::to_string(i) + "]", v[i]);
 }
 
 bool normalizedRotation(const Quaternion& q, Matrix3* R) {
@@ -41,12 +32,14 @@ bool finite(const ControlReference& r) {
 }  // namespace
 
 void ImpedanceController::Params::validate() const {
-  requirePositive("stiffness_translational_n_m", stiffness_translational_n_m);
-  requirePositive("damping_translational_n_s_m", damping_translational_n_s_m);
-  requirePositive("stiffness_rotational_nm_rad", stiffness_rotational_nm_rad);
-  requirePositive("damping_rotational_nm_s_rad", damping_rotational_nm_s_rad);
+  Refusals r("impedance controller");
+  requirePositive(r, "stiffness_translational_n_m", stiffness_translational_n_m);
+  requirePositive(r, "damping_translational_n_s_m", damping_translational_n_s_m);
+  requirePositive(r, "stiffness_rotational_nm_rad", stiffness_rotational_nm_rad);
+  requirePositive(r, "damping_rotational_nm_s_rad", damping_rotational_nm_s_rad);
   if (!std::isfinite(max_position_error_m) || max_position_error_m <= 0.0)
-    refuse("max_position_error_m", max_position_error_m, "must be finite and > 0");
+    r.refuse("max_position_error_m", max_position_error_m, "must be finite and > 0");
+  r.throwIfAny();
 }
 
 ImpedanceController::ImpedanceController(const VehicleModel& vehicle, const Params& params,

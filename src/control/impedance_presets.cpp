@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
@@ -14,12 +15,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kArmPitchToleranceRad = 0.5 * kDeg;
 const char* const kMultiplierKeys[6] = {"m_x", "m_y", "m_z", "I_xx", "I_yy", "I_zz"};
-
-[[noreturn]] void refuse(const std::string& preset, const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "impedance preset '" << preset << "': " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
 
 // One preset, read from the reader of its map (problems are recorded with the full path).
 ImpedancePreset presetFromYaml(const std::string& name, YamlReader y) {
@@ -40,12 +35,14 @@ ImpedancePreset presetFromYaml(const std::string& name, YamlReader y) {
 }  // namespace
 
 void ImpedancePreset::validate() const {
+  Refusals r("impedance preset '" + name + "'");
   if (!std::isfinite(arm_pitch_rad) || arm_pitch_rad < 0.0 || arm_pitch_rad > kPi)
-    refuse(name, "arm_pitch_deg", arm_pitch_rad / kDeg, "must be in [0, 180]");
+    r.refuse("arm_pitch_deg", arm_pitch_rad / kDeg, "must be in [0, 180]");
   for (int i = 0; i < 6; ++i) {
     if (!std::isfinite(multipliers[i]) || multipliers[i] <= 0.0)
-      refuse(name, std::string("multipliers.") + kMultiplierKeys[i], multipliers[i], "must be finite and > 0");
+      r.refuse(std::string("multipliers.") + kMultiplierKeys[i], multipliers[i], "must be finite and > 0");
   }
+  r.throwIfAny();
 }
 
 const char* frameName(ImpedancePreset::Frame frame) { return frame == ImpedancePreset::Frame::kTool ? "tool" : "body"; }

@@ -1,22 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/estimation/wrench_estimator.h"
+#include "omav_inspection/common/refusals.h"
 
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace omav_inspection {
 namespace {
-
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "wrench estimator: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
 
 // Unit quaternion from an input one; false if it cannot be normalised.
 bool normalizedRotation(const Quaternion& q, Matrix3* R) {
@@ -29,14 +23,16 @@ bool normalizedRotation(const Quaternion& q, Matrix3* R) {
 }  // namespace
 
 void WrenchEstimator::Params::validate() const {
+  Refusals r("wrench estimator");
   static const char* const kAxes[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
-  if (!std::isfinite(max_dt_s) || max_dt_s <= 0.0) refuse("max_dt_s", max_dt_s, "must be finite and > 0");
+  if (!std::isfinite(max_dt_s) || max_dt_s <= 0.0) r.refuse("max_dt_s", max_dt_s, "must be finite and > 0");
   for (int i = 0; i < 6; ++i) {
     const std::string field = std::string("gain_per_s[") + std::to_string(i) + "] (" + kAxes[i] + ")";
-    if (!std::isfinite(gain_per_s[i]) || gain_per_s[i] <= 0.0) refuse(field, gain_per_s[i], "must be finite and > 0");
+    if (!std::isfinite(gain_per_s[i]) || gain_per_s[i] <= 0.0) r.refuse(field, gain_per_s[i], "must be finite and > 0");
     if (gain_per_s[i] * max_dt_s >= 1.0)
-      refuse(field, gain_per_s[i], "K_I * max_dt_s must be < 1 (lower the gain or max_dt_s)");
+      r.refuse(field, gain_per_s[i], "K_I * max_dt_s must be < 1 (lower the gain or max_dt_s)");
   }
+  r.throwIfAny();
 }
 
 WrenchEstimator::WrenchEstimator(const VehicleModel& vehicle, const Params& params)

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace omav_inspection {
@@ -35,8 +36,15 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
     const double hold = pulls.number("hold_s");
     const double rest = pulls.number("rest_s");
     double start = pulls.number("first_pull_s");
-    if (ramp < 0.0 || hold <= 0.0 || rest < 0.0 || start < 0.0)
-      pulls.fail("ramp_s", "pulls need ramp_s >= 0, hold_s > 0, rest_s >= 0, first_pull_s >= 0");
+    auto bound = [&](const char* key, double value, bool ok, const char* rule) {
+      std::ostringstream text;
+      text << "= " << value << " " << rule;
+      if (!ok) pulls.fail(key, text.str());
+    };
+    bound("ramp_s", ramp, ramp >= 0.0, "must be >= 0");
+    bound("hold_s", hold, hold > 0.0, "must be > 0");
+    bound("rest_s", rest, rest >= 0.0, "must be >= 0");
+    bound("first_pull_s", start, start >= 0.0, "must be >= 0");
     const std::size_t n = pulls.listSize("sequence");
     if (n == 0) pulls.fail("sequence", "missing or empty");
     for (std::size_t i = 0; i < n; ++i) {
@@ -45,8 +53,12 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
       if (pull.has("force_n")) {
         p.force_B_n = pull.vector3("force_n");
       } else if (pull.has("yaw_torque_nm")) {
+        // The tip is at L z_t; only at phi_t = 90 deg is that L x_b, where a pull F y_b gives L F about z_b
+        // and nothing else (elsewhere it would also roll: L F (cos phi, 0, sin phi)).
+        if (std::abs(e.arm_pitch_deg - 90.0) > 0.5)
+          pull.fail("yaw_torque_nm", "needs arm_pitch_deg = 90 (a tip pull along y_b is a pure yaw torque only there)");
         p.yaw_torque_nm = pull.number("yaw_torque_nm");
-        p.force_B_n = Vector3(0.0, p.yaw_torque_nm / tool_length_m, 0.0);  // tip at L z_t = L x_b: L x (F y) = L F z
+        p.force_B_n = Vector3(0.0, p.yaw_torque_nm / tool_length_m, 0.0);  // tip at L x_b: L x (F y) = L F z
       } else {
         pull.fail("force_n", "a pull needs force_n or yaw_torque_nm");
       }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 namespace omav_inspection {
 namespace {
@@ -102,6 +103,8 @@ void writeScene(Xml& x, const Scene& scene) {
       << " 0.005 0.0001\" rgba=\"0.6 0.6 0.6 1\"/>\n";
   }
   for (const SceneSurface& s : scene.surfaces) {
+    if (s.name == "hull" || s.name == "tool_arm" || s.name == kToolTipGeomName || s.name.rfind("rotor_group_", 0) == 0)
+      throw std::invalid_argument("scene '" + scene.name + "': surface name '" + s.name + "' is a vehicle geom's");
     const bool box = s.type == SceneSurface::Type::kBox;
     x << "    <geom name=\"" << s.name << "\" type=\"" << (box ? "box" : "cylinder") << "\" pos=\"" << s.position_W_m
       << "\" quat=\"" << Quaternion(s.R_WS()).normalized() << "\" size=\"";

@@ -1,26 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/odometry_noise.h"
+#include "omav_inspection/common/refusals.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace omav_inspection {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "odometry noise: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
+void requireStd(Refusals& r, const std::string& field, double value) {
+  if (!std::isfinite(value) || value < 0.0 || value > 1.0) r.refuse(field, value, "must be in [0, 1]");
 }
 
-void requireStd(const std::string& field, double value) {
-  if (!std::isfinite(value) || value < 0.0 || value > 1.0) refuse(field, value, "must be in [0, 1]");
-}
-
-void requireTimeConstant(const std::string& field, double value) {
-  if (!std::isfinite(value) || value < 0.01) refuse(field, value, "must be >= 0.01 s");
+void requireTimeConstant(Refusals& r, const std::string& field, double value) {
+  if (!std::isfinite(value) || value < 0.01) r.refuse(field, value, "must be >= 0.01 s");
 }
 
 // exp of a rotation vector as a quaternion
@@ -33,25 +27,27 @@ Quaternion expQ(const Vector3& v) {
 }  // namespace
 
 void OdometryNoiseParams::validate() const {
-  requireStd("odometry.external.position_std_m", external_position_std_m);
-  requireStd("odometry.external.attitude_std_rad", external_attitude_std_rad);
-  requireStd("odometry.external.velocity_std_m_s", external_velocity_std_m_s);
-  requireStd("odometry.external.omega_std_rad_s", external_omega_std_rad_s);
+  Refusals r("odometry noise");
+  requireStd(r, "odometry.external.position_std_m", external_position_std_m);
+  requireStd(r, "odometry.external.attitude_std_rad", external_attitude_std_rad);
+  requireStd(r, "odometry.external.velocity_std_m_s", external_velocity_std_m_s);
+  requireStd(r, "odometry.external.omega_std_rad_s", external_omega_std_rad_s);
   for (int i = 0; i < 3; ++i)
-    requireStd("odometry.onboard.position_drift_std_m[" + std::to_string(i) + "]", onboard_position_drift_std_m[i]);
-  requireTimeConstant("odometry.onboard.position_drift_time_constant_s", onboard_position_drift_time_constant_s);
-  requireStd("odometry.onboard.position_white_std_m", onboard_position_white_std_m);
-  requireStd("odometry.onboard.yaw_drift_std_rad", onboard_yaw_drift_std_rad);
-  requireStd("odometry.onboard.roll_pitch_drift_std_rad", onboard_roll_pitch_drift_std_rad);
-  requireTimeConstant("odometry.onboard.attitude_drift_time_constant_s", onboard_attitude_drift_time_constant_s);
-  requireStd("odometry.onboard.attitude_white_std_rad", onboard_attitude_white_std_rad);
+    requireStd(r, "odometry.onboard.position_drift_std_m[" + std::to_string(i) + "]", onboard_position_drift_std_m[i]);
+  requireTimeConstant(r, "odometry.onboard.position_drift_time_constant_s", onboard_position_drift_time_constant_s);
+  requireStd(r, "odometry.onboard.position_white_std_m", onboard_position_white_std_m);
+  requireStd(r, "odometry.onboard.yaw_drift_std_rad", onboard_yaw_drift_std_rad);
+  requireStd(r, "odometry.onboard.roll_pitch_drift_std_rad", onboard_roll_pitch_drift_std_rad);
+  requireTimeConstant(r, "odometry.onboard.attitude_drift_time_constant_s", onboard_attitude_drift_time_constant_s);
+  requireStd(r, "odometry.onboard.attitude_white_std_rad", onboard_attitude_white_std_rad);
   for (int i = 0; i < 2; ++i) {
     const double b = onboard_roll_pitch_bias_rad[i];
     if (!std::isfinite(b) || b < 0.0 || b > 0.3)
-      refuse("odometry.onboard.roll_pitch_bias_rad[" + std::to_string(i) + "]", b, "magnitude must be in [0, 0.3]");
+      r.refuse("odometry.onboard.roll_pitch_bias_rad[" + std::to_string(i) + "]", b, "magnitude must be in [0, 0.3]");
   }
-  requireStd("odometry.onboard.velocity_white_std_m_s", onboard_velocity_white_std_m_s);
-  requireStd("odometry.onboard.omega_white_std_rad_s", onboard_omega_white_std_rad_s);
+  requireStd(r, "odometry.onboard.velocity_white_std_m_s", onboard_velocity_white_std_m_s);
+  requireStd(r, "odometry.onboard.omega_white_std_rad_s", onboard_omega_white_std_rad_s);
+  r.throwIfAny();
 }
 
 OdometryNoise::OdometryNoise(const OdometryNoiseParams& params, std::uint64_t seed) : params_(params) {

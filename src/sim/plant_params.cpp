@@ -1,31 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/plant_params.h"
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 namespace omav_inspection {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "plant params: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
-
-void requireFinite(const std::string& field, double value) {
-  if (!std::isfinite(value)) refuse(field, value, "must be finite");
-}
-
-void requireNonNegative(const std::string& field, double value) {
-  if (!std::isfinite(value) || value < 0.0) refuse(field, value, "must be finite and >= 0");
-}
-
-void requireRelativeError(const std::string& field, double value) {
-  if (!std::isfinite(value) || std::abs(value) > 0.5) refuse(field, value, "relative error must be in [-0.5, 0.5]");
+void relativeError(Refusals& r, const std::string& field, double value) {
+  if (!std::isfinite(value) || std::abs(value) > 0.5) r.refuse(field, value, "relative error must be in [-0.5, 0.5]");
 }
 
 Vector3 rollPitch(const std::vector<double>& v) { return Vector3(v[0], v[1], 0.0); }
@@ -56,8 +42,13 @@ void readOdometry(YamlReader& y, OdometryNoiseParams& o) {
 }
 
 void readTof(YamlReader& y, TofRaycasterParams& t) {
-  t.width_px = static_cast<int>(y.number("tof.width_px"));
-  t.height_px = static_cast<int>(y.number("tof.height_px"));
+  auto pixels = [&y](const char* key) {  // a whole number, cast only when it fits
+    const double px = y.number(key);
+    if (px != std::floor(px) || !(std::abs(px) < 1e6)) y.fail(key, "must be a whole number of pixels");
+    return std::abs(px) < 1e6 ? static_cast<int>(px) : 0;
+  };
+  t.width_px = pixels("tof.width_px");
+  t.height_px = pixels("tof.height_px");
   t.fov_x_deg = y.number("tof.fov_x_deg");
   t.fov_y_deg = y.number("tof.fov_y_deg");
   t.range_min_m = y.number("tof.range_min_m");
@@ -69,54 +60,58 @@ void readTof(YamlReader& y, TofRaycasterParams& t) {
 }  // namespace
 
 void PlantParams::validate() const {
+  Refusals r("plant params");
   if (!std::isfinite(physics_dt_s) || physics_dt_s <= 0.0 || physics_dt_s > kMaxPhysicsDt_s)
-    refuse("physics.dt_s", physics_dt_s, "must be in (0, 0.001] s for stiff contact");
+    r.refuse("physics.dt_s", physics_dt_s, "must be in (0, 0.001] s for stiff contact");
   if (!std::isfinite(odometry_rate_hz) || odometry_rate_hz <= 0.0 || odometry_rate_hz > 1.0 / physics_dt_s)
-    refuse("odometry.rate_hz", odometry_rate_hz, "must be > 0 and at most the physics rate");
-  odometry_noise.validate();
-  tof.validate();
+    r.refuse("odometry.rate_hz", odometry_rate_hz, "must be > 0 and at most the physics rate");
+  r.include([&] { odometry_noise.validate(); });
+  r.include([&] { tof.validate(); });
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(com_offset_m[i]) || std::abs(com_offset_m[i]) > 0.1)
-      refuse("model_errors.com_offset_m[" + std::to_string(i) + "]", com_offset_m[i], "must be within +/- 0.1 m");
+      r.refuse("model_errors.com_offset_m[" + std::to_string(i) + "]", com_offset_m[i], "must be within +/- 0.1 m");
   }
-  requireRelativeError("model_errors.mass_error", mass_error);
-  requireRelativeError("model_errors.inertia_error", inertia_error);
-  requireRelativeError("model_errors.thrust_coefficient_error", thrust_coefficient_error);
+  relativeError(r, "model_errors.mass_error", mass_error);
+  relativeError(r, "model_errors.inertia_error", inertia_error);
+  relativeError(r, "model_errors.thrust_coefficient_error", thrust_coefficient_error);
   if (rotor_time_constant_s &&
       !(*rotor_time_constant_s >= kMinRotorTimeConstant_s && std::isfinite(*rotor_time_constant_s)))
-    refuse("actuators.rotor_time_constant_s", *rotor_time_constant_s, "must be >= 0.020 s (realism floor)");
+    r.refuse("actuators.rotor_time_constant_s", *rotor_time_constant_s, "must be >= 0.020 s (realism floor)");
   if (tilt_rate_max_rad_s && !(*tilt_rate_max_rad_s > 0.0 && *tilt_rate_max_rad_s <= kMaxTiltRate_rad_s))
-    refuse("actuators.tilt_rate_max_rad_s", *tilt_rate_max_rad_s, "must be in (0, pi] rad/s (realism ceiling)");
+    r.refuse("actuators.tilt_rate_max_rad_s", *tilt_rate_max_rad_s, "must be in (0, pi] rad/s (realism ceiling)");
   if (command_delay_s && !(*command_delay_s >= kMinCommandDelay_s && *command_delay_s <= 0.1))
-    refuse("actuators.command_delay_s", *command_delay_s, "must be in [0.004, 0.1] s (realism floor)");
-  requireNonNegative("aerodynamics.drag_linear_n_s_m", drag_linear_n_s_m);
-  requireNonNegative("aerodynamics.drag_quadratic_n_s2_m2", drag_quadratic_n_s2_m2);
+    r.refuse("actuators.command_delay_s", *command_delay_s, "must be in [0.004, 0.1] s (realism floor)");
+  r.nonNegative("aerodynamics.drag_linear_n_s_m", drag_linear_n_s_m);
+  r.nonNegative("aerodynamics.drag_quadratic_n_s2_m2", drag_quadratic_n_s2_m2);
   for (int i = 0; i < 3; ++i) {
-    requireFinite("aerodynamics.wind_mean_m_s[" + std::to_string(i) + "]", wind_mean_W_m_s[i]);
-    requireFinite("aerodynamics.wind_gust_amplitude_m_s[" + std::to_string(i) + "]", wind_gust_amplitude_W_m_s[i]);
+    r.finite("aerodynamics.wind_mean_m_s[" + std::to_string(i) + "]", wind_mean_W_m_s[i]);
+    r.finite("aerodynamics.wind_gust_amplitude_m_s[" + std::to_string(i) + "]", wind_gust_amplitude_W_m_s[i]);
   }
-  requireNonNegative("aerodynamics.wind_gust_frequency_hz", wind_gust_frequency_hz);
+  r.nonNegative("aerodynamics.wind_gust_frequency_hz", wind_gust_frequency_hz);
   if (!std::isfinite(contact_time_constant_s) || contact_time_constant_s < 2.0 * physics_dt_s)
-    refuse("physics.contact_time_constant_s", contact_time_constant_s, "must be >= 2 physics.dt_s (stability)");
+    r.refuse("physics.contact_time_constant_s", contact_time_constant_s, "must be >= 2 physics.dt_s (stability)");
   if (!std::isfinite(contact_damping_ratio) || contact_damping_ratio <= 0.0)
-    refuse("physics.contact_damping_ratio", contact_damping_ratio, "must be > 0");
+    r.refuse("physics.contact_damping_ratio", contact_damping_ratio, "must be > 0");
+  r.throwIfAny();
 }
 
 void PlantParams::validateFor(const VehicleModel& vehicle) const {
-  validate();
+  Refusals r("plant params");
+  r.include([&] { validate(); });
   // The vehicle's values are used where the plant does not override them: they must meet the same floors.
   const double tau = rotorTimeConstant_s(vehicle);
   if (!(tau >= kMinRotorTimeConstant_s))
-    refuse(rotor_time_constant_s ? "actuators.rotor_time_constant_s" : "rotor_groups.rotor_time_constant_s (vehicle)",
+    r.refuse(rotor_time_constant_s ? "actuators.rotor_time_constant_s" : "rotor_groups.rotor_time_constant_s (vehicle)",
            tau, "must be >= 0.020 s (realism floor)");
   const double rate = tiltRateMax_rad_s(vehicle);
   if (!(rate > 0.0 && rate <= kMaxTiltRate_rad_s))
-    refuse(tilt_rate_max_rad_s ? "actuators.tilt_rate_max_rad_s" : "tilt.rate_max_rad_s (vehicle)", rate,
+    r.refuse(tilt_rate_max_rad_s ? "actuators.tilt_rate_max_rad_s" : "tilt.rate_max_rad_s (vehicle)", rate,
            "must be in (0, pi] rad/s (realism ceiling)");
   const double delay = commandDelay_s(vehicle);
   if (!(delay >= kMinCommandDelay_s && delay <= 0.1))
-    refuse(command_delay_s ? "actuators.command_delay_s" : "rotor_groups.command_delay_s (vehicle)", delay,
+    r.refuse(command_delay_s ? "actuators.command_delay_s" : "rotor_groups.command_delay_s (vehicle)", delay,
            "must be in [0.004, 0.1] s (realism floor)");
+  r.throwIfAny();
 }
 
 PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& source) {
@@ -126,7 +121,7 @@ PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& sourc
   const double seed = y.number("physics.seed");
   if (!(seed >= 0.0 && seed < 9.0e15 && seed == std::floor(seed)))
     y.fail("physics.seed", "must be a non-negative integer");
-  p.seed = static_cast<std::uint64_t>(seed >= 0.0 ? seed : 0.0);
+  p.seed = (seed >= 0.0 && seed < 9.0e15) ? static_cast<std::uint64_t>(seed) : 0;  // no cast of an out-of-range value
   p.contact_time_constant_s = y.number("physics.contact_time_constant_s");
   p.contact_damping_ratio = y.number("physics.contact_damping_ratio");
   p.com_offset_m = y.vector3("model_errors.com_offset_m");

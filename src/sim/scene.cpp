@@ -1,22 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/scene.h"
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 namespace omav_inspection {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "scene: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
 
 // A list of `size` numbers (size <= 3), zero-padded to 3.
 Vector3 padded(const std::vector<double>& v) {
@@ -52,26 +46,33 @@ Matrix3 SceneSurface::R_WS() const {
 }
 
 void Scene::validate() const {
+  Refusals r("scene");
   if (!std::isfinite(ground_friction) || ground_friction < 0.0)
-    refuse("ground.friction", ground_friction, "must be finite and >= 0");
-  if (!start_position_W_m.allFinite() || (ground && start_position_W_m.z() < 0.3))
-    refuse("vehicle_start.position_m[2]", start_position_W_m.z(), "must be finite and >= 0.3 m above the ground");
-  if (!std::isfinite(start_yaw_rad)) refuse("vehicle_start.yaw_deg", start_yaw_rad / kDeg, "must be finite");
+    r.refuse("ground.friction", ground_friction, "must be finite and >= 0");
+  for (int i = 0; i < 3; ++i)
+    r.finite("vehicle_start.position_m[" + std::to_string(i) + "]", start_position_W_m[i]);
+  if (ground && start_position_W_m.z() < 0.3)
+    r.refuse("vehicle_start.position_m[2]", start_position_W_m.z(), "must be >= 0.3 m above the ground");
+  if (!std::isfinite(start_yaw_rad)) r.refuse("vehicle_start.yaw_deg", start_yaw_rad / kDeg, "must be finite");
   std::set<std::string> names;
   for (std::size_t i = 0; i < surfaces.size(); ++i) {
     const SceneSurface& s = surfaces[i];
     const std::string where = "surfaces[" + std::to_string(i) + "] (" + s.name + ").";
     if (s.name.empty() || !names.insert(s.name).second)
-      throw std::invalid_argument("scene: " + where + "name must be non-empty and unique");
+      r.refuse(where + "name", "must be non-empty and unique");
+    if (s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos ||
+        s.name == "ground")
+      r.refuse(where + "name", "must be letters, digits and _ only, and not 'ground' (it names a MuJoCo geom)");
     if (!s.position_W_m.allFinite() || !s.rpy_rad.allFinite())
-      refuse(where + "position_m/rpy_deg", s.position_W_m.norm() + s.rpy_rad.norm(), "must be finite");
+      r.refuse(where + "position_m/rpy_deg", s.position_W_m.norm() + s.rpy_rad.norm(), "must be finite");
     const int n = s.type == SceneSurface::Type::kBox ? 3 : 2;
     for (int k = 0; k < n; ++k) {
       if (!std::isfinite(s.size_m[k]) || s.size_m[k] <= 0.0)
-        refuse(where + "size_m[" + std::to_string(k) + "]", s.size_m[k], "must be finite and > 0");
+        r.refuse(where + "size_m[" + std::to_string(k) + "]", s.size_m[k], "must be finite and > 0");
     }
-    if (!std::isfinite(s.friction) || s.friction < 0.0) refuse(where + "friction", s.friction, "must be >= 0");
+    if (!std::isfinite(s.friction) || s.friction < 0.0) r.refuse(where + "friction", s.friction, "must be >= 0");
   }
+  r.throwIfAny();
 }
 
 Scene sceneFromYaml(const YAML::Node& root, const std::string& source) {

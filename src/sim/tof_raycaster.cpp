@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/tof_raycaster.h"
+#include "omav_inspection/common/refusals.h"
 
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -12,25 +12,21 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-[[noreturn]] void refuse(const std::string& field, double value, const std::string& why) {
-  std::ostringstream s;
-  s << "tof camera: " << field << " = " << value << " is invalid: " << why;
-  throw std::invalid_argument(s.str());
-}
-
 }  // namespace
 
 void TofRaycasterParams::validate() const {
-  if (width_px < 2 || width_px > 4096) refuse("tof.width_px", width_px, "must be in [2, 4096]");
-  if (height_px < 2 || height_px > 4096) refuse("tof.height_px", height_px, "must be in [2, 4096]");
-  if (!(fov_x_deg > 1.0 && fov_x_deg < 170.0)) refuse("tof.fov_x_deg", fov_x_deg, "must be in (1, 170)");
-  if (!(fov_y_deg > 1.0 && fov_y_deg < 170.0)) refuse("tof.fov_y_deg", fov_y_deg, "must be in (1, 170)");
-  if (!(range_min_m >= 0.0)) refuse("tof.range_min_m", range_min_m, "must be >= 0");
+  Refusals r("tof camera");
+  if (width_px < 2 || width_px > 4096) r.refuse("tof.width_px", width_px, "must be in [2, 4096]");
+  if (height_px < 2 || height_px > 4096) r.refuse("tof.height_px", height_px, "must be in [2, 4096]");
+  if (!(fov_x_deg > 1.0 && fov_x_deg < 170.0)) r.refuse("tof.fov_x_deg", fov_x_deg, "must be in (1, 170)");
+  if (!(fov_y_deg > 1.0 && fov_y_deg < 170.0)) r.refuse("tof.fov_y_deg", fov_y_deg, "must be in (1, 170)");
+  if (!(range_min_m >= 0.0)) r.refuse("tof.range_min_m", range_min_m, "must be >= 0");
   if (!(range_max_m > range_min_m && std::isfinite(range_max_m)))
-    refuse("tof.range_max_m", range_max_m, "must be finite and > range_min_m");
+    r.refuse("tof.range_max_m", range_max_m, "must be finite and > range_min_m");
   if (!(depth_noise_rel >= 0.0 && depth_noise_rel < 0.5))
-    refuse("tof.depth_noise_rel", depth_noise_rel, "must be in [0, 0.5)");
-  if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) refuse("tof.rate_hz", rate_hz, "must be in (0, 1000]");
+    r.refuse("tof.depth_noise_rel", depth_noise_rel, "must be in [0, 0.5)");
+  if (!(rate_hz > 0.0 && rate_hz <= 1000.0)) r.refuse("tof.rate_hz", rate_hz, "must be in (0, 1000]");
+  r.throwIfAny();
 }
 
 TofRaycaster::TofRaycaster(const TofRaycasterParams& params, std::uint64_t seed) : params_(params) {

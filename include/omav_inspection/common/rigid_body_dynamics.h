@@ -31,9 +31,6 @@ class RigidBodyDynamics {
   Wrench coriolis_B(const Twist& v_B) const;
   // g(R_WB) [N; N m].
   Wrench gravity_B(const Matrix3& R_WB) const;
-  // v_dot = M^-1 (tau_total - C v - g): the body-frame acceleration under a total (applied + external)
-  // wrench. Used by simulations in tests and benchmarks.
-  Twist acceleration_B(const Matrix3& R_WB, const Twist& v_B, const Wrench& wrench_total_B) const;
 
  private:
   double mass_kg_;

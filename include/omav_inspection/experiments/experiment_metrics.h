@@ -50,7 +50,7 @@ class ExperimentRecorder {
  public:
   explicit ExperimentRecorder(const ExperimentSpec& spec, std::size_t expected_samples = 0);
   void add(const ExperimentSample& s);
-  // `settle_s`: start of the window for settled_* (ignored when the run has pulls after it).
+  // `settle_s`: start of the window for settled_* (runs without pulls only; with pulls settled_* stay 0).
   ExperimentMetrics compute(double settle_s = 5.0) const;
   const std::vector<ExperimentSample>& samples() const { return samples_; }
 

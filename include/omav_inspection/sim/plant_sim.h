@@ -93,7 +93,6 @@ class PlantSim {
   const ActuatorState& activeCommand() const { return active_; }
   const VehicleModel& vehicle() const { return vehicle_; }
   const PlantParams& params() const { return params_; }
-  const OdometryNoise& odometryNoise() const { return noise_; }
   // MuJoCo's count of bad accelerations since reset (it resets the state when it diverges): 0 in a sane run.
   int instabilityCount() const { return d_->warning[mjWARN_BADQACC].number; }
 
@@ -101,7 +100,6 @@ class PlantSim {
   const mjModel* model() const { return m_; }
   const mjData* data() const { return d_; }
   int vehicleBodyId() const { return body_id_; }
-  int toolTipGeomId() const { return tip_geom_id_; }
   // World pose of the ToF camera (position tofPosition_B, orientation R_BT) at time().
   void tofPose_W(Vector3& p_WC, Matrix3& R_WC) const;
 

@@ -1,0 +1,289 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "omav_inspection/experiments/experiment.h"
+#include "test_helpers.h"
+
+using omav_inspection::Check;
+using omav_inspection::experimentFromYaml;
+using omav_inspection::experimentPlantOverrides;
+using omav_inspection::ExperimentSpec;
+using omav_inspection::loadExperiment;
+using omav_inspection::Vector3;
+using omav_inspection::test::near;
+using omav_inspection::test::refusal;
+using omav_inspection::test::sourcePath;
+
+namespace {
+
+constexpr double kToolLength = 0.55;  // [m] config/vehicle.yaml
+const std::string kDir = sourcePath("config/experiments");
+
+// What a file says, typed in from it; pull starts laid out by hand from first_pull_s, ramp_s, hold_s, rest_s.
+struct Expected {
+  const char* name;
+  const char* preset;
+  double duration_s;
+  std::vector<double> starts;  // [s]
+  double ramp_s, hold_s;
+  std::vector<Vector3> forces;  // [N] base_link; a yaw pull: (0, torque / 0.55, 0)
+  std::vector<double> torques;  // [N m] yaw_torque_nm as written
+  std::size_t checks;
+};
+
+// rope pulls 1-3: 4; 4 + 0.5 + 5 + 0.5 + 5 = 15. Pulls 4, 5 add 15 + 11 = 26.
+const std::vector<Expected> kFiles = {
+    {"estimator_step", "rope_pull_5", 12.0, {4.0}, 0.0, 6.0, {Vector3(-10, 0, 0)}, {0.0}, 2},
+    {"robust_com_mass", "rope_pull_5", 30.0, {}, 0.0, 0.0, {}, {}, 2},
+    {"robust_delay_mass", "rope_pull_5", 30.0, {10.0}, 0.5, 5.0, {Vector3(-25, 0, 0)}, {0.0}, 4},
+    {"rope_pull_1", "rope_pull_1", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-5, 0, 0), Vector3(-5, 0, 0)}, {0, 0}, 2},
+    {"rope_pull_2", "rope_pull_2", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-3, 0, 0), Vector3(-3, 0, 0)}, {0, 0}, 2},
+    {"rope_pull_3", "rope_pull_3", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-25, 0, 0), Vector3(-25, 0, 0)}, {0, 0}, 3},
+    // 1 N m / 0.55 m = 1.818182 N along +y_b
+    {"rope_pull_4",
+     "rope_pull_4",
+     38.0,
+     {4.0, 15.0, 26.0},
+     0.5,
+     5.0,
+     {Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0)},
+     {1, 1, 1},
+     4},
+    // 3 N m / 0.55 m = 5.454545 N along +y_b
+    {"rope_pull_5",
+     "rope_pull_5",
+     38.0,
+     {4.0, 15.0, 26.0},
+     0.5,
+     5.0,
+     {Vector3(0, 5.454545, 0), Vector3(0, 5.454545, 0), Vector3(-8, 0, 0)},
+     {3, 3, 0},
+     9},
+};
+
+// A valid experiment as YAML text, for the refusals below to spoil.
+const char* kValid = R"(
+name: test_pull
+scene: free_flight
+arm_pitch_deg: 90.0
+preset: rope_pull_3
+estimation: external
+duration_s: 10.0
+reference: {position_m: [0.5, -1.0, 2.0], yaw_deg: 90.0}
+pulls:
+  first_pull_s: 4.0
+  ramp_s: 0.5
+  hold_s: 5.0
+  rest_s: 5.0
+  sequence:
+    - {force_n: [-25.0, 0.0, 0.0]}
+)";
+
+ExperimentSpec fromText(const std::string& text, double tool_length_m = kToolLength) {
+  return experimentFromYaml(YAML::Load(text), "my_file.yaml", tool_length_m);
+}
+
+// A fresh directory under /tmp, removed with the object.
+class TempDir {
+ public:
+  TempDir() {
+    char name[] = "/tmp/omav_test_experiment_XXXXXX";
+    path_ = mkdtemp(name) ? name : "";
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::string& path() const { return path_; }
+  std::string write(const std::string& file, const std::string& text) const {
+    std::ofstream(path_ + "/" + file) << text;
+    return path_ + "/" + file;
+  }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+TEST(Experiment, EveryFileReadsBackAsWritten) {
+  for (const Expected& x : kFiles) {
+    SCOPED_TRACE(x.name);
+    const ExperimentSpec e = loadExperiment(x.name, kDir, kToolLength);
+    EXPECT_EQ(e.name, x.name);
+    EXPECT_EQ(e.scene, "free_flight");
+    EXPECT_EQ(e.preset, x.preset);
+    EXPECT_EQ(e.estimation, "external");
+    EXPECT_FALSE(e.description.empty());
+    EXPECT_DOUBLE_EQ(e.arm_pitch_deg, 90.0);
+    EXPECT_DOUBLE_EQ(e.duration_s, x.duration_s);
+    EXPECT_TRUE(near(e.reference_position_W, Vector3(0, 0, 1), 0.0));
+    EXPECT_DOUBLE_EQ(e.reference_yaw_rad, 0.0);
+    EXPECT_EQ(e.checks.size(), x.checks);
+    ASSERT_EQ(e.pulls.size(), x.starts.size());
+    for (std::size_t i = 0; i < e.pulls.size(); ++i) {
+      SCOPED_TRACE(i);
+      EXPECT_NEAR(e.pulls[i].start_s, x.starts[i], 1e-12);
+      EXPECT_DOUBLE_EQ(e.pulls[i].ramp_s, x.ramp_s);
+      EXPECT_DOUBLE_EQ(e.pulls[i].hold_s, x.hold_s);
+      EXPECT_TRUE(near(e.pulls[i].force_B_n, x.forces[i], 1e-6));
+      EXPECT_DOUBLE_EQ(e.pulls[i].yaw_torque_nm, x.torques[i]);
+    }
+  }
+}
+
+// Any file in the directory, known above or not, loads under its own name with at least one check.
+TEST(Experiment, EveryFileInTheDirectoryLoads) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kDir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    const std::string stem = entry.path().stem().string();
+    SCOPED_TRACE(stem);
+    ExperimentSpec e;
+    ASSERT_NO_THROW(e = loadExperiment(entry.path().string(), "", kToolLength));
+    EXPECT_EQ(e.name, stem);
+    EXPECT_FALSE(e.checks.empty());
+  }
+  EXPECT_GE(files, static_cast<int>(kFiles.size()));
+}
+
+TEST(Experiment, PullTimesAndChecksOfOneFile) {
+  const ExperimentSpec e = loadExperiment(sourcePath("config/experiments/rope_pull_3.yaml"), "", kToolLength);
+  ASSERT_EQ(e.pulls.size(), 2u);
+  // 4 + 0.5 + 5 = 9.5 end of hold, + 0.5 = 10 end; + 5 rest = 15; then 20.5 and 21.
+  EXPECT_DOUBLE_EQ(e.pulls[0].holdEnd_s(), 9.5);
+  EXPECT_DOUBLE_EQ(e.pulls[0].end_s(), 10.0);
+  EXPECT_DOUBLE_EQ(e.pulls[1].holdEnd_s(), 20.5);
+  EXPECT_DOUBLE_EQ(e.pulls[1].end_s(), 21.0);
+  ASSERT_EQ(e.checks.size(), 3u);
+  EXPECT_EQ(e.checks[0].quantity.path, "pulls[*].end_hold_along_pull_m");
+  EXPECT_EQ(e.checks[0].relation, Check::Relation::kNear);
+  EXPECT_EQ(e.checks[0].operand.path, "pulls[*].law_end_hold_along_pull_m");
+  EXPECT_DOUBLE_EQ(e.checks[0].rel_tol, 0.15);
+  EXPECT_EQ(e.checks[2].quantity.path, "pulls[*].peak_translation_m");
+  EXPECT_EQ(e.checks[2].relation, Check::Relation::kLess);
+  ASSERT_TRUE(e.checks[2].number.has_value());
+  EXPECT_DOUBLE_EQ(*e.checks[2].number, 0.3);
+  // The time-series check of estimator_step.
+  const ExperimentSpec step = loadExperiment("estimator_step", kDir, kToolLength);
+  ASSERT_EQ(step.checks.size(), 2u);
+  EXPECT_EQ(step.checks[0].quantity.column, "est_fx");
+  EXPECT_EQ(step.checks[0].quantity.divided_by, "gt_fx");
+  EXPECT_DOUBLE_EQ(step.checks[0].quantity.at_s, 5.0);
+  EXPECT_DOUBLE_EQ(*step.checks[0].number, 0.6321206);
+}
+
+TEST(Experiment, ReferenceYawInRadiansAndTorqueOverToolLength) {
+  const ExperimentSpec e = fromText(kValid);
+  EXPECT_TRUE(near(e.reference_position_W, Vector3(0.5, -1.0, 2.0), 0.0));
+  EXPECT_NEAR(e.reference_yaw_rad, M_PI / 2.0, 1e-12);
+  EXPECT_TRUE(e.description.empty());  // optional
+  // A yaw pull with another tool length: 2 N m / 0.4 m = 5 N along +y_b; -1 N m -> -2.5 N.
+  YAML::Node root = YAML::Load(kValid);
+  root["duration_s"] = 30.0;
+  root["pulls"]["sequence"][0] = YAML::Load("{yaw_torque_nm: 2.0}");
+  root["pulls"]["sequence"].push_back(YAML::Load("{yaw_torque_nm: -1.0}"));
+  const ExperimentSpec yaw = experimentFromYaml(root, "yaw.yaml", 0.4);
+  ASSERT_EQ(yaw.pulls.size(), 2u);
+  EXPECT_TRUE(near(yaw.pulls[0].force_B_n, Vector3(0, 5.0, 0), 1e-12));
+  EXPECT_TRUE(near(yaw.pulls[1].force_B_n, Vector3(0, -2.5, 0), 1e-12));
+  EXPECT_DOUBLE_EQ(yaw.pulls[1].yaw_torque_nm, -1.0);
+  EXPECT_DOUBLE_EQ(yaw.pulls[1].start_s, 15.0);  // 4 + 0.5 + 5 + 0.5 + 5
+}
+
+TEST(Experiment, ReportsEveryProblemAtOnceNamingTheFile) {
+  const std::string msg = refusal([] {
+    fromText(R"(
+name: broken
+arm_pitch_deg: ninety
+preset: rope_pull_3
+estimation: sideways
+duration_s: 10.0
+reference: {position_m: [0.0, 1.0], yaw_deg: 0.0}
+pulls:
+  first_pull_s: 1.0
+  ramp_s: 0.5
+  rest_s: 1.0
+  sequence:
+    - {force_n: [-5.0, 0.0, 0.0]}
+    - {force: [1.0, 0.0, 0.0]}
+checks:
+  - {quantity: x, lt: 1, gt: 0}
+)");
+  });
+  EXPECT_NE(msg.find("my_file.yaml"), std::string::npos) << msg;
+  for (const char* key : {"scene", "arm_pitch_deg", "estimation", "reference.position_m", "pulls.hold_s",
+                          "pulls.sequence[1].force_n", "checks[0].quantity"})
+    EXPECT_NE(msg.find(key), std::string::npos) << key << " not in: " << msg;
+  EXPECT_EQ(msg.find("pulls.sequence[0]"), std::string::npos) << msg;  // the good pull is not reported
+  // The valid text is accepted (so the refusal above is about the spoiled keys).
+  EXPECT_EQ(refusal([] { fromText(kValid); }), "");
+}
+
+TEST(Experiment, RefusesImpossibleDurationAndPullTiming) {
+  auto with = [](const std::string& key, const std::string& value) {
+    YAML::Node root = YAML::Load(kValid);
+    if (key.rfind("pulls.", 0) == 0)
+      root["pulls"][key.substr(6)] = YAML::Load(value);
+    else
+      root[key] = YAML::Load(value);
+    return refusal([&] { experimentFromYaml(root, "my_file.yaml", kToolLength); });
+  };
+  EXPECT_NE(with("duration_s", "0.0").find("duration_s must be > 0"), std::string::npos);
+  EXPECT_NE(with("duration_s", "-3").find("my_file.yaml"), std::string::npos);
+  // The pull ends at 4 + 0.5 + 5 + 0.5 = 10 s: 10 s of run is enough, 9.9 s is not.
+  EXPECT_EQ(with("duration_s", "10.0"), "");
+  EXPECT_NE(with("duration_s", "9.9").find("the last pull ends after duration_s"), std::string::npos);
+  // Each impossible timing is refused naming its own key and value.
+  for (const auto& [key, value, shown] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"pulls.ramp_s", "-0.1", "-0.1"}, {"pulls.hold_s", "0.0", "0"}, {"pulls.rest_s", "-1.0", "-1"},
+           {"pulls.first_pull_s", "-1", "-1"}})
+    EXPECT_NE(with(key, value).find(key + " (= " + shown + " must be"), std::string::npos) << with(key, value);
+  // A yaw-torque pull is a pure yaw torque only with the arm at 90 deg: refused elsewhere.
+  YAML::Node yaw_at_30 = YAML::Load(kValid);
+  yaw_at_30["arm_pitch_deg"] = 30.0;
+  yaw_at_30["pulls"]["sequence"][0] = YAML::Load("{yaw_torque_nm: 1.0}");
+  const std::string refused = refusal([&] { experimentFromYaml(yaw_at_30, "my_file.yaml", kToolLength); });
+  EXPECT_NE(refused.find("pulls.sequence[0].yaw_torque_nm (needs arm_pitch_deg = 90"), std::string::npos) << refused;
+  yaw_at_30["arm_pitch_deg"] = 90.0;  // the same pull with the arm at 90 deg is accepted
+  EXPECT_EQ(refusal([&] { experimentFromYaml(yaw_at_30, "my_file.yaml", kToolLength); }), "");
+  EXPECT_NE(with("pulls.sequence", "[]").find("pulls.sequence (missing or empty)"), std::string::npos);
+  EXPECT_NE(with("pulls.sequence", "{a: 1}").find("pulls.sequence"), std::string::npos);
+  // A step (ramp 0) and no rest are allowed.
+  EXPECT_EQ(with("pulls.ramp_s", "0.0"), "");
+  EXPECT_EQ(with("pulls.rest_s", "0.0"), "");
+}
+
+TEST(Experiment, UnreadableFileIsRefusedNamingIt) {
+  const std::string msg = refusal([] { loadExperiment("no_such_experiment", kDir, kToolLength); });
+  EXPECT_NE(msg.find("no_such_experiment.yaml"), std::string::npos) << msg;
+  EXPECT_NE(refusal([] { experimentPlantOverrides("no_such_experiment", kDir); }), "");
+}
+
+TEST(Experiment, PlantOverridesAreTheFilesPlantSection) {
+  const YAML::Node delay = YAML::Load(experimentPlantOverrides("robust_delay_mass", kDir));
+  EXPECT_DOUBLE_EQ(delay["actuators"]["command_delay_s"].as<double>(), 0.008);
+  EXPECT_DOUBLE_EQ(delay["model_errors"]["mass_error"].as<double>(), 0.20);
+  EXPECT_DOUBLE_EQ(delay["model_errors"]["thrust_coefficient_error"].as<double>(), 0.0);
+  const YAML::Node com = YAML::Load(experimentPlantOverrides("robust_com_mass", kDir));
+  EXPECT_EQ(com["model_errors"]["com_offset_m"].as<std::vector<double>>(), (std::vector<double>{0.0, 0.02, 0.0}));
+  EXPECT_DOUBLE_EQ(com["model_errors"]["mass_error"].as<double>(), 0.05);
+  EXPECT_FALSE(com["actuators"]);
+  // No plant section: "". A name is looked up in the given directory.
+  TempDir dir;
+  ASSERT_FALSE(dir.path().empty());
+  dir.write("bare.yaml", kValid);
+  dir.write("delayed.yaml", std::string(kValid) + "plant: {actuators: {command_delay_s: 0.012}}\n");
+  EXPECT_EQ(experimentPlantOverrides("bare", dir.path()), "");
+  const YAML::Node delayed = YAML::Load(experimentPlantOverrides("delayed", dir.path()));
+  EXPECT_DOUBLE_EQ(delayed["actuators"]["command_delay_s"].as<double>(), 0.012);
+  EXPECT_EQ(loadExperiment("delayed", dir.path(), kToolLength).name, "test_pull");
+}

@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "omav_inspection/experiments/experiment_metrics.h"
+#include "test_helpers.h"
+
+using omav_inspection::attitudeDeviation;
+using omav_inspection::ExperimentMetrics;
+using omav_inspection::ExperimentRecorder;
+using omav_inspection::ExperimentSample;
+using omav_inspection::ExperimentSpec;
+using omav_inspection::PullMetrics;
+using omav_inspection::PullSpec;
+using omav_inspection::Quaternion;
+using omav_inspection::Vector3;
+using omav_inspection::Wrench;
+using omav_inspection::yawDeviation;
+using omav_inspection::test::near;
+using omav_inspection::test::refusal;
+using omav_inspection::test::wrench;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Quaternion yaw(double rad) { return Quaternion(Eigen::AngleAxisd(rad, Vector3::UnitZ())); }
+Quaternion roll(double rad) { return Quaternion(Eigen::AngleAxisd(rad, Vector3::UnitX())); }
+
+PullSpec pull(const Vector3& force_B, double torque, double start, double ramp, double hold) {
+  PullSpec p;
+  p.force_B_n = force_B;
+  p.yaw_torque_nm = torque;
+  p.start_s = start;
+  p.ramp_s = ramp;
+  p.hold_s = hold;
+  return p;
+}
+
+// A sample around a reference at (0, 0, 1) with yaw `ref_yaw`: offset p - p_ref, then yaw `dev` and roll `r`
+// relative to the reference (R = R_ref Rz(dev) Rx(r): yaw deviation dev, attitude 2 acos(cos(dev/2) cos(r/2))).
+ExperimentSample sample(double t, const Vector3& offset, double dev, double r, double ref_yaw = 0.0,
+                        const Wrench& est = Wrench::Zero(), const Wrench& truth = Wrench::Zero()) {
+  ExperimentSample s;
+  s.t = t;
+  s.reference_position_W = Vector3(0, 0, 1);
+  s.position_W = s.reference_position_W + offset;
+  s.reference_q_WB = yaw(ref_yaw);
+  s.q_WB = s.reference_q_WB * yaw(dev) * roll(r);
+  s.estimate_B = est;
+  s.external_truth_B = truth;
+  return s;
+}
+
+}  // namespace
+
+TEST(ExperimentMetrics, YawAndAttitudeDeviation) {
+  // Wrapped: 179 deg against -179 deg is -2 deg, not 358 deg; -3 rad against 3 rad is 2 pi - 6 = 0.283185.
+  EXPECT_NEAR(yawDeviation(yaw(179 * kDeg), yaw(-179 * kDeg)), -2 * kDeg, 1e-12);
+  EXPECT_NEAR(yawDeviation(yaw(-179 * kDeg), yaw(179 * kDeg)), 2 * kDeg, 1e-12);
+  EXPECT_NEAR(yawDeviation(yaw(-3.0), yaw(3.0)), 0.2831853, 1e-6);
+  // Pitch leaves the heading: Rz(0.3) Ry(0.5) has first column (cos 0.3 cos 0.5, sin 0.3 cos 0.5, .) -> yaw 0.3.
+  const Quaternion pitched = yaw(0.3) * Quaternion(Eigen::AngleAxisd(0.5, Vector3::UnitY()));
+  EXPECT_NEAR(yawDeviation(pitched, yaw(-0.2)), 0.5, 1e-12);
+  // The full angle: R_ref Rx(0.4) is 0.4 from R_ref; Rz(0.3) Rx(0.4) is 2 acos(cos 0.15 cos 0.2) = 0.498794.
+  EXPECT_NEAR(attitudeDeviation(yaw(1.0) * roll(0.4), yaw(1.0)), 0.4, 1e-12);
+  EXPECT_NEAR(attitudeDeviation(yaw(0.3) * roll(0.4), Quaternion::Identity()), 0.4987935, 1e-6);
+  EXPECT_NEAR(attitudeDeviation(Quaternion::Identity(), yaw(0.3) * roll(0.4)), 0.4987935, 1e-6);
+  // -q is the same attitude.
+  const Quaternion q = yaw(0.3) * roll(0.4);
+  EXPECT_NEAR(attitudeDeviation(Quaternion(-q.w(), -q.x(), -q.y(), -q.z()), q), 0.0, 1e-7);
+}
+
+// One pull of -5 N along x_b, the reference turned 90 deg in yaw: the pull points along -y_W.
+// Pull from 1 s (ramp 0.5, hold 2): end of hold 3.5 s, end 4 s; the last second of the hold is [2.5, 3.5].
+TEST(ExperimentMetrics, PullMetricsByHand) {
+  ExperimentSpec spec;
+  spec.pulls.push_back(pull(Vector3(-5, 0, 0), 0.0, 1.0, 0.5, 2.0));
+  ExperimentRecorder rec(spec, 16);
+  const double ref = 90 * kDeg;
+  const Wrench outside = wrench(100, 100, 100, 100, 100, 100);                 // must not reach the end-of-hold means
+  rec.add(sample(0.0, Vector3(0.5, 0, 0), 1.0, 0.0, ref, outside, -outside));  // before the pull
+  rec.add(sample(0.5, Vector3::Zero(), 0.0, 0.0, ref, outside, -outside));
+  rec.add(sample(1.25, Vector3::Zero(), 0.0, 0.0, ref, outside, -outside));
+  rec.add(sample(1.5, Vector3(0, -0.3, 0.4), -0.5, 0.0, ref, outside, -outside));  // peak |yaw| 0.5
+  rec.add(sample(2.0, Vector3(0, -0.6, 0.8), 0.0, 0.7, ref, outside, -outside));   // peak 1.0 m, 0.7 rad
+  // The last second of the hold: estimate (-4 - i, 0.5 i, 1, 0, -i, 0.25 + i), truth (-5, 0.5 (i - 1), 0, 0.1, 0, 0).
+  const Vector3 offsets[] = {Vector3(0.1, -0.2, 0), Vector3(0, -0.3, 0.1), Vector3(-0.1, -0.4, 0.2)};
+  const double devs[] = {0.3, -0.1, 0.4};
+  for (int i = 0; i < 3; ++i)
+    rec.add(sample(2.75 + 0.25 * i, offsets[i], devs[i], 0.0, ref, wrench(-4 - i, 0.5 * i, 1, 0, -i, 0.25 + i),
+                   wrench(-5, 0.5 * (i - 1), 0, 0.1, 0, 0)));
+  rec.add(sample(3.75, Vector3(0, -0.1, 0), 0.0, 0.0, ref, outside, -outside));  // ramp down
+  rec.add(sample(4.5, Vector3(2, 0, 0), 0.0, 1.2, ref, outside, -outside));      // after the pull
+  rec.add(sample(5.0, Vector3::Zero(), 0.0, 0.0, ref, outside, -outside));
+  EXPECT_EQ(rec.samples().size(), 11u);
+
+  const ExperimentMetrics m = rec.compute(0.1);
+  ASSERT_EQ(m.pulls.size(), 1u);
+  const PullMetrics& p = m.pulls[0];
+  EXPECT_TRUE(near(p.force_B_n, Vector3(-5, 0, 0), 0.0));
+  EXPECT_EQ(p.yaw_torque_nm, 0.0);
+  EXPECT_NEAR(p.peak_translation_m, 1.0, 1e-12);  // 2.0 m at 4.5 s is after the pull
+  // mean offset (0, -0.3, 0.1): |.| = sqrt(0.1) = 0.316228; along the pull (0, -1, 0) in the world: 0.3.
+  EXPECT_NEAR(p.end_hold_translation_m, 0.3162278, 1e-6);
+  EXPECT_NEAR(p.end_hold_along_pull_m, 0.3, 1e-12);
+  EXPECT_NEAR(p.peak_yaw_rad, 0.5, 1e-12);                 // 1.0 rad at 0 s is before the pull
+  EXPECT_NEAR(p.end_hold_yaw_rad, 0.2, 1e-12);             // (0.3 - 0.1 + 0.4) / 3, signed
+  EXPECT_NEAR(p.peak_attitude_rad, 0.7, 1e-12);            // 1.2 rad at 4.5 s is after the pull
+  EXPECT_NEAR(p.end_hold_attitude_rad, 0.8 / 3.0, 1e-12);  // (0.3 + 0.1 + 0.4) / 3, unsigned
+  EXPECT_TRUE(near(p.end_hold_estimate_B, wrench(-5, 0.5, 1, 0, -1, 1.25), 1e-12));
+  EXPECT_TRUE(near(p.end_hold_truth_B, wrench(-5, 0, 0, 0.1, 0, 0), 1e-12));
+  EXPECT_NEAR(m.max_position_error_m, 2.0, 1e-12);
+  EXPECT_NEAR(m.max_attitude_error_rad, 1.2, 1e-12);
+  EXPECT_EQ(m.samples, 11);
+  // A run with pulls has no settled window.
+  EXPECT_EQ(m.settled_position_error_m, 0.0);
+  EXPECT_EQ(m.settled_attitude_error_rad, 0.0);
+}
+
+// Yaw pulls: the end-of-hold yaw carries the sign of the torque (positive = yielding), across the +-180 deg seam.
+TEST(ExperimentMetrics, YawSignFollowsTheTorqueAndWraps) {
+  ExperimentSpec spec;
+  spec.pulls.push_back(pull(Vector3(0, 1.0 / 0.55, 0), 1.0, 0.0, 0.0, 1.0));    // hold [0, 1]
+  spec.pulls.push_back(pull(Vector3(0, -1.0 / 0.55, 0), -1.0, 2.0, 0.0, 1.0));  // hold [2, 3]
+  ExperimentRecorder rec(spec);
+  const double ref = 179 * kDeg;  // 179 deg + 0.3 rad is past 180 deg
+  rec.add(sample(0.25, Vector3::Zero(), 0.1, 0.0, ref));
+  rec.add(sample(0.75, Vector3::Zero(), 0.3, 0.0, ref));
+  rec.add(sample(2.25, Vector3::Zero(), -0.2, 0.0, ref));
+  rec.add(sample(2.75, Vector3::Zero(), -0.4, 0.0, ref));
+  const ExperimentMetrics m = rec.compute();
+  ASSERT_EQ(m.pulls.size(), 2u);
+  EXPECT_NEAR(m.pulls[0].end_hold_yaw_rad, 0.2, 1e-9);  // +1 N m, mean deviation +0.2
+  EXPECT_NEAR(m.pulls[1].end_hold_yaw_rad, 0.3, 1e-9);  // -1 N m, mean deviation -0.3
+  EXPECT_NEAR(m.pulls[0].peak_yaw_rad, 0.3, 1e-9);
+  EXPECT_NEAR(m.pulls[1].peak_yaw_rad, 0.4, 1e-9);
+  EXPECT_EQ(m.pulls[1].yaw_torque_nm, -1.0);
+  EXPECT_TRUE(near(m.pulls[1].force_B_n, Vector3(0, -1.818182, 0), 1e-6));
+}
+
+TEST(ExperimentMetrics, SettledErrorsAndRmseWithoutPulls) {
+  ExperimentRecorder rec(ExperimentSpec{});
+  // estimate - truth per axis over 4 samples: fx (1, -1, 1, -1) -> 1; fy (3, 4, 0, 0) -> sqrt(25 / 4) = 2.5;
+  // fz 0 -> 0; tx (2, 2, 2, 2) -> 2; ty (0, 0, 0, 6) -> 3; tz (1, 1, 1, 5) -> sqrt(28 / 4) = 2.645751.
+  const Wrench truth = wrench(10, -5, 3, 0.5, 1, -2);
+  const Wrench diff[] = {wrench(1, 3, 0, 2, 0, 1), wrench(-1, 4, 0, 2, 0, 1), wrench(1, 0, 0, 2, 0, 1),
+                         wrench(-1, 0, 0, 2, 6, 5)};
+  // |p - p_ref| 1.0, 0.5, 0.05, 0.04 and roll 0.6, 0.3, 0.02, 0.03 at t = 0, 1, 2, 3.
+  const Vector3 offsets[] = {Vector3(0, 0, 1), Vector3(0.3, 0.4, 0), Vector3(0.03, 0.04, 0), Vector3(0, 0.04, 0)};
+  const double rolls[] = {0.6, 0.3, 0.02, 0.03};
+  for (int i = 0; i < 4; ++i) rec.add(sample(i, offsets[i], 0.0, rolls[i], 0.3, truth + diff[i], truth));
+  const ExperimentMetrics m = rec.compute(1.5);  // settled window: t = 2, 3
+  EXPECT_TRUE(m.pulls.empty());
+  EXPECT_EQ(m.samples, 4);
+  EXPECT_NEAR(m.settled_position_error_m, 0.05, 1e-12);
+  EXPECT_NEAR(m.settled_attitude_error_rad, 0.03, 1e-12);
+  EXPECT_NEAR(m.max_position_error_m, 1.0, 1e-12);
+  EXPECT_NEAR(m.max_attitude_error_rad, 0.6, 1e-12);
+  EXPECT_TRUE(near(m.estimate_rmse, wrench(1, 2.5, 0, 2, 3, 2.6457513), 1e-6));
+  // A settle time after the last sample: nothing settled to measure.
+  EXPECT_EQ(rec.compute(5.0).settled_position_error_m, 0.0);
+  // No samples at all: zeros, not NaN.
+  EXPECT_TRUE(near(ExperimentRecorder(ExperimentSpec{}).compute().estimate_rmse, Wrench::Zero(), 0.0));
+}
+
+TEST(ExperimentMetrics, RefusesAPullWithoutSamplesInTheLastSecondOfItsHold) {
+  ExperimentSpec spec;
+  spec.pulls.push_back(pull(Vector3(-5, 0, 0), 0.0, 1.0, 0.5, 2.0));  // last second of the hold: [2.5, 3.5]
+  ExperimentRecorder rec(spec);
+  for (double t : {0.0, 1.0, 2.0, 4.0}) rec.add(sample(t, Vector3::Zero(), 0.0, 0.0));
+  const std::string msg = refusal([&] { rec.compute(); });
+  EXPECT_NE(msg.find("no samples in the last second of the hold ending at t = 3.5"), std::string::npos) << msg;
+  rec.add(sample(3.0, Vector3(-0.1, 0, 0), 0.0, 0.0));  // one sample in it is enough
+  EXPECT_EQ(refusal([&] { rec.compute(); }), "");
+}
+
+TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
+  char name[] = "/tmp/omav_test_metrics_XXXXXX";
+  ASSERT_NE(mkdtemp(name), nullptr);
+  const std::string dir = name, path = dir + "/run.csv";
+  ExperimentRecorder rec(ExperimentSpec{});
+  ExperimentSample s;
+  s.t = 1.25;
+  s.position_W = Vector3(1.5, -2, 3);
+  s.q_WB = Quaternion(0.7, 0.1, -0.5, 0.5);  // unit: 0.49 + 0.01 + 0.25 + 0.25
+  s.reference_position_W = Vector3(0.25, 0.5, 1);
+  s.reference_q_WB = Quaternion(0.1, 0.7, 0.5, -0.5);
+  s.estimate_B = wrench(0.5, 1, 1.5, 2, 2.5, 3);
+  s.external_truth_B = wrench(-7, -8, -9, -10, -11, -12);
+  rec.add(s);
+  s.t = 1.5;
+  rec.add(s);
+  rec.writeCsv(path);
+
+  std::ifstream f(path);
+  std::vector<std::vector<std::string>> lines;
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    lines.push_back(cells);
+  }
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(lines.size(), 3u);  // header and two samples
+  // The columns of config/experiments/README.md.
+  const std::vector<std::string> header = {"t",      "x",      "y",      "z",      "qw",     "qx",     "qy",
+                                           "qz",     "x_ref",  "y_ref",  "z_ref",  "qw_ref", "qx_ref", "qy_ref",
+                                           "qz_ref", "est_fx", "est_fy", "est_fz", "est_tx", "est_ty", "est_tz",
+                                           "gt_fx",  "gt_fy",  "gt_fz",  "gt_tx",  "gt_ty",  "gt_tz"};
+  ASSERT_EQ(lines[0], header);
+  ASSERT_EQ(lines[1].size(), header.size());
+  std::map<std::string, double> row;
+  for (std::size_t i = 0; i < header.size(); ++i) row[header[i]] = std::stod(lines[1][i]);
+  const std::map<std::string, double> expected = {
+      {"t", 1.25},     {"x", 1.5},      {"y", -2},        {"z", 3},        {"qw", 0.7},   {"qx", 0.1},
+      {"qy", -0.5},    {"qz", 0.5},     {"x_ref", 0.25},  {"y_ref", 0.5},  {"z_ref", 1},  {"qw_ref", 0.1},
+      {"qx_ref", 0.7}, {"qy_ref", 0.5}, {"qz_ref", -0.5}, {"est_fx", 0.5}, {"est_fy", 1}, {"est_fz", 1.5},
+      {"est_tx", 2},   {"est_ty", 2.5}, {"est_tz", 3},    {"gt_fx", -7},   {"gt_fy", -8}, {"gt_fz", -9},
+      {"gt_tx", -10},  {"gt_ty", -11},  {"gt_tz", -12}};
+  for (const auto& [column, value] : expected) EXPECT_NEAR(row.at(column), value, 1e-9) << column;
+  EXPECT_NEAR(std::stod(lines[2][0]), 1.5, 1e-12);
+  EXPECT_THROW(rec.writeCsv("/nonexistent_dir_omav/run.csv"), std::runtime_error);
+}

@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/common/failsafe.h"
+#include "test_helpers.h"
+
+namespace omav_inspection {
+namespace {
+
+using test::refusal;
+using test::sourcePath;
+
+const std::string kControllerYaml = "config/controller.yaml";
+
+YAML::Node controllerYaml() { return YAML::LoadFile(sourcePath(kControllerYaml)); }
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::string refusalOf(const FailsafeParams& p) {
+  return refusal([&] { p.validate(); });
+}
+std::string refusalOf(const Allocator::Params& p) {
+  return refusal([&] { p.validate(); });
+}
+
+TEST(Failsafe, DefaultsAndBoundariesAreAccepted) {
+  FailsafeParams p;
+  EXPECT_EQ(refusalOf(p), "");
+  p.odometry_timeout_s = 1e-6;
+  p.thrust_fraction = 0.999;
+  EXPECT_EQ(refusalOf(p), "");
+  p.thrust_fraction = 1e-3;
+  EXPECT_EQ(refusalOf(p), "");
+}
+
+TEST(Failsafe, ValidateRefusesNamingFieldAndValue) {
+  auto timeout = [](double t) {
+    FailsafeParams p;
+    p.odometry_timeout_s = t;
+    return refusalOf(p);
+  };
+  auto fraction = [](double f) {
+    FailsafeParams p;
+    p.thrust_fraction = f;
+    return refusalOf(p);
+  };
+  EXPECT_EQ(timeout(0.0), "failsafe: odometry_timeout_s = 0 is invalid: must be finite and > 0");
+  EXPECT_TRUE(contains(timeout(-0.5), "odometry_timeout_s = -0.5")) << timeout(-0.5);
+  EXPECT_TRUE(contains(timeout(NAN), "odometry_timeout_s = nan")) << timeout(NAN);
+  EXPECT_TRUE(contains(timeout(INFINITY), "odometry_timeout_s = inf")) << timeout(INFINITY);
+  EXPECT_EQ(fraction(1.0), "failsafe: thrust_fraction = 1 is invalid: must be in (0, 1)");  // would not descend
+  EXPECT_TRUE(contains(fraction(0.0), "thrust_fraction = 0 ")) << fraction(0.0);            // would drop
+  EXPECT_TRUE(contains(fraction(1.5), "thrust_fraction = 1.5")) << fraction(1.5);
+  EXPECT_TRUE(contains(fraction(-0.2), "thrust_fraction = -0.2")) << fraction(-0.2);
+  EXPECT_TRUE(contains(fraction(NAN), "thrust_fraction = nan")) << fraction(NAN);
+}
+
+TEST(Failsafe, ValidateReportsEveryRefusalAtOnce) {
+  FailsafeParams p;
+  p.odometry_timeout_s = 0.0;
+  p.thrust_fraction = 1.0;
+  EXPECT_EQ(refusalOf(p),
+            "failsafe: odometry_timeout_s = 0 is invalid: must be finite and > 0; thrust_fraction = 1 is invalid: "
+            "must be in (0, 1)");
+}
+
+TEST(Failsafe, ReadsTheControllerConfig) {
+  const FailsafeParams p = failsafeParamsFromYaml(controllerYaml(), kControllerYaml);
+  EXPECT_EQ(p.odometry_timeout_s, 0.1);  // failsafe.odometry_timeout_s
+  EXPECT_EQ(p.thrust_fraction, 0.9);     // failsafe.thrust_fraction
+  // the file's values equal the defaults: other values show the loader reads them
+  YAML::Node root = controllerYaml();
+  root["failsafe"]["odometry_timeout_s"] = 0.25;
+  root["failsafe"]["thrust_fraction"] = 0.6;
+  const FailsafeParams q = failsafeParamsFromYaml(root);
+  EXPECT_EQ(q.odometry_timeout_s, 0.25);
+  EXPECT_EQ(q.thrust_fraction, 0.6);
+}
+
+TEST(Failsafe, LoaderReportsEveryMissingKeyWithFullPathAndSource) {
+  YAML::Node root = controllerYaml();
+  root["failsafe"].remove("odometry_timeout_s");
+  root["failsafe"]["thrust_fraction"] = "most";
+  const std::string msg = refusal([&] { failsafeParamsFromYaml(root, kControllerYaml); });
+  EXPECT_EQ(msg,
+            "controller config (config/controller.yaml): missing or malformed keys: failsafe.odometry_timeout_s "
+            "(missing or not a number); failsafe.thrust_fraction (not a number: 'most');");
+  YAML::Node no_section = controllerYaml();
+  no_section.remove("failsafe");
+  const std::string none = refusal([&] { failsafeParamsFromYaml(no_section, "ctrl.yaml"); });
+  EXPECT_TRUE(contains(none, "controller config (ctrl.yaml): ")) << none;
+  EXPECT_TRUE(contains(none, "failsafe.odometry_timeout_s (missing")) << none;
+  EXPECT_TRUE(contains(none, "failsafe.thrust_fraction (missing")) << none;
+}
+
+TEST(Failsafe, LoaderValidatesNamingTheSource) {
+  YAML::Node root = controllerYaml();
+  root["failsafe"]["thrust_fraction"] = 1.2;
+  EXPECT_EQ(
+      refusal([&] { failsafeParamsFromYaml(root, kControllerYaml); }),
+      "controller config (config/controller.yaml): failsafe: thrust_fraction = 1.2 is invalid: must be in (0, 1)");
+  root["failsafe"]["thrust_fraction"] = 0.9;
+  root["failsafe"]["odometry_timeout_s"] = -1;
+  const std::string msg = refusal([&] { failsafeParamsFromYaml(root); });
+  EXPECT_EQ(msg.rfind("controller config: failsafe: odometry_timeout_s = -1 is invalid", 0), 0u) << msg;
+}
+
+TEST(AllocatorParams, ReadsTheControllerConfig) {
+  const Allocator::Params p = allocatorParamsFromYaml(controllerYaml(), kControllerYaml);
+  EXPECT_EQ(p.hold_force_n, 0.3);    // allocator.hold_force_n
+  EXPECT_EQ(p.nominal_dt_s, 0.004);  // allocator.nominal_dt_s
+  EXPECT_EQ(p.max_dt_s, 0.1);        // allocator.max_dt_s
+  EXPECT_TRUE(p.rate_limit);         // always on when loaded
+  YAML::Node root = controllerYaml();
+  root["allocator"]["hold_force_n"] = 0.0;  // allowed: never hold
+  root["allocator"]["nominal_dt_s"] = 0.002;
+  root["allocator"]["max_dt_s"] = 0.05;
+  const Allocator::Params q = allocatorParamsFromYaml(root);
+  EXPECT_EQ(q.hold_force_n, 0.0);
+  EXPECT_EQ(q.nominal_dt_s, 0.002);
+  EXPECT_EQ(q.max_dt_s, 0.05);
+}
+
+TEST(AllocatorParams, ValidateRefusesNamingFieldAndValue) {
+  Allocator::Params p;
+  EXPECT_EQ(refusalOf(p), "");
+  p.nominal_dt_s = p.max_dt_s;  // the boundary (0, max_dt_s] is closed above
+  EXPECT_EQ(refusalOf(p), "");
+  p = Allocator::Params();
+  p.hold_force_n = -0.1;
+  EXPECT_TRUE(contains(refusalOf(p), "allocator: hold_force_n = -0.1")) << refusalOf(p);
+  p = Allocator::Params();
+  p.hold_force_n = NAN;
+  EXPECT_TRUE(contains(refusalOf(p), "hold_force_n = ")) << refusalOf(p);
+  p = Allocator::Params();
+  p.max_dt_s = 0.0;
+  EXPECT_TRUE(contains(refusalOf(p), "allocator: max_dt_s = 0")) << refusalOf(p);
+  p = Allocator::Params();
+  p.max_dt_s = INFINITY;
+  EXPECT_TRUE(contains(refusalOf(p), "max_dt_s = ")) << refusalOf(p);
+  p = Allocator::Params();
+  p.nominal_dt_s = 0.2;  // longer than max_dt_s = 0.1
+  EXPECT_TRUE(contains(refusalOf(p), "allocator: nominal_dt_s = 0.2")) << refusalOf(p);
+  p = Allocator::Params();
+  p.nominal_dt_s = 0.0;
+  EXPECT_TRUE(contains(refusalOf(p), "allocator: nominal_dt_s = 0")) << refusalOf(p);
+}
+
+TEST(AllocatorParams, ValidateReportsEveryRefusalAtOnce) {
+  Allocator::Params p;
+  p.hold_force_n = -1.0;
+  p.max_dt_s = 0.0;  // nominal_dt_s = 0.004 is then beyond it too
+  EXPECT_EQ(refusalOf(p),
+            "allocator: hold_force_n = -1 is invalid: must be finite and >= 0; max_dt_s = 0 is invalid: must be "
+            "finite and > 0; nominal_dt_s = 0.004 is invalid: must be in (0, max_dt_s]");
+}
+
+TEST(AllocatorParams, LoaderReportsEveryProblemWithTheSource) {
+  YAML::Node root = controllerYaml();
+  root["allocator"].remove("hold_force_n");
+  root["allocator"].remove("max_dt_s");
+  root["allocator"]["nominal_dt_s"] = YAML::Load("[0.004]");
+  EXPECT_EQ(refusal([&] { allocatorParamsFromYaml(root, kControllerYaml); }),
+            "controller config (config/controller.yaml): missing or malformed keys: allocator.hold_force_n (missing "
+            "or not a number); allocator.nominal_dt_s (missing or not a number); allocator.max_dt_s (missing or not "
+            "a number);");
+  YAML::Node bad = controllerYaml();
+  bad["allocator"]["nominal_dt_s"] = 0.5;  // > max_dt_s
+  const std::string msg = refusal([&] { allocatorParamsFromYaml(bad, kControllerYaml); });
+  EXPECT_EQ(msg.rfind("controller config (config/controller.yaml): allocator: nominal_dt_s = 0.5", 0), 0u) << msg;
+}
+
+}  // namespace
+}  // namespace omav_inspection
