@@ -5,9 +5,9 @@
 
 #include <cmath>
 
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
-#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/estimation/wrench_estimator.h"
 
 namespace {

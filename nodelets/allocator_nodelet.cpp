@@ -2,10 +2,10 @@
 // Allocator nodelet: command/wrench (base_link) -> command/actuators + wrench_applied, same stamp.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 
 #include <memory>
 #include <mutex>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "omav_inspection/allocation/actuator_predictor.h"
 #include "omav_inspection/allocation/allocator.h"
@@ -24,7 +24,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     diagnostics_->setHardwareID("allocator");
     diagnostics_->add("allocation", this, &AllocatorNodelet::diagnose);
     // Updater::update() throttles itself to ~diagnostic_period; this timer only gives it the chance.
-    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ =
+        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
@@ -34,10 +35,11 @@ class AllocatorNodelet : public nodelet::Nodelet {
     actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
     applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 100);
     achieved_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("achieved", 1);
-    wrench_sub_ = nh.subscribe("command/wrench", 1, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
+    wrench_sub_ =
+        nh.subscribe("command/wrench", 1, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     initialized_ = true;
-    NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N", vehicle_.tool_pitch_rad * 180.0 / M_PI,
-                 vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
+    NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N",
+                 vehicle_.tool_pitch_rad * 180.0 / M_PI, vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
   }
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section).
@@ -73,8 +75,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     }
     if (msg->header.frame_id != kBodyFrame) {
       ++dropped_frame_;
-      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')", msg->header.frame_id.c_str(),
-                            kBodyFrame);
+      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')",
+                            msg->header.frame_id.c_str(), kBodyFrame);
       return;
     }
     if (!last_stamp_.isZero() && msg->header.stamp == last_stamp_ && last_actuators_) {

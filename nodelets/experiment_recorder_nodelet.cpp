@@ -7,7 +7,6 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <std_msgs/String.h>
 #include <yaml-cpp/yaml.h>
 
@@ -15,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -104,8 +104,10 @@ class ExperimentRecording {
     for (double w : m->angular_velocities)
       at_limit |= (w >= vehicle_.rotor_speed_max_rad_s - 1e-6 || w <= vehicle_.rotor_speed_min_rad_s + 1e-6);
     const double t = m->header.stamp.toSec();
-    if (!at_limit) limit_since_ = -1.0;
-    else if (limit_since_ < 0.0) limit_since_ = t;
+    if (!at_limit)
+      limit_since_ = -1.0;
+    else if (limit_since_ < 0.0)
+      limit_since_ = t;
     if (limit_since_ >= 0.0) longest_limit_s_ = std::max(longest_limit_s_, t - limit_since_);
   }
 
@@ -171,7 +173,8 @@ class ExperimentRecording {
       const Vector6 law = lawDisplacement(spec_.pulls[i]);
       const Vector3 dir_B = p.force_B_n.normalized();
       out << YAML::BeginMap;
-      out << YAML::Key << "force_n" << YAML::Value << YAML::Flow << std::vector<double>{p.force_B_n.x(), p.force_B_n.y(), p.force_B_n.z()};
+      out << YAML::Key << "force_n" << YAML::Value << YAML::Flow
+          << std::vector<double>{p.force_B_n.x(), p.force_B_n.y(), p.force_B_n.z()};
       out << YAML::Key << "yaw_torque_nm" << YAML::Value << p.yaw_torque_nm;
       out << YAML::Key << "peak_translation_m" << YAML::Value << p.peak_translation_m;
       out << YAML::Key << "end_hold_translation_m" << YAML::Value << p.end_hold_translation_m;
@@ -255,6 +258,5 @@ class ExperimentRecorderNodelet : public nodelet::Nodelet {
 };
 
 }  // namespace omav_inspection
-
 
 PLUGINLIB_EXPORT_CLASS(omav_inspection::ExperimentRecorderNodelet, nodelet::Nodelet)

@@ -2,11 +2,11 @@
 // The stack's own tf: static base_link -> tool / tof from the vehicle model, world -> base_link from odometry.
 #include <geometry_msgs/TransformStamped.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <memory>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "param_loader.h"
 #include "ros_conversions.h"
@@ -27,7 +27,8 @@ class FramePublisherNodelet : public nodelet::Nodelet {
     }
     static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
     const Quaternion q_BT(vehicle.R_BT());
-    static_broadcaster_->sendTransform({fixed(kToolFrame, vehicle.toolTip_B(), q_BT), fixed(kTofFrame, vehicle.tofPosition_B(), q_BT)});
+    static_broadcaster_->sendTransform(
+        {fixed(kToolFrame, vehicle.toolTip_B(), q_BT), fixed(kTofFrame, vehicle.tofPosition_B(), q_BT)});
     broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
     odometry_sub_ = nh.subscribe("odometry", 4, &FramePublisherNodelet::onOdometry, this);
   }

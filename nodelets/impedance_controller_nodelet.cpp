@@ -5,20 +5,20 @@
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
+#include <pluginlib/class_list_macros.hpp>
 #include <vector>
 
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
-#include "omav_inspection/control/impedance_controller.h"
-#include "omav_inspection/control/impedance_presets.h"
 #include "omav_inspection/common/failsafe.h"
 #include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
 #include "param_loader.h"
 #include "reference_conversions.h"
 #include "ros_conversions.h"
@@ -33,7 +33,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("impedance_controller");
     diagnostics_->add("impedance_controller", this, &ImpedanceControllerNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ =
+        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
@@ -41,8 +42,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
-    odometry_sub_ = nh.subscribe("odometry", 8, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
-    estimate_sub_ = nh.subscribe("wrench_estimate", 4, &ImpedanceControllerNodelet::onEstimate, this, ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 8, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    estimate_sub_ = nh.subscribe("wrench_estimate", 4, &ImpedanceControllerNodelet::onEstimate, this,
+                                 ros::TransportHints().tcpNoDelay());
     pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
     trajectory_sub_ = nh.subscribe("command/trajectory", 1, &ImpedanceControllerNodelet::onTrajectory, this);
     preset_srv_ = pnh.advertiseService("set_preset", &ImpedanceControllerNodelet::onSetPreset, this);
@@ -75,8 +78,9 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     failsafe_ = failsafeParamsFromYaml(config_yaml, config);
     presets_ = loadImpedancePresets(presets);
-    controller_ = std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
-                                                        selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
+    controller_ =
+        std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
+                                              selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
   }
 
   // Holds (p_W, level at yaw) from the first sample on: deterministic, no race with a first command/pose.
@@ -117,7 +121,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       reference_.p_W = s.p_W;
       reference_.q_WB = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
       have_reference_ = true;
-      NODELET_INFO("impedance_controller: no reference yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(), s.p_W.z());
+      NODELET_INFO("impedance_controller: no reference yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(),
+                   s.p_W.z());
     }
   }
 
@@ -239,8 +244,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     p.stiffness_translational_n_m.setConstant(c.stiffness_translational_n_m);
     p.damping_translational_n_s_m.setConstant(c.damping_translational_n_s_m);
     p.stiffness_rotational_nm_rad.setConstant(c.stiffness_rotational_nm_rad);
-    p.damping_rotational_nm_s_rad = Vector3(c.damping_rotational_xy_nm_s_rad, c.damping_rotational_xy_nm_s_rad,
-                                            c.damping_rotational_z_nm_s_rad);
+    p.damping_rotational_nm_s_rad =
+        Vector3(c.damping_rotational_xy_nm_s_rad, c.damping_rotational_xy_nm_s_rad, c.damping_rotational_z_nm_s_rad);
     ImpedancePreset preset = controller_->preset();
     preset.multipliers << c.m_x, c.m_y, c.m_z, c.I_xx, c.I_yy, c.I_zz;
     try {

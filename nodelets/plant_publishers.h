@@ -33,7 +33,8 @@ class PlantPublishers {
     truth_external_pub_.publish(wrench(sim.externalWrench_B(), stamp, kBodyFrame));
     truth_contact_pub_.publish(wrench(sim.contactWrench_T(), stamp, kToolFrame));
     truth_disturbance_pub_.publish(wrench(sim.disturbanceWrench_B(), stamp, kBodyFrame));
-    if (!last_odometry_ || last_odometry_->header.stamp != stamp) last_odometry_ = toOdometry(sim.measureOdometry(), stamp);
+    if (!last_odometry_ || last_odometry_->header.stamp != stamp)
+      last_odometry_ = toOdometry(sim.measureOdometry(), stamp);
     odometry_pub_.publish(last_odometry_);
   }
 

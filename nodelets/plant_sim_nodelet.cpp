@@ -4,21 +4,21 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
 #include <rosgraph_msgs/Clock.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <pluginlib/class_list_macros.hpp>
 #include <thread>
 
 #include "omav_inspection/ApplyDisturbance.h"
+#include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/scene.h"
 #include "omav_inspection/sim/tof_raycaster.h"
-#include "omav_inspection/common/yaml_reader.h"
 #include "param_loader.h"
 #include "plant_publishers.h"
 #include "ros_conversions.h"
@@ -40,7 +40,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("plant_sim");
     diagnostics_->add("plant", this, &PlantSimNodelet::diagnose);
-    diagnostics_timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ =
+        nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->update(); });
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
@@ -49,7 +50,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
     publishers_ = std::make_unique<PlantPublishers>(nh);
-    actuators_sub_ = nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
+    actuators_sub_ =
+        nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
     running_ = true;
     thread_ = std::thread(&PlantSimNodelet::run, this);
@@ -93,7 +95,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if (estimation.empty() && spec) estimation = spec->estimation;
     if (!estimation.empty()) plant_yaml["odometry"]["mode"] = estimation;
     if (seed_given) plant_yaml["physics"]["seed"] = seed;
-    const PlantParams plant = plantParamsFromYaml(plant_yaml, plant_config + (experiment.empty() ? "" : " + " + experiment));
+    const PlantParams plant =
+        plantParamsFromYaml(plant_yaml, plant_config + (experiment.empty() ? "" : " + " + experiment));
     const Scene scene_spec = loadScene(resolveConfigPath(scene, scenes_dir));
     scene_name_ = scene_spec.name;
     sim_ = std::make_unique<PlantSim>(vehicle, plant, scene_spec);
@@ -142,7 +145,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if ((req.frame != kWorldFrame && req.frame != kBodyFrame) || !d.force.allFinite() || !d.torque.allFinite() ||
         !d.point_B.allFinite() || !(req.ramp_s >= 0.0) || !(req.duration_s > 0.0) || !(req.start_delay_s >= 0.0)) {
       res.success = false;
-      res.message = "refused: frame must be base_link|world, values finite, ramp_s >= 0, duration_s > 0, start_delay_s >= 0";
+      res.message =
+          "refused: frame must be base_link|world, values finite, ramp_s >= 0, duration_s > 0, start_delay_s >= 0";
       return true;
     }
     std::lock_guard<std::mutex> lock(mutex_);

@@ -87,8 +87,8 @@ inline nav_msgs::Odometry toMsg(const OdometryState& s, const ros::Time& stamp) 
 inline bool fromMsg(const Actuators& m, ActuatorState* s, std::string* why) {
   if (m.angles.size() != static_cast<size_t>(kNumGroups) ||
       m.angular_velocities.size() != static_cast<size_t>(kNumRotors)) {
-    *why = "wrong size: " + std::to_string(m.angles.size()) + " angles, " + std::to_string(m.angular_velocities.size()) +
-           " speeds (need 6 and 12)";
+    *why = "wrong size: " + std::to_string(m.angles.size()) + " angles, " +
+           std::to_string(m.angular_velocities.size()) + " speeds (need 6 and 12)";
     return false;
   }
   for (int g = 0; g < kNumGroups; ++g) s->tilt_rad[g] = m.angles[g];

@@ -2,15 +2,15 @@
 // Wrench estimator nodelet: odometry (sample k) + wrench_applied (sample k-1) -> wrench_estimate (stamp k).
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
-#include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
+#include <pluginlib/class_list_macros.hpp>
 
-#include "omav_inspection/estimation/wrench_estimator.h"
 #include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/estimation/wrench_estimator.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
 
@@ -24,7 +24,8 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("wrench_estimator");
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ =
+        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section).
       ParamLoader params(pnh);
@@ -37,8 +38,10 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       return;
     }
     estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
-    applied_sub_ = nh.subscribe("wrench_applied", 4, &WrenchEstimatorNodelet::onApplied, this, ros::TransportHints().tcpNoDelay());
-    odometry_sub_ = nh.subscribe("odometry", 4, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    applied_sub_ =
+        nh.subscribe("wrench_applied", 4, &WrenchEstimatorNodelet::onApplied, this, ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 4, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
     reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
     initialized_ = true;
   }
@@ -82,7 +85,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       publishEstimate(msg->header.stamp);
       return;
     }
-    if (msg->header.stamp < last_stamp_) {        // bag loop / sim restart: start over
+    if (msg->header.stamp < last_stamp_) {  // bag loop / sim restart: start over
       estimator_->reset();
       ++time_resets_;
     }

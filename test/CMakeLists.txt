@@ -80,5 +80,6 @@ foreach(file ${EXPERIMENT_FILES})
   endif()
 endforeach()
 
-# static checks of the tree: the core includes no ROS header
+# static checks of the tree: formatted as .clang-format says; the core includes no ROS header
+add_test(NAME code_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.sh format)
 add_test(NAME core_is_ros_free COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.sh ros-free)

@@ -46,7 +46,8 @@ class CheckTest : public ::testing::Test {
     auto other = [&](const std::string& name) -> const ExperimentResults* {
       try {
         if (!others.count(name))
-          others[name] = std::make_unique<ExperimentResults>(omav_inspection::loadExperimentResults(results_dir_, name));
+          others[name] =
+              std::make_unique<ExperimentResults>(omav_inspection::loadExperimentResults(results_dir_, name));
         return others[name].get();
       } catch (const std::exception& e) {
         ADD_FAILURE() << e.what();
@@ -117,8 +118,9 @@ int main(int argc, char** argv) {
       auto own = std::make_shared<const ExperimentResults>(omav_inspection::loadExperimentResults(results_dir, name));
       for (std::size_t i = 0; i < checks.size(); ++i) {
         const Check c = checks[i];
-        ::testing::RegisterTest("ClosedLoop", testName(i, c).c_str(), nullptr, c.describe().c_str(), __FILE__, __LINE__,
-                                [c, own, results_dir]() -> ::testing::Test* { return new CheckTest(c, own, results_dir); });
+        ::testing::RegisterTest(
+            "ClosedLoop", testName(i, c).c_str(), nullptr, c.describe().c_str(), __FILE__, __LINE__,
+            [c, own, results_dir]() -> ::testing::Test* { return new CheckTest(c, own, results_dir); });
       }
     } catch (const std::exception& e) {
       registerFailure("Results", e.what());

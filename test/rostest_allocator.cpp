@@ -26,10 +26,13 @@ class AllocatorWiring : public ::testing::Test {
     actuators_sub_ = nh_.subscribe("command/actuators", 10, &AllocatorWiring::onActuators, this);
     applied_sub_ = nh_.subscribe("wrench_applied", 10, &AllocatorWiring::onApplied, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 10, &AllocatorWiring::onDiagnostics, this);
-    ASSERT_TRUE(waitFor([&] {
-      return wrench_pub_.getNumSubscribers() > 0 && actuators_sub_.getNumPublishers() > 0 &&
-             applied_sub_.getNumPublishers() > 0;
-    }, 20.0)) << "allocator nodelet did not come up";
+    ASSERT_TRUE(waitFor(
+        [&] {
+          return wrench_pub_.getNumSubscribers() > 0 && actuators_sub_.getNumPublishers() > 0 &&
+                 applied_sub_.getNumPublishers() > 0;
+        },
+        20.0))
+        << "allocator nodelet did not come up";
     ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
   }
 
@@ -46,14 +49,19 @@ class AllocatorWiring : public ::testing::Test {
     wrench_pub_.publish(m);
   }
 
-  void onActuators(const Actuators::ConstPtr& m) { actuators_ = *m; ++actuator_count_; }
+  void onActuators(const Actuators::ConstPtr& m) {
+    actuators_ = *m;
+    ++actuator_count_;
+  }
   void onApplied(const geometry_msgs::WrenchStamped::ConstPtr& m) { applied_ = *m; }
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
     for (const auto& s : m->status) {
       if (s.name.find("allocation") == std::string::npos) continue;
       for (const auto& kv : s.values)
-        if (kv.key == "dropped_nonfinite") dropped_nonfinite_ = std::stoi(kv.value);
-        else if (kv.key == "dropped_frame") dropped_frame_ = std::stoi(kv.value);
+        if (kv.key == "dropped_nonfinite")
+          dropped_nonfinite_ = std::stoi(kv.value);
+        else if (kv.key == "dropped_frame")
+          dropped_frame_ = std::stoi(kv.value);
     }
   }
 
@@ -105,7 +113,8 @@ TEST_F(AllocatorWiring, AnswersAWrenchWithTheCoresValuesAndDropsBadOnes) {
 
   // 3) A wrench in the wrong frame is dropped too.
   publish(w, ros::Time(1000.008), "world");
-  EXPECT_FALSE(waitFor([&] { return actuator_count_ > count_before; }, 0.5)) << "a mis-framed wrench reached the actuators";
+  EXPECT_FALSE(waitFor([&] { return actuator_count_ > count_before; }, 0.5))
+      << "a mis-framed wrench reached the actuators";
   EXPECT_TRUE(waitFor([&] { return dropped_frame_ == frame_before + 1; }, 3.0));
 
   // 4) The allocator still answers afterwards, with its state unchanged by the dropped messages.

@@ -123,7 +123,8 @@ TEST_F(FramePublisherWiring, StaticToolAndTofFramesFollowThe30DegArm) {
   expectNear(translation(tof), kTof_B, 1e-12, "tof in base_link");
   const Matrix3 R_BC = rotation(tof).toRotationMatrix();
   EXPECT_NEAR((R_BC - R_BT).cwiseAbs().maxCoeff(), 0.0, 1e-12) << "tof orientation differs from the tool's\n"
-                                                                   << R_BC << "\nvs\n" << R_BT;
+                                                               << R_BC << "\nvs\n"
+                                                               << R_BT;
 }
 
 TEST_F(FramePublisherWiring, OdometryBecomesWorldToBaseLinkAndDropsBadOdometry) {

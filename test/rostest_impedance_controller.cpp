@@ -29,9 +29,9 @@
 
 #include "../nodelets/ros_conversions.h"  // toWrench / toMsg, as the nodelets convert
 #include "omav_inspection/SetPreset.h"
-#include "ros_test_helpers.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
+#include "ros_test_helpers.h"
 
 namespace omav_inspection {
 namespace {
@@ -46,7 +46,6 @@ ros::Time stampOf(std::int64_t ns) {
   t.fromNSec(static_cast<std::uint64_t>(ns));
   return t;
 }
-
 
 struct Diagnostics {
   int level = -1;
@@ -86,10 +85,12 @@ class ControllerHarness {
     pose.pose.position.z = kReference_W.z();
     pose.pose.orientation.w = 1.0;
     pose_pub_.publish(pose);
-    const bool up = waitFor([&] {
-      return odometry_pub_.getNumSubscribers() > 0 && estimate_pub_.getNumSubscribers() > 0 &&
-             pose_pub_.getNumSubscribers() > 0 && command_sub_.getNumPublishers() > 0;
-    }, 20.0);
+    const bool up = waitFor(
+        [&] {
+          return odometry_pub_.getNumSubscribers() > 0 && estimate_pub_.getNumSubscribers() > 0 &&
+                 pose_pub_.getNumSubscribers() > 0 && command_sub_.getNumPublishers() > 0;
+        },
+        20.0);
     ros::WallDuration(0.3).sleep();  // a connection counted on one side may still be finishing on the other
     publishClock(now_ns_);
     return up && ros::service::waitForService("impedance_controller/set_preset", ros::Duration(10.0)) &&
@@ -106,7 +107,8 @@ class ControllerHarness {
   // is then unmatched and dropped by design): if no command comes, it is sent once more.
   std::optional<geometry_msgs::WrenchStamped> step(const Vector3& p_W = kReference_W,
                                                    const Quaternion& q_WB = Quaternion::Identity(),
-                                                   const Wrench& estimate_B = Wrench::Zero(), bool publish_clock = true) {
+                                                   const Wrench& estimate_B = Wrench::Zero(),
+                                                   bool publish_clock = true) {
     now_ns_ += kSample_ns;
     const std::int64_t t_ns = now_ns_;
     if (publish_clock) publishClock(t_ns);

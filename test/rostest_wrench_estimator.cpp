@@ -35,7 +35,7 @@ namespace {
 constexpr std::int64_t kStart_ns = 100'000'000'000;  // first odometry stamp: 100 s
 constexpr std::int64_t kSample_ns = 4'000'000;       // 250 Hz
 constexpr double kSample_s = 0.004;
-constexpr double kExternalForce_n = 5.0;             // [N] along +x_b
+constexpr double kExternalForce_n = 5.0;  // [N] along +x_b
 
 ros::Time stampOf(std::int64_t ns) {
   ros::Time t;
@@ -68,10 +68,12 @@ class EstimatorHarness {
   }
 
   bool connect() {
-    const bool up = waitFor([&] {
-      return odometry_pub_.getNumSubscribers() > 0 && applied_pub_.getNumSubscribers() > 0 &&
-             estimate_sub_.getNumPublishers() > 0;
-    }, 20.0);
+    const bool up = waitFor(
+        [&] {
+          return odometry_pub_.getNumSubscribers() > 0 && applied_pub_.getNumSubscribers() > 0 &&
+                 estimate_sub_.getNumPublishers() > 0;
+        },
+        20.0);
     ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
     return up && ros::service::waitForService("wrench_estimator/reset", ros::Duration(10.0));
   }

@@ -111,9 +111,9 @@ TEST(Allocation, InfeasibleForceKeepsTorqueAndLimits) {
     EXPECT_LE(r.command.rotor_speed_rad_s[i], v.rotor_speed_max_rad_s + 1e-9);
     EXPECT_GE(r.command.rotor_speed_rad_s[i], v.rotor_speed_min_rad_s - 1e-9);
   }
-  EXPECT_NEAR(max_group, v.groupThrustMax_n(), 1e-6);  // as much force as possible: one group at its limit
-  EXPECT_TRUE(near(r.achieved_B.tail<3>(), w.tail<3>(), 1e-9));                       // torque kept
-  EXPECT_TRUE(near(r.achieved_B.head<3>(), r.force_scale * w.head<3>(), 1e-9));     // force direction kept
+  EXPECT_NEAR(max_group, v.groupThrustMax_n(), 1e-6);            // as much force as possible: one group at its limit
+  EXPECT_TRUE(near(r.achieved_B.tail<3>(), w.tail<3>(), 1e-9));  // torque kept
+  EXPECT_TRUE(near(r.achieved_B.head<3>(), r.force_scale * w.head<3>(), 1e-9));  // force direction kept
 }
 
 TEST(Allocation, InfeasibleTorqueAloneIsScaled) {

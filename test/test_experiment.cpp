@@ -243,9 +243,11 @@ TEST(Experiment, RefusesImpossibleDurationAndPullTiming) {
   EXPECT_EQ(with("duration_s", "10.0"), "");
   EXPECT_NE(with("duration_s", "9.9").find("the last pull ends after duration_s"), std::string::npos);
   // Each impossible timing is refused naming its own key and value.
-  for (const auto& [key, value, shown] : std::vector<std::tuple<std::string, std::string, std::string>>{
-           {"pulls.ramp_s", "-0.1", "-0.1"}, {"pulls.hold_s", "0.0", "0"}, {"pulls.rest_s", "-1.0", "-1"},
-           {"pulls.first_pull_s", "-1", "-1"}})
+  for (const auto& [key, value, shown] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{{"pulls.ramp_s", "-0.1", "-0.1"},
+                                                                      {"pulls.hold_s", "0.0", "0"},
+                                                                      {"pulls.rest_s", "-1.0", "-1"},
+                                                                      {"pulls.first_pull_s", "-1", "-1"}})
     EXPECT_NE(with(key, value).find(key + " (= " + shown + " must be"), std::string::npos) << with(key, value);
   // A yaw-torque pull is a pure yaw torque only with the arm at 90 deg: refused elsewhere.
   YAML::Node yaw_at_30 = YAML::Load(kValid);

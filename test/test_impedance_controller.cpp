@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
-#include "omav_inspection/common/vehicle_model.h"
 #include "test_helpers.h"
 
 using omav_inspection::ControlReference;
@@ -24,8 +24,8 @@ using omav_inspection::Vector6;
 using omav_inspection::VehicleModel;
 using omav_inspection::Wrench;
 using omav_inspection::test::near;
-using omav_inspection::test::wrench;
 using omav_inspection::test::sourcePath;
+using omav_inspection::test::wrench;
 
 namespace {
 

@@ -7,11 +7,11 @@
 #include <string>
 
 #include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/sim/mjcf_builder.h"
 #include "omav_inspection/sim/plant_params.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/scene.h"
-#include "omav_inspection/common/vehicle_model.h"
 #include "test_helpers.h"
 
 namespace omav_inspection {

@@ -68,7 +68,12 @@ TEST(VehicleModel, RefusesImpossibleValuesNamingTheField) {
   expectRefused([](VehicleModel& v) { v.rotor_radius_m = 0.2; }, "rotor_groups.rotor_radius_m");
   expectRefused([](VehicleModel& v) { v.rotor_speed_min_rad_s = 2000.0; }, "rotor_groups.rotor_speed_min_rad_s");
   expectRefused([](VehicleModel& v) { v.rotor_spin_direction = {{1, 1}}; }, "rotor_groups.rotor_spin_direction");
-  expectRefused([](VehicleModel& v) { v.tilt_min_rad = -1.0; v.tilt_max_rad = 1.0; }, "tilt.max_deg");
+  expectRefused(
+      [](VehicleModel& v) {
+        v.tilt_min_rad = -1.0;
+        v.tilt_max_rad = 1.0;
+      },
+      "tilt.max_deg");
   expectRefused([](VehicleModel& v) { v.tilt_rate_max_rad_s = 0.0; }, "tilt.rate_max_rad_s");
   expectRefused([](VehicleModel& v) { v.tool_length_m = 0.25; }, "tool.length_m");  // tip within 2 cm of a rotor sphere
   expectRefused([](VehicleModel& v) { v.tool_pitch_rad = 4.0; }, "tool.pitch_deg");

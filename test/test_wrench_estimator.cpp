@@ -21,8 +21,8 @@ using omav_inspection::Wrench;
 using omav_inspection::WrenchEstimator;
 using omav_inspection::test::near;
 using omav_inspection::test::refusal;
-using omav_inspection::test::wrench;
 using omav_inspection::test::sourcePath;
+using omav_inspection::test::wrench;
 
 namespace {
 

@@ -10,8 +10,8 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "experiment_runner");
   ros::NodeHandle nh;
   std::string result;
-  const ros::Subscriber sub =
-      nh.subscribe<std_msgs::String>("experiment/done", 1, [&](const std_msgs::String::ConstPtr& m) { result = m->data; });
+  const ros::Subscriber sub = nh.subscribe<std_msgs::String>(
+      "experiment/done", 1, [&](const std_msgs::String::ConstPtr& m) { result = m->data; });
   while (ros::ok() && result.empty()) {
     ros::spinOnce();
     ros::WallDuration(0.05).sleep();

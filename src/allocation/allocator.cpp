@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/allocation/allocator.h"
 
-#include "omav_inspection/common/refusals.h"
-#include "omav_inspection/common/yaml_reader.h"
-
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {
@@ -23,7 +23,8 @@ void Allocator::Params::validate() const {
   Refusals r("allocator");
   r.nonNegative("hold_force_n", hold_force_n);
   r.positive("max_dt_s", max_dt_s);
-  if (!(nominal_dt_s > 0.0 && nominal_dt_s <= max_dt_s)) r.refuse("nominal_dt_s", nominal_dt_s, "must be in (0, max_dt_s]");
+  if (!(nominal_dt_s > 0.0 && nominal_dt_s <= max_dt_s))
+    r.refuse("nominal_dt_s", nominal_dt_s, "must be in (0, max_dt_s]");
   r.throwIfAny();
 }
 
@@ -113,8 +114,8 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
   }
   const GroupVector u = u_torque + result.force_scale * u_force;
 
-  const double max_step = (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s)
-                                                                      : kTwoPi * 4.0;
+  const double max_step =
+      (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s) : kTwoPi * 4.0;
   const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
   GroupVector u_achieved;
   for (int g = 0; g < kNumGroups; ++g) {

@@ -12,7 +12,8 @@ namespace omav_inspection {
 void FailsafeParams::validate() const {
   Refusals r("failsafe");
   r.positive("odometry_timeout_s", odometry_timeout_s);
-  if (!(thrust_fraction > 0.0 && thrust_fraction < 1.0)) r.refuse("thrust_fraction", thrust_fraction, "must be in (0, 1)");
+  if (!(thrust_fraction > 0.0 && thrust_fraction < 1.0))
+    r.refuse("thrust_fraction", thrust_fraction, "must be in (0, 1)");
   r.throwIfAny();
 }
 

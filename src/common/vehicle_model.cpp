@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/common/vehicle_model.h"
-#include "omav_inspection/common/refusals.h"
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {
@@ -26,7 +27,7 @@ void VehicleModel::validate() const {
     const double others = inertia_kg_m2.sum() - inertia_kg_m2[i];
     if (inertia_kg_m2[i] > others)
       r.refuse("body.inertia_kg_m2[" + std::to_string(i) + "]", inertia_kg_m2[i],
-             "exceeds the sum of the other two principal moments (not a rigid body)");
+               "exceeds the sum of the other two principal moments (not a rigid body)");
   }
   r.positive("body.gravity_m_s2", gravity_m_s2);
   r.positive("rotor_groups.arm_length_m", arm_length_m);
@@ -51,7 +52,7 @@ void VehicleModel::validate() const {
     r.refuse("rotor_groups.max_group_thrust_n", max_group_thrust_n, "is not above the idle thrust of the group");
   if (rotor_spin_direction[0] * rotor_spin_direction[1] != -1)
     r.refuse("rotor_groups.rotor_spin_direction[1]", rotor_spin_direction[1],
-           "the two rotors of a group must be +1 and -1 (counter-rotating)");
+             "the two rotors of a group must be +1 and -1 (counter-rotating)");
   r.positive("rotor_groups.rotor_time_constant_s", rotor_time_constant_s);
   r.nonNegative("rotor_groups.command_delay_s", command_delay_s);
   if (!std::isfinite(tilt_min_rad)) r.refuse("tilt.min_deg", tilt_min_rad / kDeg, "must be finite");
@@ -63,7 +64,8 @@ void VehicleModel::validate() const {
   r.positive("tool.length_m", tool_length_m);
   r.positive("tool.tip_radius_m", tool_tip_radius_m);
   if (!tof_offset_T_m.allFinite() || tof_offset_T_m.z() <= 0.0 || tof_offset_T_m.z() >= tool_length_m)
-    r.refuse("tof.offset_in_tool_axes_m[2]", tof_offset_T_m.z(), "the camera must sit on the arm, between O_b and the tip");
+    r.refuse("tof.offset_in_tool_axes_m[2]", tof_offset_T_m.z(),
+             "the camera must sit on the arm, between O_b and the tip");
   // The tip must clear every rotor disc at any tilt: a disc tilting about its arm stays inside the
   // sphere of radius rotor_radius around the group centre.
   const Vector3 tip = toolTip_B();

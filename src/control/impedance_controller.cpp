@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/control/impedance_controller.h"
-#include "omav_inspection/common/refusals.h"
-
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/control/impedance_presets.h"
-#include "omav_inspection/common/refusals.h"
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/estimation/wrench_estimator.h"
-#include "omav_inspection/common/refusals.h"
-
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {
@@ -73,9 +73,9 @@ bool WrenchEstimator::update(double t_s, const Quaternion& q_WB, const Twist& v_
     initialize(t_s, R_WB, v_B, wrench_applied_B);
     return true;
   }
-  integral_ += dt * (wrench_applied_B + pending_rhs_B_ + estimate_B_);                  // Eq. (2): integral
+  integral_ += dt * (wrench_applied_B + pending_rhs_B_ + estimate_B_);                   // Eq. (2): integral
   estimate_B_ = params_.gain_per_s.cwiseProduct(dynamics_.momentum_B(v_B) - integral_);  // Eq. (2)
-  pending_rhs_B_ = -dynamics_.coriolis_B(v_B) - dynamics_.gravity_B(R_WB);              // Eq. (2) integrand
+  pending_rhs_B_ = -dynamics_.coriolis_B(v_B) - dynamics_.gravity_B(R_WB);               // Eq. (2) integrand
   last_t_s_ = t_s;
   return true;
 }

@@ -16,9 +16,9 @@ struct RelationName {
   Check::Relation relation;
 };
 constexpr RelationName kRelations[] = {
-    {"lt", "<", Check::Relation::kLess},     {"le", "<=", Check::Relation::kLessEqual},
-    {"gt", ">", Check::Relation::kGreater},  {"ge", ">=", Check::Relation::kGreaterEqual},
-    {"eq", "==", Check::Relation::kEqual},   {"near", "~", Check::Relation::kNear},
+    {"lt", "<", Check::Relation::kLess},    {"le", "<=", Check::Relation::kLessEqual},
+    {"gt", ">", Check::Relation::kGreater}, {"ge", ">=", Check::Relation::kGreaterEqual},
+    {"eq", "==", Check::Relation::kEqual},  {"near", "~", Check::Relation::kNear},
 };
 
 const char* symbol(Check::Relation r) {
@@ -112,8 +112,7 @@ void collect(const YAML::Node& node, const std::vector<Step>& steps, std::size_t
   }
   if (s.every) {
     if (n.size() == 0) out->push_back({here + "[*]", std::nullopt, "empty list in the results"});
-    for (std::size_t k = 0; k < n.size(); ++k)
-      collect(n[k], steps, i + 1, here + "[" + std::to_string(k) + "]", out);
+    for (std::size_t k = 0; k < n.size(); ++k) collect(n[k], steps, i + 1, here + "[" + std::to_string(k) + "]", out);
     return;
   }
   if (s.index >= n.size()) {
@@ -141,12 +140,18 @@ std::vector<Value> valuesOf(const Quantity& q, const ExperimentResults& r) {
 
 bool holds(Check::Relation r, double a, double b, double tol) {
   switch (r) {
-    case Check::Relation::kLess: return a < b;
-    case Check::Relation::kLessEqual: return a <= b;
-    case Check::Relation::kGreater: return a > b;
-    case Check::Relation::kGreaterEqual: return a >= b;
-    case Check::Relation::kEqual: return a == b;
-    case Check::Relation::kNear: return std::abs(a - b) <= tol;
+    case Check::Relation::kLess:
+      return a < b;
+    case Check::Relation::kLessEqual:
+      return a <= b;
+    case Check::Relation::kGreater:
+      return a > b;
+    case Check::Relation::kGreaterEqual:
+      return a >= b;
+    case Check::Relation::kEqual:
+      return a == b;
+    case Check::Relation::kNear:
+      return std::abs(a - b) <= tol;
   }
   return false;
 }

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/experiments/experiment.h"
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {

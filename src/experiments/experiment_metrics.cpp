@@ -59,8 +59,8 @@ PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
   if (n == 0)
     throw std::invalid_argument("experiment metrics: no samples in the last second of the hold ending at t = " +
                                 std::to_string(pull.holdEnd_s()) + " s (" + std::to_string(samples_.size()) +
-                                " samples up to t = " +
-                                std::to_string(samples_.empty() ? 0.0 : samples_.back().t) + " s)");
+                                " samples up to t = " + std::to_string(samples_.empty() ? 0.0 : samples_.back().t) +
+                                " s)");
   mean_offset /= n;
   m.end_hold_translation_m = mean_offset.norm();
   m.end_hold_along_pull_m = mean_offset.dot(pull_dir_W);

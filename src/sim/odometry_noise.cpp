@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/odometry_noise.h"
-#include "omav_inspection/common/refusals.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "omav_inspection/common/refusals.h"
 
 namespace omav_inspection {
 namespace {

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/plant_params.h"
-#include "omav_inspection/common/refusals.h"
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <vector>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {
@@ -102,15 +103,15 @@ void PlantParams::validateFor(const VehicleModel& vehicle) const {
   const double tau = rotorTimeConstant_s(vehicle);
   if (!(tau >= kMinRotorTimeConstant_s))
     r.refuse(rotor_time_constant_s ? "actuators.rotor_time_constant_s" : "rotor_groups.rotor_time_constant_s (vehicle)",
-           tau, "must be >= 0.020 s (realism floor)");
+             tau, "must be >= 0.020 s (realism floor)");
   const double rate = tiltRateMax_rad_s(vehicle);
   if (!(rate > 0.0 && rate <= kMaxTiltRate_rad_s))
     r.refuse(tilt_rate_max_rad_s ? "actuators.tilt_rate_max_rad_s" : "tilt.rate_max_rad_s (vehicle)", rate,
-           "must be in (0, pi] rad/s (realism ceiling)");
+             "must be in (0, pi] rad/s (realism ceiling)");
   const double delay = commandDelay_s(vehicle);
   if (!(delay >= kMinCommandDelay_s && delay <= 0.1))
     r.refuse(command_delay_s ? "actuators.command_delay_s" : "rotor_groups.command_delay_s (vehicle)", delay,
-           "must be in [0.004, 0.1] s (realism floor)");
+             "must be in [0.004, 0.1] s (realism floor)");
   r.throwIfAny();
 }
 

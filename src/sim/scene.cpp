@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/scene.h"
-#include "omav_inspection/common/refusals.h"
-#include "omav_inspection/common/yaml_reader.h"
 
 #include <cmath>
 #include <set>
 #include <stdexcept>
+
+#include "omav_inspection/common/refusals.h"
+#include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
 namespace {
@@ -49,8 +50,7 @@ void Scene::validate() const {
   Refusals r("scene");
   if (!std::isfinite(ground_friction) || ground_friction < 0.0)
     r.refuse("ground.friction", ground_friction, "must be finite and >= 0");
-  for (int i = 0; i < 3; ++i)
-    r.finite("vehicle_start.position_m[" + std::to_string(i) + "]", start_position_W_m[i]);
+  for (int i = 0; i < 3; ++i) r.finite("vehicle_start.position_m[" + std::to_string(i) + "]", start_position_W_m[i]);
   if (ground && start_position_W_m.z() < 0.3)
     r.refuse("vehicle_start.position_m[2]", start_position_W_m.z(), "must be >= 0.3 m above the ground");
   if (!std::isfinite(start_yaw_rad)) r.refuse("vehicle_start.yaw_deg", start_yaw_rad / kDeg, "must be finite");
@@ -58,9 +58,9 @@ void Scene::validate() const {
   for (std::size_t i = 0; i < surfaces.size(); ++i) {
     const SceneSurface& s = surfaces[i];
     const std::string where = "surfaces[" + std::to_string(i) + "] (" + s.name + ").";
-    if (s.name.empty() || !names.insert(s.name).second)
-      r.refuse(where + "name", "must be non-empty and unique");
-    if (s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos ||
+    if (s.name.empty() || !names.insert(s.name).second) r.refuse(where + "name", "must be non-empty and unique");
+    if (s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+            std::string::npos ||
         s.name == "ground")
       r.refuse(where + "name", "must be letters, digits and _ only, and not 'ground' (it names a MuJoCo geom)");
     if (!s.position_W_m.allFinite() || !s.rpy_rad.allFinite())

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/tof_raycaster.h"
-#include "omav_inspection/common/refusals.h"
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "omav_inspection/common/refusals.h"
 
 namespace omav_inspection {
 namespace {

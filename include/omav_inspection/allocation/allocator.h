@@ -15,13 +15,13 @@ using AllocationMatrix = Eigen::Matrix<double, 6, 2 * kNumGroups>;
 
 // Outcome of one allocation.
 struct AllocationResult {
-  ActuatorState command;                       // what goes to the actuators
-  Wrench requested_B = Wrench::Zero();         // the wrench asked for
-  Wrench achieved_B = Wrench::Zero();          // forwardWrench(command): what the command produces at rest
-  double force_scale = 1.0;                    // fraction of the requested force kept by desaturation
-  double torque_scale = 1.0;                   // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
-  int rate_limited_groups = 0;                 // groups whose tilt was clipped by the rate limit
-  int held_groups = 0;                         // groups whose tilt was held (force near zero)
+  ActuatorState command;                // what goes to the actuators
+  Wrench requested_B = Wrench::Zero();  // the wrench asked for
+  Wrench achieved_B = Wrench::Zero();   // forwardWrench(command): what the command produces at rest
+  double force_scale = 1.0;             // fraction of the requested force kept by desaturation
+  double torque_scale = 1.0;    // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
+  int rate_limited_groups = 0;  // groups whose tilt was clipped by the rate limit
+  int held_groups = 0;          // groups whose tilt was held (force near zero)
   bool saturated() const { return force_scale < 1.0 || torque_scale < 1.0; }
 };
 

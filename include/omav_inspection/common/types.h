@@ -6,8 +6,8 @@
 
 namespace omav_inspection {
 
-constexpr int kNumGroups = 6;                     // tilting double-rotor groups
-constexpr int kRotorsPerGroup = 2;                // coaxial, counter-rotating
+constexpr int kNumGroups = 6;       // tilting double-rotor groups
+constexpr int kRotorsPerGroup = 2;  // coaxial, counter-rotating
 constexpr int kNumRotors = kNumGroups * kRotorsPerGroup;
 
 using Vector3 = Eigen::Vector3d;

@@ -45,7 +45,7 @@ class YamlReader {
   Vector3 vector3(const std::string& path);
   Vector6 vector6(const std::string& path);
 
-  bool has(const std::string& path) const;       // present (possibly null)
+  bool has(const std::string& path) const;         // present (possibly null)
   YAML::Node node(const std::string& path) const;  // undefined if absent
   // A reader for the map at `path` (a section) or the `index`-th element of the list at `path`.
   YamlReader at(const std::string& path) const;

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-#include "omav_inspection/control/impedance_presets.h"
 #include "omav_inspection/common/rigid_body_dynamics.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/control/impedance_presets.h"
 
 namespace YAML {
 class Node;

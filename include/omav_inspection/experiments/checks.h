@@ -42,13 +42,13 @@ struct Check {
   enum class Relation { kLess, kLessEqual, kGreater, kGreaterEqual, kEqual, kNear };
   Quantity quantity;
   Relation relation = Relation::kEqual;
-  std::optional<double> number;        // the operand, when it is a number
-  Quantity operand;                    // the operand, when it is a quantity
-  std::string operand_experiment;      // its experiment; empty = this one
-  double rel_tol = 0.0;                // [-] near only
-  double abs_tol = 0.0;                // [unit of the quantity] near only
-  std::string source;                  // what the bound is: the paper's figure, the law, an issue's tolerance
-  std::string describe() const;        // "pulls[*].peak_translation_m < 0.3 (paper ...)"
+  std::optional<double> number;    // the operand, when it is a number
+  Quantity operand;                // the operand, when it is a quantity
+  std::string operand_experiment;  // its experiment; empty = this one
+  double rel_tol = 0.0;            // [-] near only
+  double abs_tol = 0.0;            // [unit of the quantity] near only
+  std::string source;              // what the bound is: the paper's figure, the law, an issue's tolerance
+  std::string describe() const;    // "pulls[*].peak_translation_m < 0.3 (paper ...)"
 };
 
 // Reads `checks:` of an experiment file (a list of maps as above), recording every problem in `reader`.
@@ -65,7 +65,7 @@ ExperimentResults loadExperimentResults(const std::string& results_dir, const st
 
 // The outcome of one element of a check.
 struct CheckOutcome {
-  std::string what;   // the check and the element, e.g. "pulls[1].peak_translation_m < 0.3 (paper ...)"
+  std::string what;  // the check and the element, e.g. "pulls[1].peak_translation_m < 0.3 (paper ...)"
   bool passed = false;
   std::string detail;  // "0.232 < 0.3" or why it could not be evaluated (a missing quantity fails)
 };

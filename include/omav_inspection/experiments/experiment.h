@@ -30,11 +30,11 @@ struct PullSpec {
 struct ExperimentSpec {
   std::string name;
   std::string description;
-  std::string scene;        // scene name (config/scenes/<scene>.yaml) or path
-  std::string preset;       // impedance preset name (config/impedance_presets.yaml)
-  std::string estimation;   // "external" | "onboard"
-  double arm_pitch_deg = 90.0;      // [deg] phi_t
-  double duration_s = 0.0;          // [s] sim time of the run
+  std::string scene;                               // scene name (config/scenes/<scene>.yaml) or path
+  std::string preset;                              // impedance preset name (config/impedance_presets.yaml)
+  std::string estimation;                          // "external" | "onboard"
+  double arm_pitch_deg = 90.0;                     // [deg] phi_t
+  double duration_s = 0.0;                         // [s] sim time of the run
   Vector3 reference_position_W = Vector3::Zero();  // [m] pose held by the controller
   double reference_yaw_rad = 0.0;                  // [rad]
   std::vector<PullSpec> pulls;

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/common/types.h"
+#include "omav_inspection/experiments/experiment.h"
 
 namespace omav_inspection {
 
@@ -16,8 +16,8 @@ struct ExperimentSample {
   Quaternion q_WB = Quaternion::Identity();        // ground-truth attitude
   Vector3 reference_position_W = Vector3::Zero();  // [m]
   Quaternion reference_q_WB = Quaternion::Identity();
-  Wrench estimate_B = Wrench::Zero();              // [N, N m] wrench_estimate
-  Wrench external_truth_B = Wrench::Zero();        // [N, N m] ground_truth/external_wrench
+  Wrench estimate_B = Wrench::Zero();        // [N, N m] wrench_estimate
+  Wrench external_truth_B = Wrench::Zero();  // [N, N m] ground_truth/external_wrench
 };
 
 // What one pull did.

@@ -3,9 +3,9 @@
 
 #include <string>
 
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/sim/plant_params.h"
 #include "omav_inspection/sim/scene.h"
-#include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
 

@@ -5,10 +5,10 @@
 #include <optional>
 #include <string>
 
-#include "omav_inspection/sim/odometry_noise.h"
-#include "omav_inspection/sim/tof_raycaster.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/sim/odometry_noise.h"
+#include "omav_inspection/sim/tof_raycaster.h"
 
 namespace YAML {
 class Node;

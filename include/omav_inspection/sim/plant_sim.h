@@ -7,11 +7,11 @@
 #include <memory>
 #include <vector>
 
+#include "omav_inspection/common/types.h"
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/sim/odometry_noise.h"
 #include "omav_inspection/sim/plant_params.h"
 #include "omav_inspection/sim/scene.h"
-#include "omav_inspection/common/types.h"
-#include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
 
