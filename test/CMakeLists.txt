@@ -54,6 +54,7 @@ set(RESULTS_DIR ${PROJECT_BINARY_DIR}/closed_loop_results)
 file(GLOB EXPERIMENT_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/experiments/*.yaml)
 foreach(file ${EXPERIMENT_FILES})
   get_filename_component(EXPERIMENT ${file} NAME_WE)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})  # its checks may name other experiments
   set(launch ${PROJECT_BINARY_DIR}/closed_loop_${EXPERIMENT}.test)
   configure_file(closed_loop.test.in ${launch} @ONLY)
   add_rostest(${launch} DEPENDENCIES closed_loop_check)
