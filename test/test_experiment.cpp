@@ -38,17 +38,16 @@ struct Expected {
   double ramp_s, hold_s;
   std::vector<Vector3> forces;  // [N] base_link; a yaw pull: (0, torque / 0.55, 0)
   std::vector<double> torques;  // [N m] yaw_torque_nm as written
-  std::size_t checks;
 };
 
 // rope pulls 1-3: 4; 4 + 0.5 + 5 + 0.5 + 5 = 15. Pulls 4, 5 add 15 + 11 = 26.
 const std::vector<Expected> kFiles = {
-    {"estimator_step", "rope_pull_5", 12.0, {4.0}, 0.0, 6.0, {Vector3(-10, 0, 0)}, {0.0}, 2},
-    {"robust_com_mass", "rope_pull_5", 30.0, {}, 0.0, 0.0, {}, {}, 2},
-    {"robust_delay_mass", "rope_pull_5", 30.0, {10.0}, 0.5, 5.0, {Vector3(-25, 0, 0)}, {0.0}, 4},
-    {"rope_pull_1", "rope_pull_1", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-5, 0, 0), Vector3(-5, 0, 0)}, {0, 0}, 2},
-    {"rope_pull_2", "rope_pull_2", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-3, 0, 0), Vector3(-3, 0, 0)}, {0, 0}, 2},
-    {"rope_pull_3", "rope_pull_3", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-25, 0, 0), Vector3(-25, 0, 0)}, {0, 0}, 3},
+    {"estimator_step", "rope_pull_5", 12.0, {4.0}, 0.0, 6.0, {Vector3(-10, 0, 0)}, {0.0}},
+    {"robust_com_mass", "rope_pull_5", 30.0, {}, 0.0, 0.0, {}, {}},
+    {"robust_delay_mass", "rope_pull_5", 30.0, {10.0}, 0.5, 5.0, {Vector3(-25, 0, 0)}, {0.0}},
+    {"rope_pull_1", "rope_pull_1", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-5, 0, 0), Vector3(-5, 0, 0)}, {0, 0}},
+    {"rope_pull_2", "rope_pull_2", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-3, 0, 0), Vector3(-3, 0, 0)}, {0, 0}},
+    {"rope_pull_3", "rope_pull_3", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-25, 0, 0), Vector3(-25, 0, 0)}, {0, 0}},
     // 1 N m / 0.55 m = 1.818182 N along +y_b
     {"rope_pull_4",
      "rope_pull_4",
@@ -57,8 +56,7 @@ const std::vector<Expected> kFiles = {
      0.5,
      5.0,
      {Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0)},
-     {1, 1, 1},
-     4},
+     {1, 1, 1}},
     // 3 N m / 0.55 m = 5.454545 N along +y_b
     {"rope_pull_5",
      "rope_pull_5",
@@ -67,8 +65,7 @@ const std::vector<Expected> kFiles = {
      0.5,
      5.0,
      {Vector3(0, 5.454545, 0), Vector3(0, 5.454545, 0), Vector3(-8, 0, 0)},
-     {3, 3, 0},
-     9},
+     {3, 3, 0}},
 };
 
 // A valid experiment as YAML text, for the refusals below to spoil.
@@ -126,7 +123,9 @@ TEST(Experiment, EveryFileReadsBackAsWritten) {
     EXPECT_DOUBLE_EQ(e.duration_s, x.duration_s);
     EXPECT_TRUE(near(e.reference_position_W, Vector3(0, 0, 1), 0.0));
     EXPECT_DOUBLE_EQ(e.reference_yaw_rad, 0.0);
-    EXPECT_EQ(e.checks.size(), x.checks);
+    // one Check per entry of the file's checks: list (counted on the raw YAML, so a new check needs no edit here)
+    EXPECT_EQ(e.checks.size(), YAML::LoadFile(kDir + "/" + x.name + ".yaml")["checks"].size());
+    EXPECT_FALSE(e.checks.empty());
     ASSERT_EQ(e.pulls.size(), x.starts.size());
     for (std::size_t i = 0; i < e.pulls.size(); ++i) {
       SCOPED_TRACE(i);
