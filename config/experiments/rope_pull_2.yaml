@@ -26,3 +26,5 @@ checks:                      # asserted by the closed-loop test (schema: README.
      source: "law: end of hold = K~^-1 M~^-1 F (Eq. 4 at rest), within 15 % (issue 4)"}
   - {quantity: "pulls[*].end_hold_estimate[0]", near: "pulls[*].end_hold_truth[0]", rel_tol: 0.05,
      source: "estimator: end-of-hold fx within 5 % of ground truth (issue 4)"}
+  - {quantity: "pulls[*].end_hold_along_pull_m", gt: {experiment: rope_pull_1, quantity: "pulls[*].end_hold_along_pull_m"},
+     source: "paper VI-B test 2: larger movement than test 1 under a smaller force (3 N vs 5 N)"}
