@@ -16,7 +16,6 @@
   <arg name="resolve" value="$(find omav_inspection)/scripts/experiment_param.py $(arg name) $(arg experiments_dir)"/>
 
   <include file="$(find omav_inspection)/launch/sim.launch">
-    <arg name="experiment" value="$(arg name)"/>
     <arg name="preset" value=""/>             <!-- resolved below, from the experiment -->
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
@@ -24,22 +23,25 @@
     <arg name="min_truth_subscribers" value="1"/>  <!-- the recorder below -->
   </include>
 
+  <!-- The plant reads the experiment itself: scene, estimation, model errors, the pinned pulls. -->
+  <param name="plant_sim/experiment" value="$(arg name)"/>
+  <param name="plant_sim/experiments_dir" value="$(arg experiments_dir)"/>
   <!-- The experiment's choices as plain parameters of the onboard nodelets (and the plant's arm). -->
-  <param name="frame_publisher/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
-  <param name="wrench_estimator/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
-  <param name="impedance_controller/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
-  <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
-  <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
-  <param name="impedance_controller/preset" type="str" command="$(arg resolve) preset"/>
-  <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) reference.position_m"/>
-  <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) reference.yaw_deg"/>
+  <param name="frame_publisher/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="wrench_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="impedance_controller/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="impedance_controller/preset" type="str" command="$(arg resolve) text preset"/>
+  <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) numbers reference.position_m"/>
+  <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) number reference.yaw_deg"/>
 
   <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager">
     <param name="experiment" value="$(arg name)"/>
     <param name="experiments_dir" value="$(arg experiments_dir)"/>
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="vehicle_config" value="$(find omav_inspection)/config/vehicle.yaml"/>
-    <param name="arm_pitch_deg" type="double" command="$(arg resolve) arm_pitch_deg"/>
+    <param name="arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
     <param name="controller_config" value="$(find omav_inspection)/config/controller.yaml"/>
     <param name="presets_config" value="$(find omav_inspection)/config/impedance_presets.yaml"/>
   </node>

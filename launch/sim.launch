@@ -12,7 +12,6 @@
   <arg name="seed" default="1"/>                     <!-- odometry and ToF noise seed -->
   <arg name="publish_tof" default="true"/>
   <arg name="rviz" default="false"/>
-  <arg name="experiment" default=""/>                <!-- plant only (set by experiment.launch): scene, pulls, model errors -->
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
   <arg name="manager" default="omav_manager"/>
@@ -39,8 +38,6 @@
     <param name="plant_config" value="$(arg plant_config)"/>
     <param name="scene" value="$(arg scene)"/>
     <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
-    <param name="experiment" value="$(arg experiment)"/>
-    <param name="experiments_dir" value="$(find omav_inspection)/config/experiments"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="estimation" value="$(arg estimation)"/>
     <param name="seed" value="$(arg seed)"/>

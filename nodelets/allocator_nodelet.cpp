@@ -46,6 +46,9 @@ class AllocatorNodelet : public nodelet::Nodelet {
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+    for (const char* key : {"hold_force_n", "nominal_dt_s", "max_dt_s"})
+      params.moved(key, std::string("it is allocator.") + key + " of controller_config");
+    params.moved("frame_id", "commands are in base_link");
     vehicle_ = loadVehicle(params);
     params_ = allocatorParamsFromYaml(loadYamlFile(config, "controller config"), config);
     allocator_ = std::make_unique<Allocator>(vehicle_, params_);

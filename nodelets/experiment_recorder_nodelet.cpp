@@ -40,8 +40,9 @@ class ExperimentRecording {
     results_dir_ = params.optional<std::string>("results_dir", "results");
     const std::string controller_config = params.required<std::string>("controller_config", "path to controller.yaml");
     const std::string presets_config = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
-    vehicle_ = loadVehicle(params);
+    vehicle_ = loadVehicle(params, /*reads_experiment=*/true);
     spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
+    checkArmPitch(spec_, vehicle_);
     preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
     const ImpedanceController::Params gains =
         impedanceControllerParamsFromYaml(loadYamlFile(controller_config, "controller config"), controller_config);

@@ -67,13 +67,15 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     const std::string presets = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
     const std::string preset = params.required<std::string>("preset", "a Table III row");
     if (params.has("initial_hold")) {
-      const auto p = params.required<std::vector<double>>("initial_hold/position_m", "[m] x, y, z in world");
+      const auto p = params.numbers("initial_hold/position_m", 3, "[m] x, y, z in world");
       const double yaw_deg = params.required<double>("initial_hold/yaw_deg", "[deg]");
-      if (p.size() != 3 || !std::isfinite(yaw_deg) || !Vector3(p[0], p[1], p[2]).allFinite())
-        params.refuse("initial_hold", "needs position_m: 3 finite numbers and a finite yaw_deg");
-      else
+      if (p.size() == 3 && !(Vector3(p[0], p[1], p[2]).allFinite() && std::isfinite(yaw_deg)))
+        params.refuse("initial_hold", "needs finite position_m and yaw_deg");
+      else if (p.size() == 3)
         holdInitially(Vector3(p[0], p[1], p[2]), yaw_deg * (M_PI / 180.0));
     }
+    params.moved("odometry_timeout_s", "it is failsafe.odometry_timeout_s of controller_config");
+    params.moved("failsafe_thrust_fraction", "it is failsafe.thrust_fraction of controller_config");
     vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     failsafe_ = failsafeParamsFromYaml(config_yaml, config);

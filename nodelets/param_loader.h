@@ -6,6 +6,7 @@
 #pragma once
 
 #include <ros/ros.h>
+#include <xmlrpcpp/XmlRpcValue.h>
 
 #include <stdexcept>
 #include <string>
@@ -39,6 +40,34 @@ class ParamLoader {
     return value;
   }
 
+  // A list of exactly `size` numbers (int or double; roscpp would read true/false as 1/0).
+  std::vector<double> numbers(const std::string& name, std::size_t size, const std::string& meaning) {
+    XmlRpc::XmlRpcValue v;
+    std::vector<double> out;
+    if (!pnh_.getParam(name, v)) {
+      problems_.push_back(pnh_.resolveName(name) + " (" + meaning + ") is missing");
+      return out;
+    }
+    bool ok = v.getType() == XmlRpc::XmlRpcValue::TypeArray && static_cast<std::size_t>(v.size()) == size;
+    for (int i = 0; ok && i < v.size(); ++i) {
+      const auto type = v[i].getType();
+      ok = type == XmlRpc::XmlRpcValue::TypeInt || type == XmlRpc::XmlRpcValue::TypeDouble;
+      if (ok) out.push_back(type == XmlRpc::XmlRpcValue::TypeInt ? static_cast<int>(v[i]) : static_cast<double>(v[i]));
+    }
+    if (!ok) {
+      problems_.push_back(pnh_.resolveName(name) + " (" + meaning + ") needs a list of " + std::to_string(size) +
+                          " numbers");
+      out.clear();
+    }
+    return out;
+  }
+
+  // A parameter this nodelet no longer reads: refused with where its value lives now, so an old launch file
+  // cannot believe it still sets it.
+  void moved(const std::string& name, const std::string& now) {
+    if (pnh_.hasParam(name)) problems_.push_back(pnh_.resolveName(name) + " is no longer read: " + now);
+  }
+
   // Whether the parameter is set at all.
   bool has(const std::string& name) const { return pnh_.hasParam(name); }
 
@@ -64,7 +93,13 @@ class ParamLoader {
 // the arm's declination phi_t (hardware, chosen at launch), which replaces the file's tool.pitch_deg.
 // Collects its parameter problems in `params`; throws std::invalid_argument (naming the file) if the model is
 // refused. Call params.throwIfProblems() before using the result.
-inline VehicleModel loadVehicle(ParamLoader& params) {
+// The onboard stack reads no experiment file: unless `reads_experiment` (the plant and the recorder), an
+// `experiment` parameter left by an old launch file is refused rather than ignored.
+inline VehicleModel loadVehicle(ParamLoader& params, bool reads_experiment = false) {
+  if (!reads_experiment) {
+    params.moved("experiment", "the onboard stack reads no experiment file (experiment.launch resolves it)");
+    params.moved("experiments_dir", "the onboard stack reads no experiment file (experiment.launch resolves it)");
+  }
   const std::string path = params.required<std::string>("vehicle_config", "path to vehicle.yaml");
   const bool arm_given = params.has("arm_pitch_deg");
   const double arm_pitch_deg = params.optional("arm_pitch_deg", 0.0);

@@ -78,11 +78,13 @@ class PlantSimNodelet : public nodelet::Nodelet {
     const int seed = params.optional("seed", 0);
     if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
     if (!(lockstep_timeout_s_ > 0.0)) params.refuse("lockstep_timeout_s", "must be > 0");
-    const VehicleModel vehicle = loadVehicle(params);  // throws the parameter problems collected so far
+    const VehicleModel vehicle =
+        loadVehicle(params, /*reads_experiment=*/true);  // throws the parameter problems collected so far
     lockstep_ = (mode == "lockstep");
     std::unique_ptr<ExperimentSpec> spec;
     if (!experiment.empty()) {  // an experiment names its scene and estimation mode
       spec = std::make_unique<ExperimentSpec>(loadExperiment(experiment, experiments_dir, vehicle.tool_length_m));
+      checkArmPitch(*spec, vehicle);
       scene = spec->scene;
     }
     if (scene.empty()) throw std::invalid_argument("parameter ~scene is missing (and no ~experiment names one)");

@@ -3,32 +3,61 @@
 """Prints one value of an experiment file, for experiment.launch to hand the onboard stack plain parameters
 (`<param command=...>`, as robot_description is made by a command): the stack itself reads no experiment file.
 
-Usage: experiment_param.py <name or path> <experiments_dir> <dotted key>   e.g. reference.position_m
-A missing file or key is an error (exit 1), so roslaunch refuses to start rather than fly a default.
+Usage: experiment_param.py <name or path> <experiments_dir> number|numbers|text <dotted key>
+  number   one decimal number          e.g. arm_pitch_deg       -> 90.0
+  numbers  a list of decimal numbers   e.g. reference.position_m -> [0.0, 0.0, 1.0]
+  text     a plain string              e.g. preset               -> rope_pull_3
+Scalars are read as their raw text (PyYAML's BaseLoader) and converted here with Python's float(), so a number
+means what it means to the stack's own YAML reader (yaml-cpp, YAML 1.2): no YAML 1.1 octal (0110) or
+sexagesimal (1:30) readings. A missing file, a missing key or a value of another kind is an error (exit 1),
+so roslaunch refuses to start rather than fly a default.
 """
+import math
 import os
 import sys
 
 import yaml
 
 
+def fail(message):
+    sys.exit("experiment_param: " + message)
+
+
+def number(text, where):
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        fail("%s = %r is not a number" % (where, text))
+    if not math.isfinite(value):
+        fail("%s = %r is not finite" % (where, text))
+    return value
+
+
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text"):
         sys.exit(__doc__)
-    name, directory, key = sys.argv[1:]
+    name, directory, kind, key = sys.argv[1:]
     path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
     try:
         with open(path) as f:
-            value = yaml.safe_load(f)
+            value = yaml.load(f, Loader=yaml.BaseLoader)  # every scalar as its text
     except (OSError, yaml.YAMLError) as e:
-        sys.exit("experiment_param: cannot read experiment '%s': %s" % (path, e))
+        fail("cannot read experiment '%s': %s" % (path, e))
     for part in key.split("."):
         if not isinstance(value, dict) or part not in value:
-            sys.exit("experiment_param: %s has no key '%s'" % (path, key))
+            fail("%s has no key '%s'" % (path, key))
         value = value[part]
-    # YAML flow style keeps lists parseable by <param type="yaml">; repr keeps doubles exact.
-    sys.stdout.write(yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("\n...").strip()
-                     if isinstance(value, (list, dict)) else (repr(value) if isinstance(value, float) else str(value)))
+    where = "%s: %s" % (path, key)
+    if kind == "number":
+        sys.stdout.write(repr(number(value, where)))
+    elif kind == "numbers":
+        if not isinstance(value, list):
+            fail("%s is not a list" % where)
+        sys.stdout.write("[" + ", ".join(repr(number(v, where)) for v in value) + "]")
+    else:
+        if not isinstance(value, str) or not value:
+            fail("%s is not a plain string" % where)
+        sys.stdout.write(value)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -38,16 +39,28 @@ bool waitForDone(double timeout_s) {
 
 class CheckTest : public ::testing::Test {
  public:
-  CheckTest(Check check, std::shared_ptr<const ExperimentResults> own, std::string results_dir)
-      : check_(std::move(check)), own_(std::move(own)), results_dir_(std::move(results_dir)) {}
+  CheckTest(Check check, std::shared_ptr<const ExperimentResults> own, std::string results_dir,
+            std::string experiments_dir)
+      : check_(std::move(check)),
+        own_(std::move(own)),
+        results_dir_(std::move(results_dir)),
+        experiments_dir_(std::move(experiments_dir)) {}
 
   void TestBody() override {
     std::map<std::string, std::unique_ptr<ExperimentResults>> others;
     auto other = [&](const std::string& name) -> const ExperimentResults* {
       try {
-        if (!others.count(name))
+        if (!others.count(name)) {
+          // Results older than their experiment file belong to another version of it (ctest also clears the
+          // results directory before the closed-loop tests and runs `name` first, as a fixture).
+          const std::string results = results_dir_ + "/" + name + ".yaml";
+          const std::string file = omav_inspection::resolveConfigPath(name, experiments_dir_);
+          if (std::filesystem::exists(results) && std::filesystem::exists(file) &&
+              std::filesystem::last_write_time(results) < std::filesystem::last_write_time(file))
+            throw std::invalid_argument(results + " is older than " + file + ": run " + name + " again");
           others[name] =
               std::make_unique<ExperimentResults>(omav_inspection::loadExperimentResults(results_dir_, name));
+        }
         return others[name].get();
       } catch (const std::exception& e) {
         ADD_FAILURE() << e.what();
@@ -63,6 +76,7 @@ class CheckTest : public ::testing::Test {
   Check check_;
   std::shared_ptr<const ExperimentResults> own_;
   std::string results_dir_;
+  std::string experiments_dir_;
 };
 
 // A gtest name from a check: its quantity, letters, digits and underscores only.
@@ -118,9 +132,10 @@ int main(int argc, char** argv) {
       auto own = std::make_shared<const ExperimentResults>(omav_inspection::loadExperimentResults(results_dir, name));
       for (std::size_t i = 0; i < checks.size(); ++i) {
         const Check c = checks[i];
-        ::testing::RegisterTest(
-            "ClosedLoop", testName(i, c).c_str(), nullptr, c.describe().c_str(), __FILE__, __LINE__,
-            [c, own, results_dir]() -> ::testing::Test* { return new CheckTest(c, own, results_dir); });
+        ::testing::RegisterTest("ClosedLoop", testName(i, c).c_str(), nullptr, c.describe().c_str(), __FILE__, __LINE__,
+                                [c, own, results_dir, experiments_dir]() -> ::testing::Test* {
+                                  return new CheckTest(c, own, results_dir, experiments_dir);
+                                });
       }
     } catch (const std::exception& e) {
       registerFailure("Results", e.what());

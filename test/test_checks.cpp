@@ -262,6 +262,32 @@ TEST(Checks, OtherExperimentsResults) {
   EXPECT_EQ(passed(evaluateCheck(lost, own, other)), (Flags{false}));
 }
 
+// A [*] operand pairs by index even when it has one element: two own pulls against another experiment's one
+// pull is a mismatch (a stale one-pull result would otherwise be compared with every pull), not a broadcast.
+TEST(Checks, StarOperandWithOneElementIsNotBroadcast) {
+  const ExperimentResults own = results();  // two pulls, along 1.0 and 3.0
+  const ExperimentResults single = results("pulls: [{along: 0.5}]");
+  auto other = [&](const std::string& name) { return name == "rope_pull_1" ? &single : nullptr; };
+  const Check c = one("{quantity: 'pulls[*].along', gt: {experiment: rope_pull_1, quantity: 'pulls[*].along'}}");
+  const auto outcomes = evaluateCheck(c, own, other);
+  ASSERT_EQ(outcomes.size(), 1u);
+  EXPECT_FALSE(outcomes[0].passed);
+  EXPECT_NE(outcomes[0].detail.find("2 values against 1 operands"), std::string::npos) << outcomes[0].detail;
+  // An indexed operand still applies to every element: 1.0 and 3.0 both > 0.5.
+  const Check indexed = one("{quantity: 'pulls[*].along', gt: {experiment: rope_pull_1, quantity: 'pulls[0].along'}}");
+  EXPECT_EQ(passed(evaluateCheck(indexed, own, other)), (Flags{true, true}));
+}
+
+// inf < 0.3 holds in IEEE arithmetic; a check must not pass on a value that is not finite (NaN neither).
+TEST(Checks, NonFiniteValuesFail) {
+  const ExperimentResults r = results("{a: .inf, b: -.inf, c: .nan, d: 0.1}");
+  EXPECT_EQ(verdicts("{quantity: a, gt: 0.3}", r), (Flags{false}));
+  EXPECT_EQ(verdicts("{quantity: b, lt: 0.3}", r), (Flags{false}));
+  EXPECT_EQ(verdicts("{quantity: c, lt: 0.3}", r), (Flags{false}));
+  EXPECT_EQ(verdicts("{quantity: d, lt: b}", r), (Flags{false}));  // a non-finite operand as well
+  EXPECT_EQ(verdicts("{quantity: d, lt: 0.3}", r), (Flags{true}));
+}
+
 TEST(Checks, TimeSeriesQuantities) {
   TempDir dir;
   ASSERT_FALSE(dir.path().empty());

@@ -288,3 +288,16 @@ TEST(Experiment, PlantOverridesAreTheFilesPlantSection) {
   EXPECT_DOUBLE_EQ(delayed["actuators"]["command_delay_s"].as<double>(), 0.012);
   EXPECT_EQ(loadExperiment("delayed", dir.path(), kToolLength).name, "test_pull");
 }
+
+// The plant and the recorder refuse an experiment made for another arm than the one the stack was given.
+TEST(Experiment, ArmPitchMustBeTheVehicles) {
+  const ExperimentSpec e = loadExperiment("rope_pull_3", kDir, kToolLength);  // arm_pitch_deg: 90.0
+  omav_inspection::VehicleModel at90;
+  at90.tool_pitch_rad = 1.5707963267948966;
+  EXPECT_EQ(refusal([&] { omav_inspection::checkArmPitch(e, at90); }), "");
+  omav_inspection::VehicleModel at30 = at90;
+  at30.tool_pitch_rad = 0.5235987755982988;
+  const std::string what = refusal([&] { omav_inspection::checkArmPitch(e, at30); });
+  EXPECT_NE(what.find("arm_pitch_deg = 90"), std::string::npos) << what;
+  EXPECT_NE(what.find("at 30 deg"), std::string::npos) << what;
+}

@@ -231,7 +231,10 @@ std::vector<CheckOutcome> evaluateCheck(const Check& check, const ExperimentResu
       return {{what, false, "no results of experiment '" + check.operand_experiment + "' (run it first)"}};
     expected = valuesOf(check.operand, *source);
   }
-  if (expected.size() != 1 && expected.size() != actual.size())
+  // A [*] operand pairs element by element, so its count must match even when it is 1; a single operand (a
+  // number, an indexed path) applies to every element.
+  const bool paired = check.operand.path.find("[*]") != std::string::npos;
+  if ((paired || expected.size() != 1) && expected.size() != actual.size())
     return {{what, false,
              std::to_string(actual.size()) + " values against " + std::to_string(expected.size()) + " operands"}};
   std::vector<CheckOutcome> out;
@@ -242,6 +245,12 @@ std::vector<CheckOutcome> evaluateCheck(const Check& check, const ExperimentResu
     o.what = what + (actual.size() > 1 ? " at " + a.label : "");
     if (!a.number || !b.number) {
       o.detail = !a.number ? a.label + ": " + a.problem : b.label + ": " + b.problem;
+      out.push_back(o);
+      continue;
+    }
+    if (!std::isfinite(*a.number) || !std::isfinite(*b.number)) {  // inf < 0.3 would hold: no bound on inf
+      o.detail = a.label + " = " + omav_inspection::number(*a.number) + " against " +
+                 omav_inspection::number(*b.number) + ": not finite";
       out.push_back(o);
       continue;
     }

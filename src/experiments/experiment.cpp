@@ -25,7 +25,7 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
   e.scene = y.text("scene");
   e.preset = y.text("preset");
   e.estimation = y.text("estimation");
-  if (!e.estimation.empty() && e.estimation != "external" && e.estimation != "onboard")
+  if (y.has("estimation") && e.estimation != "external" && e.estimation != "onboard")
     y.fail("estimation", "'" + e.estimation + "' is neither external nor onboard");
   e.arm_pitch_deg = y.number("arm_pitch_deg");
   e.duration_s = y.number("duration_s");
@@ -82,6 +82,15 @@ ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string
                               double tool_length_m) {
   const std::string path = resolveConfigPath(name_or_path, experiments_dir);
   return experimentFromYaml(loadYamlFile(path, "experiment"), path, tool_length_m);
+}
+
+void checkArmPitch(const ExperimentSpec& spec, const VehicleModel& vehicle) {
+  const double vehicle_deg = vehicle.tool_pitch_rad / kDeg;
+  if (std::abs(spec.arm_pitch_deg - vehicle_deg) <= 0.5) return;
+  std::ostringstream s;
+  s << "experiment '" << spec.name << "' is for arm_pitch_deg = " << spec.arm_pitch_deg
+    << " but the vehicle's arm is at " << vehicle_deg << " deg (tolerance 0.5 deg)";
+  throw std::invalid_argument(s.str());
 }
 
 std::string experimentPlantOverrides(const std::string& name_or_path, const std::string& experiments_dir) {

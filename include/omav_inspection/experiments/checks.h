@@ -37,7 +37,8 @@ struct Quantity {
 //        quantity: pulls[0].end_hold_along_pull_m}, source: "paper VI-B: test 2 moves more than test 1"}
 // The relation is one of lt, le, gt, ge, eq, near; its operand a number, a quantity of the same experiment, or
 // {experiment, quantity} of another one. A [*] quantity is checked element by element; a [*] operand pairs
-// by index, a single operand applies to every element. near: |actual - expected| <= rel_tol |expected| + abs_tol.
+// by index (the counts must match), a single operand applies to every element. A value that is not finite fails.
+// near: |actual - expected| <= rel_tol |expected| + abs_tol.
 struct Check {
   enum class Relation { kLess, kLessEqual, kGreater, kGreaterEqual, kEqual, kNear };
   Quantity quantity;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "omav_inspection/common/types.h"
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/experiments/checks.h"
 
 namespace YAML {
@@ -48,6 +49,10 @@ struct ExperimentSpec {
 ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string& experiments_dir,
                               double tool_length_m);
 ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& source, double tool_length_m);
+
+// Throws std::invalid_argument (naming both, in degrees) unless the experiment's arm_pitch_deg is the vehicle's
+// arm within 0.5 deg: the plant and the recorder must fly the arm the stack was given.
+void checkArmPitch(const ExperimentSpec& spec, const VehicleModel& vehicle);
 
 // The `plant:` section of the experiment file (model errors, delays) as YAML text, "" when absent; merged over
 // config/plant.yaml by the plant.
