@@ -34,9 +34,7 @@ Allocator::Params allocatorParamsFromYaml(const YAML::Node& root, const std::str
   p.hold_force_n = y.number("allocator.hold_force_n");
   p.nominal_dt_s = y.number("allocator.nominal_dt_s");
   p.max_dt_s = y.number("allocator.max_dt_s");
-  y.throwIfProblems();
-  y.validated([&] { p.validate(); });
-  return p;
+  return y.checked(p);
 }
 
 Allocator::Allocator(const VehicleModel& vehicle, const Params& params)

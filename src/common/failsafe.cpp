@@ -22,9 +22,7 @@ FailsafeParams failsafeParamsFromYaml(const YAML::Node& root, const std::string&
   FailsafeParams p;
   p.odometry_timeout_s = y.number("failsafe.odometry_timeout_s");
   p.thrust_fraction = y.number("failsafe.thrust_fraction");
-  y.throwIfProblems();
-  y.validated([&] { p.validate(); });
-  return p;
+  return y.checked(p);
 }
 
 }  // namespace omav_inspection

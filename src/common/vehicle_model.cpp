@@ -156,9 +156,7 @@ VehicleModel vehicleModelFromYaml(const YAML::Node& root, const std::string& sou
   v.tool_length_m = y.number("tool.length_m");
   v.tool_tip_radius_m = y.number("tool.tip_radius_m");
   v.tof_offset_T_m = y.vector3("tof.offset_in_tool_axes_m");
-  y.throwIfProblems();
-  y.validated([&] { v.validate(); });
-  return v;
+  return y.checked(v);
 }
 
 VehicleModel loadVehicleModel(const std::string& path) {

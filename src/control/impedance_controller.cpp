@@ -124,9 +124,7 @@ ImpedanceController::Params impedanceControllerParamsFromYaml(const YAML::Node& 
   p.stiffness_rotational_nm_rad = y.vector3("impedance_controller.stiffness_rotational_nm_rad");
   p.damping_rotational_nm_s_rad = y.vector3("impedance_controller.damping_rotational_nm_s_rad");
   p.max_position_error_m = y.number("impedance_controller.max_position_error_m");
-  y.throwIfProblems();
-  y.validated([&] { p.validate(); });
-  return p;
+  return y.checked(p);
 }
 
 }  // namespace omav_inspection

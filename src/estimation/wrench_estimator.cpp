@@ -85,9 +85,7 @@ WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, co
   WrenchEstimator::Params p;
   p.gain_per_s = y.vector6("wrench_estimator.gain_per_s");
   p.max_dt_s = y.number("wrench_estimator.max_dt_s");
-  y.throwIfProblems();
-  y.validated([&] { p.validate(); });
-  return p;
+  return y.checked(p);
 }
 
 }  // namespace omav_inspection

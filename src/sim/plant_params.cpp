@@ -140,9 +140,7 @@ PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& sourc
   p.odometry_rate_hz = y.number("odometry.rate_hz");
   readOdometry(y, p.odometry_noise);
   readTof(y, p.tof);
-  y.throwIfProblems();
-  y.validated([&] { p.validate(); });
-  return p;
+  return y.checked(p);
 }
 
 PlantParams loadPlantParams(const std::string& path) {

@@ -85,9 +85,7 @@ Scene sceneFromYaml(const YAML::Node& root, const std::string& source) {
   scene.start_yaw_rad = y.number("vehicle_start.yaw_deg") * kDeg;
   const std::size_t surfaces = y.listSize("surfaces");
   for (std::size_t i = 0; i < surfaces; ++i) scene.surfaces.push_back(readSurface(y.element("surfaces", i)));
-  y.throwIfProblems();
-  y.validated([&] { scene.validate(); });
-  return scene;
+  return y.checked(scene);
 }
 
 Scene loadScene(const std::string& path) { return sceneFromYaml(loadYamlFile(path, "scene"), path); }

@@ -25,8 +25,9 @@ std::string resolveConfigPath(const std::string& name_or_path, const std::string
 // ("odometry.onboard.yaw_drift_std_rad"); every missing or malformed key is collected instead of stopping at
 // the first, so a broken file is reported in one std::invalid_argument naming the document and every key:
 //   "vehicle model (config/vehicle.yaml): missing or malformed keys: body.mass_kg (missing or not a number); ..."
-// A getter that fails records the problem and returns zero / empty, so a loader reads everything, then calls
-// throwIfProblems(), then validates its struct inside validated() (which prefixes the refusal the same way).
+// A getter that fails records the problem and returns zero / empty, so a loader reads everything and ends
+// with `return y.checked(params);`: every problem at once, then the struct's validate() refusal, prefixed
+// the same way.
 // Readers made by at() / element() share the problem list and prefix their paths, so a section loader
 // reports full paths. The tree is only read (yaml-cpp's non-const operator[] would insert keys).
 class YamlReader {
@@ -68,6 +69,13 @@ class YamlReader {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(withContext(e.what()));
     }
+  }
+  // The end of a loader: throwIfProblems(), then value.validate() inside validated(), then the value.
+  template <typename T>
+  T checked(T value) const {
+    throwIfProblems();
+    validated([&] { value.validate(); });
+    return value;
   }
   // "<what> (<source>)", or "<what>" without a source.
   std::string context() const;
