@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Allocation speed: the precomputed pseudo-inverse with limits vs a per-call SVD pseudo-inverse.
-#include <benchmark/benchmark.h>
-
 #include <Eigen/SVD>
+#include <benchmark/benchmark.h>
 
 #include "omav_inspection/allocation/allocator.h"
 

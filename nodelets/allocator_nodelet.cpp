@@ -2,10 +2,10 @@
 // Allocator nodelet: command/wrench (base_link) -> command/actuators + wrench_applied, same stamp.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include <memory>
 #include <mutex>
-#include <pluginlib/class_list_macros.hpp>
 
 #include "omav_inspection/allocation/actuator_predictor.h"
 #include "omav_inspection/allocation/allocator.h"

@@ -7,6 +7,7 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <std_msgs/String.h>
 #include <yaml-cpp/yaml.h>
 
@@ -14,7 +15,6 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <pluginlib/class_list_macros.hpp>
 
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/common/vehicle_model.h"

@@ -2,11 +2,11 @@
 // The stack's own tf: static base_link -> tool / tof from the vehicle model, world -> base_link from odometry.
 #include <geometry_msgs/TransformStamped.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <memory>
-#include <pluginlib/class_list_macros.hpp>
 
 #include "param_loader.h"
 #include "ros_conversions.h"

@@ -5,12 +5,12 @@
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
-#include <pluginlib/class_list_macros.hpp>
 #include <vector>
 
 #include "omav_inspection/ImpedanceControllerConfig.h"

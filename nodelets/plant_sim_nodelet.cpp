@@ -3,6 +3,7 @@
 // command/actuators. In lockstep mode it waits, after each odometry sample, for the actuators stamped for it.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <rosgraph_msgs/Clock.h>
 #include <yaml-cpp/yaml.h>
 
@@ -10,7 +11,6 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <pluginlib/class_list_macros.hpp>
 #include <thread>
 
 #include "omav_inspection/ApplyDisturbance.h"

@@ -2,12 +2,12 @@
 // Wrench estimator nodelet: odometry (sample k) + wrench_applied (sample k-1) -> wrench_estimate (stamp k).
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
 
 #include <array>
 #include <memory>
 #include <mutex>
-#include <pluginlib/class_list_macros.hpp>
 
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/estimation/wrench_estimator.h"

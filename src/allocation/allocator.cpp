@@ -2,6 +2,7 @@
 #include "omav_inspection/allocation/allocator.h"
 
 #include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
