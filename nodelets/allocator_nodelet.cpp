@@ -104,6 +104,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
     const AllocationResult result = allocator_->allocate(wrench_B, dt);
     const ActuatorState& predicted = predictor_->step(result.command, dt);
     if (result.saturated()) ++saturated_;
+    if (result.request_limited) ++limited_;
     last_force_scale_ = result.force_scale;
     last_torque_scale_ = result.torque_scale;
 
@@ -136,6 +137,9 @@ class AllocatorNodelet : public nodelet::Nodelet {
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
     else if (dropped_nonfinite_ + dropped_frame_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad wrench commands");
+    else if (limited_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "absurd wrench requests scaled back to the actuators' envelope");
     else if (last_force_scale_ < 1.0 || last_torque_scale_ < 1.0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "saturated: wrench desaturated");
     else
@@ -144,6 +148,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
     stat.add("dropped_nonfinite", dropped_nonfinite_);
     stat.add("dropped_frame", dropped_frame_);
     stat.add("saturated", saturated_);
+    stat.add("request_limited", limited_);
     stat.add("time_resets", time_resets_);
     stat.add("last_force_scale", last_force_scale_);
     stat.add("last_torque_scale", last_torque_scale_);
@@ -163,7 +168,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
   Actuators::ConstPtr last_actuators_;
   geometry_msgs::WrenchStamped::ConstPtr last_applied_;
   std::mutex mutex_;
-  unsigned long allocated_ = 0, dropped_nonfinite_ = 0, dropped_frame_ = 0, saturated_ = 0, time_resets_ = 0;
+  unsigned long allocated_ = 0, dropped_nonfinite_ = 0, dropped_frame_ = 0, saturated_ = 0, limited_ = 0,
+                time_resets_ = 0;
   double last_force_scale_ = 1.0, last_torque_scale_ = 1.0;
 };
 

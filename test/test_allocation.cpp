@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "omav_inspection/allocation/actuator_predictor.h"
@@ -194,4 +195,48 @@ TEST(ActuatorPredictor, DelayThenFirstOrderLag) {
   for (int k = 0; k < 9; ++k) p.step(cmd, 0.004);
   EXPECT_NEAR(p.state().rotor_speed_rad_s[5], 600.0 - 100.0 * std::exp(-0.04 / 0.03), 1e-9);
   EXPECT_NEAR(p.state().tilt_rad[3], 0.012, 1e-12);
+}
+
+// Issue 8's worst fault: one wrench of 1.7e308 in every component put NaN into later commands for good.
+// Any request gives finite commands within the limits, and the next ordinary request is answered exactly as
+// by an allocator that never saw the absurd one (nothing stored is poisoned).
+TEST(Allocation, AbsurdRequestsGiveFiniteLimitedCommandsAndPoisonNothing) {
+  const VehicleModel v;
+  Allocator alloc(v, Allocator::Params());  // with the tilt rate limit, as in flight
+  Allocator fresh(v, Allocator::Params());
+  const double huge = 1.7e308, inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Wrench& w :
+       {wrench(huge, huge, huge, huge, huge, huge), wrench(-huge, 0, huge, 0, -huge, 0), wrench(0, 0, inf, 0, 0, 0),
+        wrench(nan, 0, 46.6, 0, 0, 0), wrench(1e200, 1e-300, 0, 0, 0, 1)}) {
+    const AllocationResult r = alloc.allocate(w, 0.004);
+    EXPECT_TRUE(r.request_limited) << w.transpose();
+    EXPECT_TRUE(r.command.tilt_rad.allFinite() && r.command.rotor_speed_rad_s.allFinite()) << w.transpose();
+    EXPECT_GE(r.command.rotor_speed_rad_s.minCoeff(), v.rotor_speed_min_rad_s);
+    EXPECT_LE(r.command.rotor_speed_rad_s.maxCoeff(), v.rotor_speed_max_rad_s);
+    EXPECT_TRUE(r.achieved_B.allFinite());
+    EXPECT_GE(r.force_scale, 0.0);
+    EXPECT_LE(r.force_scale, 1.0);
+  }
+  // The tilts moved at the rate limit meanwhile; reset both to the same tilts and compare a hover request.
+  fresh.reset(alloc.tilt());
+  const AllocationResult after = alloc.allocate(wrench(0, 0, 46.5975, 0, 0, 0), 0.004);
+  const AllocationResult clean = fresh.allocate(wrench(0, 0, 46.5975, 0, 0, 0), 0.004);
+  EXPECT_FALSE(after.request_limited);
+  EXPECT_EQ(after.command.tilt_rad, clean.command.tilt_rad);
+  EXPECT_EQ(after.command.rotor_speed_rad_s, clean.command.rotor_speed_rad_s);
+}
+
+// A request for more lift than exists gives all of it: Fz = 1e160 is every group at 20 N, vertical (it gave
+// idle rotors when the desaturation overflowed). 6 x 20 N = 120 N is also the envelope, so nothing is lost.
+TEST(Allocation, HugeLiftGivesFullThrust) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const AllocationResult r = alloc.allocate(wrench(0, 0, 1e160, 0, 0, 0), 0.004);
+  for (int g = 0; g < kNumGroups; ++g) {
+    EXPECT_NEAR(r.command.tilt_rad[g], 0.0, 1e-12) << g;
+    EXPECT_NEAR(groupThrust(v, r.command, g), 20.0, 1e-9) << g;  // max_group_thrust_n = 2 k_f 1000^2
+  }
+  EXPECT_TRUE(near(r.achieved_B, wrench(0, 0, 120.0, 0, 0, 0), 1e-9));
+  EXPECT_NEAR(r.force_scale, 120.0 / 1e160, 1e-170);  // the fraction of the request that is kept
 }

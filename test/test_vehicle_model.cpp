@@ -94,3 +94,13 @@ TEST(VehicleModel, YamlReportsEveryMissingKey) {
   }
   EXPECT_THROW(loadVehicleModel("/nonexistent/vehicle.yaml"), std::invalid_argument);
 }
+
+// A spin direction is +1 or -1; 1e30 was cast to an int (undefined behaviour) and the refusal blamed the
+// other element.
+TEST(VehicleModel, SpinDirectionMustBeUnitAndNamesTheElement) {
+  YAML::Node root = YAML::LoadFile(sourcePath("config/vehicle.yaml"));
+  root["rotor_groups"]["rotor_spin_direction"] = YAML::Load("[1e30, -1]");
+  const std::string what = omav_inspection::test::refusal([&] { vehicleModelFromYaml(root, "v.yaml"); });
+  EXPECT_NE(what.find("rotor_groups.rotor_spin_direction[0] (must be +1 or -1)"), std::string::npos) << what;
+  EXPECT_EQ(what.find("rotor_spin_direction[1]"), std::string::npos) << what;
+}

@@ -60,6 +60,32 @@ Allocator::Allocator(const VehicleModel& vehicle, const Params& params)
   A_pinv_ = A_.transpose() * lu.inverse();
   f_max_ = vehicle_.groupThrustMax_n();
   f_min_ = vehicle_.groupThrustMin_n();
+  force_limit_n_ = kNumGroups * f_max_;                            // every group at f_max, all aligned
+  torque_limit_nm_ = kNumGroups * f_max_ * vehicle_.arm_length_m;  // every group at f_max, all tangential
+}
+
+// What no combination of actuator states can exceed; a request beyond it is scaled back to it, direction
+// kept, so finite but absurd numbers (1e308) cannot overflow the desaturation below. Non-finite: zero.
+// kept[0], kept[1]: the fractions of the requested force and torque that remain.
+Wrench Allocator::envelope(const Wrench& wrench_B, double kept[2]) const {
+  kept[0] = kept[1] = 1.0;
+  if (!wrench_B.allFinite()) {
+    kept[0] = kept[1] = 0.0;
+    return Wrench::Zero();
+  }
+  Wrench w = wrench_B;
+  for (int block = 0; block < 2; ++block) {
+    const double limit = block == 0 ? force_limit_n_ : torque_limit_nm_;
+    const Vector3 v = w.segment<3>(3 * block);
+    const double largest = v.cwiseAbs().maxCoeff();  // divide first: the norm of 1e308 components overflows
+    if (largest == 0.0) continue;
+    const double norm = (v / largest).norm();  // |v| / largest
+    if (largest * norm > limit) {
+      kept[block] = (limit / largest) / norm;
+      w.segment<3>(3 * block) = (v / largest) * (limit / norm);
+    }
+  }
+  return w;
 }
 
 void Allocator::reset(const TiltAngles& tilt_rad) {
@@ -94,9 +120,12 @@ double Allocator::desaturateForce(const GroupVector& u_torque, const GroupVector
   return scale;
 }
 
-AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
+AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s) {
   AllocationResult result;
-  result.requested_B = wrench_B;
+  result.requested_B = request_B;
+  double kept[2];
+  const Wrench wrench_B = envelope(request_B, kept);
+  result.request_limited = kept[0] < 1.0 || kept[1] < 1.0;
   GroupVector u_torque = A_pinv_.rightCols<3>() * wrench_B.tail<3>();
   const GroupVector u_force = A_pinv_.leftCols<3>() * wrench_B.head<3>();
 
@@ -131,7 +160,7 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
       const double step = std::clamp(target - tilt, -max_step, max_step);
       on_target = (step == target - tilt);
       if (!on_target) ++result.rate_limited_groups;
-      tilt += step;
+      if (std::isfinite(step)) tilt += step;  // the stored tilt is never poisoned
     }
     if (on_target) {  // the axis is the requested direction: no trigonometry needed
       const double inverse_magnitude = 1.0 / magnitude;
@@ -157,6 +186,8 @@ AllocationResult Allocator::allocate(const Wrench& wrench_B, double dt_s) {
   // Both rotors of a group get the same speed and counter-rotate (validated), so their drag torques cancel and
   // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested).
   result.achieved_B = A_ * u_achieved;
+  result.force_scale *= kept[0];  // as fractions of the request, not of its enveloped copy
+  result.torque_scale *= kept[1];
   return result;
 }
 

@@ -146,7 +146,10 @@ VehicleModel vehicleModelFromYaml(const YAML::Node& root, const std::string& sou
   v.rotor_speed_max_rad_s = y.number("rotor_groups.rotor_speed_max_rad_s");
   v.max_group_thrust_n = y.number("rotor_groups.max_group_thrust_n");
   const auto spin = y.numbers("rotor_groups.rotor_spin_direction", 2);
-  v.rotor_spin_direction = {{static_cast<int>(spin[0]), static_cast<int>(spin[1])}};
+  for (std::size_t i = 0; i < 2; ++i)  // +/-1 only, checked before the cast (1e30 would overflow an int)
+    if (spin[i] != 1.0 && spin[i] != -1.0)
+      y.fail("rotor_groups.rotor_spin_direction[" + std::to_string(i) + "]", "must be +1 or -1");
+  v.rotor_spin_direction = {{spin[0] > 0.0 ? 1 : -1, spin[1] > 0.0 ? 1 : -1}};
   v.rotor_time_constant_s = y.number("rotor_groups.rotor_time_constant_s");
   v.command_delay_s = y.number("rotor_groups.command_delay_s");
   v.tilt_min_rad = y.number("tilt.min_deg") * kDeg;

@@ -19,9 +19,11 @@ struct AllocationResult {
   Wrench requested_B = Wrench::Zero();  // the wrench asked for
   Wrench achieved_B = Wrench::Zero();   // forwardWrench(command): what the command produces at rest
   double force_scale = 1.0;             // fraction of the requested force kept by desaturation
-  double torque_scale = 1.0;    // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
-  int rate_limited_groups = 0;  // groups whose tilt was clipped by the rate limit
-  int held_groups = 0;          // groups whose tilt was held (force near zero)
+  double torque_scale = 1.0;     // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
+  int rate_limited_groups = 0;   // groups whose tilt was clipped by the rate limit
+  int held_groups = 0;           // groups whose tilt was held (force near zero)
+  bool request_limited = false;  // the request was beyond what the actuators can produce at all (scaled back
+                                 // to it, direction kept) or not finite (treated as zero)
   bool saturated() const { return force_scale < 1.0 || torque_scale < 1.0; }
 };
 
@@ -52,7 +54,10 @@ class Allocator {
   Allocator(const VehicleModel& vehicle, const Params& params);
 
   // One allocation for `wrench_B` (base_link, at O_b). dt_s is the time since the previous call, used by the
-  // tilt rate limit (ignored when rate_limit is false). Updates the internal tilt state. No allocation.
+  // tilt rate limit (ignored when rate_limit is false). Updates the internal tilt state. No allocation. Any
+  // input gives finite commands within the actuator limits: a request beyond what the actuators can produce
+  // at all (6 f_max of force, 6 f_max arm_length of torque) is scaled back to it first, a non-finite one is
+  // zero (request_limited), and no non-finite tilt is ever stored.
   AllocationResult allocate(const Wrench& wrench_B, double dt_s);
 
   // Sets the current tilts (e.g. from the actuator feedback or a restart).
@@ -66,6 +71,7 @@ class Allocator {
   double desaturateForce(const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_torque,
                          const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_force) const;
   double unwrapNearest(double target, double current) const;
+  Wrench envelope(const Wrench& wrench_B, double kept[2]) const;
 
   VehicleModel vehicle_;
   Params params_;
@@ -73,8 +79,10 @@ class Allocator {
   AllocationMatrix A_;
   Eigen::Matrix<double, 2 * kNumGroups, 6> A_pinv_;
   TiltAngles tilt_rad_ = TiltAngles::Zero();
-  double f_max_ = 0.0;  // [N] per group
-  double f_min_ = 0.0;  // [N] per group (idle)
+  double f_max_ = 0.0;            // [N] per group
+  double f_min_ = 0.0;            // [N] per group (idle)
+  double force_limit_n_ = 0.0;    // [N] 6 f_max: no actuator state gives more force
+  double torque_limit_nm_ = 0.0;  // [N m] 6 f_max arm_length: no actuator state gives more torque about O_b
 };
 
 // Reads Allocator::Params from the `allocator` section of a controller config (config/controller.yaml):
