@@ -39,3 +39,13 @@ allocator:
   nominal_dt_s: 0.004                        # [s] one 250 Hz sample: the tilt rate limit's step for the first
                                              # command and after a restart
   max_dt_s: 0.1                              # [s] a longer gap between commands counts as 0.1 s
+
+envelope:                                    # physical bounds on the stack's inputs: beyond them a message is a
+                                             # fault, refused by the estimator and the controller (and counted)
+  position_m: 1000.0                         # [m] |p| from the world origin: the size of an inspection site
+  speed_m_s: 20.0                            # [m/s] |v|: 120 N on 4.75 kg against drag; flights here < 2 m/s
+  rate_rad_s: 35.0                           # [rad/s] |omega|: the range of a 2000 deg/s gyro
+  acceleration_m_s2: 50.0                    # [m/s^2] |a| of a reference: 2x what 120 N gives the vehicle
+  angular_acceleration_rad_s2: 200.0         # [rad/s^2] |alpha| of a reference
+  force_n: 500.0                             # [N] |F| of a wrench estimate or applied wrench: 4x the actuators
+  torque_nm: 100.0                           # [N m] |tau| of one: 3x the actuators' 36 N m about O_b

@@ -15,6 +15,7 @@
 
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
+#include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/failsafe.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
@@ -79,10 +80,12 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     failsafe_ = failsafeParamsFromYaml(config_yaml, config);
+    const Envelope envelope = envelopeFromYaml(config_yaml, config);
     presets_ = loadImpedancePresets(presets);
     controller_ =
         std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
                                               selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
+    controller_->setEnvelope(envelope);
   }
 
   // Holds (p_W, level at yaw) from the first sample on: deterministic, no race with a first command/pose.
@@ -146,7 +149,9 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     }
     Wrench wrench_B;
     if (!controller_->compute(sample->state, reference_, tau_hat_B, wrench_B)) {
-      ++dropped_estimate_;
+      ++refused_implausible_;  // odometry, reference or estimate outside the envelope: no command from it
+      NODELET_WARN_THROTTLE(1.0, "impedance_controller: state, reference or estimate outside the envelope (%lu)",
+                            refused_implausible_);
       return;
     }
     failsafe_active_ = false;
@@ -271,7 +276,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     }
     if (failsafe_active_)
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "odometry stale: failsafe descent");
-    else if (dropped_odometry_ + dropped_estimate_ + dropped_reference_ > 0)
+    else if (dropped_odometry_ + dropped_estimate_ + dropped_reference_ + refused_implausible_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad input");
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
@@ -280,6 +285,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     stat.add("dropped_estimate", dropped_estimate_);
     stat.add("unmatched_estimate", unmatched_estimate_);
     stat.add("dropped_reference", dropped_reference_);
+    stat.add("refused_implausible", refused_implausible_);
     stat.add("failsafe_commands", failsafe_commands_);
   }
 
@@ -308,7 +314,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   FailsafeParams failsafe_;
   std::mutex mutex_;
   unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
-                failsafe_commands_ = 0;
+                refused_implausible_ = 0, failsafe_commands_ = 0;
 };
 
 }  // namespace omav_inspection

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/estimation/wrench_estimator.h"
 #include "param_loader.h"
@@ -31,8 +32,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       ParamLoader params(pnh);
       const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
       const VehicleModel vehicle = loadVehicle(params);
-      estimator_ = std::make_unique<WrenchEstimator>(
-          vehicle, wrenchEstimatorParamsFromYaml(loadYamlFile(config, "controller config"), config));
+      const YAML::Node config_yaml = loadYamlFile(config, "controller config");
+      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(config_yaml, config));
+      estimator_->setEnvelope(envelopeFromYaml(config_yaml, config));
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
       return;
@@ -97,7 +99,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     }
     last_stamp_ = msg->header.stamp;
     if (!estimator_->update(msg->header.stamp.toSec(), odometry.q_WB, odometry.v_B, applied)) {
-      ++dropped_odometry_;
+      ++dropped_odometry_;  // a twist or applied wrench outside the envelope (or a repeated stamp)
+      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: refused a sample outside the envelope (%lu dropped)",
+                            dropped_odometry_);
       return;
     }
     publishEstimate(msg->header.stamp);

@@ -3,10 +3,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/failsafe.h"
 #include "test_helpers.h"
 
@@ -15,6 +17,7 @@ namespace {
 
 using test::refusal;
 using test::sourcePath;
+using test::wrench;
 
 const std::string kControllerYaml = "config/controller.yaml";
 
@@ -174,6 +177,29 @@ TEST(AllocatorParams, LoaderReportsEveryProblemWithTheSource) {
   bad["allocator"]["nominal_dt_s"] = 0.5;  // > max_dt_s
   const std::string msg = refusal([&] { allocatorParamsFromYaml(bad, kControllerYaml); });
   EXPECT_EQ(msg.rfind("controller config (config/controller.yaml): allocator: nominal_dt_s = 0.5", 0), 0u) << msg;
+}
+
+TEST(Envelope, ReadsTheControllerConfigAndRefusesNonPositiveBounds) {
+  const Envelope e = envelopeFromYaml(YAML::LoadFile(sourcePath("config/controller.yaml")), "controller.yaml");
+  EXPECT_DOUBLE_EQ(e.position_m, 1000.0);
+  EXPECT_DOUBLE_EQ(e.speed_m_s, 20.0);
+  EXPECT_DOUBLE_EQ(e.rate_rad_s, 35.0);
+  EXPECT_DOUBLE_EQ(e.acceleration_m_s2, 50.0);
+  EXPECT_DOUBLE_EQ(e.angular_acceleration_rad_s2, 200.0);
+  EXPECT_DOUBLE_EQ(e.force_n, 500.0);
+  EXPECT_DOUBLE_EQ(e.torque_nm, 100.0);
+  Envelope bad;
+  bad.speed_m_s = 0.0;
+  bad.torque_nm = std::numeric_limits<double>::infinity();
+  const std::string what = refusal([&] { bad.validate(); });
+  EXPECT_NE(what.find("speed_m_s = 0"), std::string::npos) << what;
+  EXPECT_NE(what.find("torque_nm = inf"), std::string::npos) << what;
+  // The checks are on norms: (12, 16, 0) m/s is 20 m/s, inside; (12, 16.1, 0) is not.
+  EXPECT_TRUE(e.twist(Vector3(12, 16, 0), Vector3::Zero()));
+  EXPECT_FALSE(e.twist(Vector3(12, 16.1, 0), Vector3::Zero()));
+  EXPECT_FALSE(e.position(Vector3(600, 800.1, 0)));
+  EXPECT_FALSE(e.wrench(wrench(300, 400.1, 0, 0, 0, 0)));
+  EXPECT_FALSE(e.wrench(wrench(0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0)));
 }
 
 }  // namespace

@@ -86,6 +86,45 @@ TEST(ImpedanceController, ZeroErrorLevelHoverGivesExactlyTheWeight) {
   }
 }
 
+// Finite is not plausible (issue 8): an odometry twist of 1e307 or a reference acceleration of 1e308 gave inf
+// or NaN on command/wrench. Outside the envelope compute() refuses and keeps its stored errors.
+TEST(ImpedanceController, InputsOutsideTheEnvelopeAreRefused) {
+  ImpedanceController c(vehicleAt(90.0), roundGains(), preset("rope_pull_5"));
+  ControlState s;
+  s.p_W = Vector3(0.1, 0.0, 1.0);
+  ControlReference r;
+  r.p_W = Vector3(0.0, 0.0, 1.0);
+  const Wrench ok = computeOrFail(c, s, r, Wrench::Zero());
+  const Vector6 x_err = c.poseError_B();
+  auto refused = [&](const ControlState& st, const ControlReference& ref, const Wrench& tau_hat) {
+    Wrench w = wrench(7, 7, 7, 7, 7, 7);
+    const bool computed = c.compute(st, ref, tau_hat, w);
+    return !computed && w == wrench(7, 7, 7, 7, 7, 7) && c.poseError_B() == x_err;
+  };
+  ControlState fast = s;
+  fast.v_B.x() = 1e307;
+  ControlState spinning = s;
+  spinning.omega_B.z() = 36.0;  // [rad/s] > 35
+  ControlState far = s;
+  far.p_W.x() = 1001.0;  // [m] > 1000
+  ControlReference jerky = r;
+  jerky.a_W.z() = 1e308;
+  ControlReference whirl = r;
+  whirl.alpha_W.x() = 201.0;  // [rad/s^2] > 200
+  EXPECT_TRUE(refused(fast, r, Wrench::Zero()));
+  EXPECT_TRUE(refused(spinning, r, Wrench::Zero()));
+  EXPECT_TRUE(refused(far, r, Wrench::Zero()));
+  EXPECT_TRUE(refused(s, jerky, Wrench::Zero()));
+  EXPECT_TRUE(refused(s, whirl, Wrench::Zero()));
+  EXPECT_TRUE(refused(s, r, wrench(0, 0, 0, 0, 0, 101.0)));  // [N m] estimate > 100
+  // Just inside the bounds it computes, and the same sample as before gives the same wrench.
+  ControlState brisk = s;
+  brisk.v_B.x() = 19.9;
+  Wrench w;
+  EXPECT_TRUE(c.compute(brisk, r, Wrench::Zero(), w));
+  EXPECT_EQ(computeOrFail(c, s, r, Wrench::Zero()), ok);
+}
+
 // phi_t = 90 deg, level hover, 10 cm ahead of the set point along x: force = -K~ x~ = -72 * 0.1 = -7.2 N along
 // x_b, plus m g = 46.5975 N along z_b.
 // Adding tau_hat = (-1.8, 0.5, 1.0 | 0.1, -0.2, 0.3) with push_and_slide (tool frame, m* = 5, 5, 0.25 | 5, 5, 5):

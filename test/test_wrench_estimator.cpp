@@ -11,6 +11,7 @@
 #include "omav_inspection/estimation/wrench_estimator.h"
 #include "test_helpers.h"
 
+using omav_inspection::Envelope;
 using omav_inspection::Matrix3;
 using omav_inspection::Quaternion;
 using omav_inspection::Twist;
@@ -197,6 +198,49 @@ TEST(WrenchEstimator, NonFiniteInputChangesNothing) {
   EXPECT_GT(estimator.estimate_B().norm(), 1.0);
   EXPECT_FALSE(estimator.update(299 * kDt, Quaternion::Identity(), Twist::Zero(), Wrench::Zero()))
       << "a repeated stamp is refused";
+}
+
+// Finite is not plausible (issue 8): one odometry twist of 1e30 m/s poisoned the estimate for about a minute.
+// Outside the envelope a sample is refused and changes nothing; an estimate that leaves it restarts.
+TEST(WrenchEstimator, InputsOutsideTheEnvelopeAreRefused) {
+  Body body;
+  WrenchEstimator estimator(body.vehicle, WrenchEstimator::Params());
+  Wrench tau_a = Wrench::Zero();
+  tau_a.head<3>() = body.hoverForce_B();
+  const Quaternion q(body.R_WB);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(estimator.update(k * kDt, q, body.twist_B(), tau_a));
+  const Wrench before = estimator.estimate_B();
+  Twist fast = Twist::Zero();
+  fast[0] = 1e30;  // [m/s]; the envelope allows 20
+  Twist spinning = Twist::Zero();
+  spinning[5] = 36.0;  // [rad/s]; the envelope allows 35
+  Wrench shove = tau_a;
+  shove[2] = 501.0;  // [N] applied; the envelope allows 500
+  EXPECT_FALSE(estimator.update(10 * kDt, q, fast, tau_a));
+  EXPECT_FALSE(estimator.update(10 * kDt, q, spinning, tau_a));
+  EXPECT_FALSE(estimator.update(10 * kDt, q, body.twist_B(), shove));
+  EXPECT_EQ(estimator.estimate_B(), before);
+  EXPECT_DOUBLE_EQ(estimator.lastStamp_s(), 9 * kDt);
+  EXPECT_EQ(estimator.restartCount(), 0u);
+  // A body that suddenly moves at 19 m/s (inside the envelope): the estimate jumps by K_I M dv, with
+  // K_I = 8 /s that is 8 * 4.75 * 19 = 722 N > 500 N, so the observer restarts at zero. (With K_I = 1 the
+  // same jump is 90 N: an estimate leaves the envelope only by integrating an inconsistent model for long.)
+  WrenchEstimator::Params stiff;
+  stiff.gain_per_s = Vector6::Constant(8.0);
+  WrenchEstimator fast_observer(body.vehicle, stiff);
+  ASSERT_TRUE(fast_observer.update(0.0, q, body.twist_B(), tau_a));
+  Twist jump = body.twist_B();
+  jump[0] += 19.0;
+  ASSERT_TRUE(fast_observer.update(kDt, q, jump, tau_a));
+  EXPECT_EQ(fast_observer.restartCount(), 1u);
+  EXPECT_TRUE(fast_observer.estimate_B().isZero());
+  jump[0] -= 1.0;  // 18 m/s: a jump of 8 * 4.75 * 1 = 38 N is accepted as an estimate
+  ASSERT_TRUE(fast_observer.update(2 * kDt, q, jump, tau_a));
+  EXPECT_EQ(fast_observer.restartCount(), 1u);
+  EXPECT_GT(fast_observer.estimate_B().norm(), 30.0);
+  Envelope bad;
+  bad.force_n = 0.0;
+  EXPECT_THROW(estimator.setEnvelope(bad), std::invalid_argument);
 }
 
 // Bag loop: time jumps back. The estimator restarts from that sample (estimate zero) instead of integrating a

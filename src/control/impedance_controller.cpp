@@ -75,6 +75,18 @@ Matrix6 ImpedanceController::inverseApparentInertiaFor(const ImpedancePreset& pr
   return A;
 }
 
+void ImpedanceController::setEnvelope(const Envelope& envelope) {
+  envelope.validate();
+  envelope_ = envelope;
+}
+
+bool ImpedanceController::plausible(const ControlState& s, const ControlReference& r, const Wrench& tau_hat_B) const {
+  const Envelope& e = envelope_;
+  return e.position(s.p_W) && e.twist(s.v_B, s.omega_B) && e.position(r.p_W) && e.twist(r.v_W, r.omega_W) &&
+         r.a_W.norm() <= e.acceleration_m_s2 && r.alpha_W.norm() <= e.angular_acceleration_rad_s2 &&
+         e.wrench(tau_hat_B);
+}
+
 void ImpedanceController::reset() {
   x_err_B_.setZero();
   v_err_B_.setZero();
@@ -85,7 +97,7 @@ bool ImpedanceController::compute(const ControlState& state, const ControlRefere
   Matrix3 R_WB;
   Matrix3 R_WR;
   if (!finite(state) || !finite(reference) || !tau_hat_B.allFinite() || !normalizedRotation(state.q_WB, &R_WB) ||
-      !normalizedRotation(reference.q_WB, &R_WR))
+      !normalizedRotation(reference.q_WB, &R_WR) || !plausible(state, reference, tau_hat_B))
     return false;
   const Matrix3 R_BW = R_WB.transpose();
 
@@ -93,12 +105,14 @@ bool ImpedanceController::compute(const ControlState& state, const ControlRefere
   Vector3 e_p_B = R_BW * (state.p_W - reference.p_W);
   const double e_p_norm = e_p_B.norm();
   if (e_p_norm > params_.max_position_error_m) e_p_B *= params_.max_position_error_m / e_p_norm;
-  x_err_B_ << e_p_B, rotationLog(R_WR.transpose() * R_WB);
+  Vector6 x_err_B;
+  x_err_B << e_p_B, rotationLog(R_WR.transpose() * R_WB);
 
   // v_err = v - v_ref with the reference twist expressed in base_link (Eq. 4: v~)
   const Vector3 v_ref_B = R_BW * reference.v_W;
   const Vector3 omega_ref_B = R_BW * reference.omega_W;
-  v_err_B_ << state.v_B - v_ref_B, state.omega_B - omega_ref_B;
+  Vector6 v_err_B;
+  v_err_B << state.v_B - v_ref_B, state.omega_B - omega_ref_B;
 
   // v_dot_ref: time derivative of (R_WB^T v_ref_W, R_WB^T omega_ref_W) seen in the rotating body frame
   Twist v_dot_ref_B;
@@ -107,12 +121,17 @@ bool ImpedanceController::compute(const ControlState& state, const ControlRefere
 
   Twist v_B;
   v_B << state.v_B, state.omega_B;
-  wrench_B = (inv_apparent_inertia_B_ - Matrix6::Identity()) * tau_hat_B  // Eq. (6): (R^T M~^-1 R - I) tau_hat
-             - damping_.cwiseProduct(v_err_B_)                            // Eq. (6): - D~ v~
-             - stiffness_.cwiseProduct(x_err_B_)                          // Eq. (6): - K~ x~
-             + dynamics_.coriolis_B(v_B)                                  // Eq. (6): + C v
-             + dynamics_.gravity_B(R_WB)                                  // Eq. (6): + g
-             + dynamics_.momentum_B(v_dot_ref_B);                         // M v_dot_ref (Eq. 4 with a reference)
+  const Wrench out_B =
+      (inv_apparent_inertia_B_ - Matrix6::Identity()) * tau_hat_B  // Eq. (6): (R^T M~^-1 R - I) tau_hat
+      - damping_.cwiseProduct(v_err_B)                             // Eq. (6): - D~ v~
+      - stiffness_.cwiseProduct(x_err_B)                           // Eq. (6): - K~ x~
+      + dynamics_.coriolis_B(v_B)                                  // Eq. (6): + C v
+      + dynamics_.gravity_B(R_WB)                                  // Eq. (6): + g
+      + dynamics_.momentum_B(v_dot_ref_B);                         // M v_dot_ref (Eq. 4 with a reference)
+  if (!out_B.allFinite()) return false;                            // checked before anything is published or stored
+  wrench_B = out_B;
+  x_err_B_ = x_err_B;
+  v_err_B_ = v_err_B;
   return true;
 }
 

@@ -61,6 +61,8 @@ bool WrenchEstimator::update(double t_s, const Quaternion& q_WB, const Twist& v_
   Matrix3 R_WB;
   if (!std::isfinite(t_s) || !v_B.allFinite() || !wrench_applied_B.allFinite() || !normalizedRotation(q_WB, &R_WB))
     return false;
+  // Finite is not plausible: one twist of 1e30 m/s would poison the integral for a minute.
+  if (!envelope_.twist(v_B.head<3>(), v_B.tail<3>()) || !envelope_.wrench(wrench_applied_B)) return false;
   if (!initialized_) {
     initialize(t_s, R_WB, v_B, wrench_applied_B);
     return true;
@@ -77,7 +79,16 @@ bool WrenchEstimator::update(double t_s, const Quaternion& q_WB, const Twist& v_
   estimate_B_ = params_.gain_per_s.cwiseProduct(dynamics_.momentum_B(v_B) - integral_);  // Eq. (2)
   pending_rhs_B_ = -dynamics_.coriolis_B(v_B) - dynamics_.gravity_B(R_WB);               // Eq. (2) integrand
   last_t_s_ = t_s;
+  if (!envelope_.wrench(estimate_B_)) {  // no external wrench is this large: the observer diverged, restart
+    ++restart_count_;
+    initialize(t_s, R_WB, v_B, wrench_applied_B);
+  }
   return true;
+}
+
+void WrenchEstimator::setEnvelope(const Envelope& envelope) {
+  envelope.validate();
+  envelope_ = envelope;
 }
 
 WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, const std::string& source) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/rigid_body_dynamics.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -82,9 +83,15 @@ class ImpedanceController {
   // One control step: the wrench to apply, [N; N m] in base_link at O_b, from odometry `state`, set point
   // `reference` and the external wrench estimate tau_hat_B (WrenchEstimator at the same sample; pass zero
   // to fly without it). Returns false and leaves wrench_B and the stored errors untouched if any input is
-  // non-finite or a quaternion has zero norm (quaternions are normalised here). Stateless apart from the
-  // stored errors; no allocation.
+  // non-finite, outside the envelope (position, speed, rate, reference acceleration, estimate magnitude) or
+  // a quaternion has zero norm (quaternions are normalised here), or if the result would not be finite. Stateless apart
+  // from the stored errors; no allocation.
   bool compute(const ControlState& state, const ControlReference& reference, const Wrench& tau_hat_B, Wrench& wrench_B);
+
+  // The physical bounds compute() holds its inputs to (default: Envelope's defaults). Throws
+  // std::invalid_argument for an invalid envelope and keeps the old one.
+  void setEnvelope(const Envelope& envelope);
+  const Envelope& envelope() const { return envelope_; }
 
   // Validate first, then swap; on failure they throw std::invalid_argument and keep the old values
   // (dynamic_reconfigure calls them). setPreset also refuses a preset for another arm.
@@ -102,11 +109,13 @@ class ImpedanceController {
 
  private:
   Matrix6 inverseApparentInertiaFor(const ImpedancePreset& preset) const;
+  bool plausible(const ControlState& s, const ControlReference& r, const Wrench& tau_hat_B) const;
 
   RigidBodyDynamics dynamics_;
   Matrix3 R_BT_;
   double tool_pitch_rad_;
   Params params_;
+  Envelope envelope_;
   ImpedancePreset preset_;
   Vector6 stiffness_ = Vector6::Zero();  // K~ diagonal
   Vector6 damping_ = Vector6::Zero();    // D~ diagonal

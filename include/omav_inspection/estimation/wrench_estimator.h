@@ -3,6 +3,7 @@
 
 #include <cstddef>
 
+#include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/rigid_body_dynamics.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -31,8 +32,9 @@ namespace omav_inspection {
 //      tau_hat_k = K_I (M v_k - I_k)
 //    With a plant integrated by the same rule this gives tau_hat_k = tau_hat_{k-1} + K_I dt (tau_e -
 //    tau_hat_{k-1}): Eq. (3) by forward Euler, which is monotone only for K_I dt < 1 (checked per sample).
-//  - robustness: non-finite inputs or a zero dt leave the estimator untouched (update() returns false); time
-//    going backwards (bag loop), dt > max_dt_s or K_I dt >= 1 restart it from this sample (estimate zero).
+//  - robustness: non-finite inputs, a twist or applied wrench outside the envelope, or a zero dt leave the
+//    estimator untouched (update() returns false); time going backwards (bag loop), dt > max_dt_s, K_I dt >= 1
+//    or an estimate outside the envelope restart it from this sample (estimate zero).
 class WrenchEstimator {
  public:
   struct Params {
@@ -58,9 +60,15 @@ class WrenchEstimator {
   // Forgets everything; the next accepted sample initialises.
   void reset();
 
+  // The physical bounds update() holds its inputs to and its estimate within (default: Envelope's
+  // defaults): a twist or applied wrench outside them is refused (false, nothing changes), an estimate
+  // outside them restarts the observer. Throws std::invalid_argument for an invalid envelope.
+  void setEnvelope(const Envelope& envelope);
+
   bool initialized() const { return initialized_; }
   double lastStamp_s() const { return last_t_s_; }
-  // Restarts forced by the input (time going backwards, too large a gap), for diagnostics.
+  // Restarts forced by the input (time going backwards, too large a gap) or by an estimate outside the
+  // envelope, for diagnostics.
   std::size_t restartCount() const { return restart_count_; }
   const Params& params() const { return params_; }
 
@@ -68,6 +76,7 @@ class WrenchEstimator {
   void initialize(double t_s, const Matrix3& R_WB, const Twist& v_B, const Wrench& wrench_applied_B);
 
   Params params_;
+  Envelope envelope_;
   RigidBodyDynamics dynamics_;
   bool initialized_ = false;
   double last_t_s_ = 0.0;
