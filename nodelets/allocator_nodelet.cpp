@@ -30,6 +30,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("allocator: refusing to start: %s", e.what());
+      refused_ = true;
       return;  // inert: no publishers, so nothing reaches the actuators
     }
     actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
@@ -134,7 +135,10 @@ class AllocatorNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      if (refused_)
+        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
+      else
+        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
     else if (dropped_nonfinite_ + dropped_frame_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad wrench commands");
     else if (limited_ > 0)
@@ -155,6 +159,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   }
 
   bool initialized_ = false;
+  bool refused_ = false;  // parameters refused at load: inert
   VehicleModel vehicle_;
   std::unique_ptr<Allocator> allocator_;
   std::unique_ptr<ActuatorPredictor> predictor_;

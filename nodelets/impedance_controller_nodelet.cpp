@@ -40,6 +40,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("impedance_controller: refusing to start: %s", e.what());
+      refused_ = true;
       return;
     }
     wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
@@ -271,7 +272,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_) {
-      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      if (refused_)
+        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
+      else
+        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
       return;
     }
     if (failsafe_active_)
@@ -294,6 +298,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     ControlState state;
   };
   bool initialized_ = false;
+  bool refused_ = false;  // parameters refused at load: inert
   VehicleModel vehicle_;
   ImpedancePresetMap presets_;
   std::unique_ptr<ImpedanceController> controller_;

@@ -46,6 +46,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("plant_sim: refusing to start: %s", e.what());
+      refused_ = true;
       return;
     }
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
@@ -229,7 +230,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     if (!sim_) {
-      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      if (refused_)
+        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
+      else
+        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
       return;
     }
     if (missed_steps_ > 0)
@@ -244,6 +248,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
   }
 
+  std::atomic<bool> refused_{false};  // parameters refused at load: inert
   std::unique_ptr<PlantSim> sim_;
   std::unique_ptr<TofRaycaster> tof_;
   std::unique_ptr<PlantPublishers> publishers_;

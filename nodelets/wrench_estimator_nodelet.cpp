@@ -37,6 +37,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       estimator_->setEnvelope(envelopeFromYaml(config_yaml, config));
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
+      refused_ = true;
       return;
     }
     estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
@@ -127,12 +128,16 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_) {
-      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "not initialised: bad parameters (see log)");
+      if (refused_)
+        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
+      else
+        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
       return;
     }
-    stat.summary(dropped_odometry_ + dropped_applied_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
-                                                          : diagnostic_msgs::DiagnosticStatus::OK,
-                 "ok");
+    if (dropped_odometry_ + dropped_applied_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad odometry or wrench_applied");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
     stat.add("dropped_odometry", dropped_odometry_);
     stat.add("dropped_applied", dropped_applied_);
     stat.add("missing_applied", missing_applied_);
@@ -145,6 +150,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     Wrench wrench = Wrench::Zero();
   };
   bool initialized_ = false;
+  bool refused_ = false;  // parameters refused at load: inert
   std::unique_ptr<WrenchEstimator> estimator_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;

@@ -262,5 +262,20 @@ TEST(YamlReader, ResolveConfigPath) {
   EXPECT_EQ(resolveConfigPath("no_such_scene", "/dir"), "/dir/no_such_scene.yaml");
 }
 
+// Numbers parse strictly (issue 8): a quoted "5" is a string in YAML, and "90junk" is not 90.
+TEST(YamlReader, QuotedOrTrailingTextIsNotANumber) {
+  YamlReader y(YAML::Load("{a: '5', b: \"1e3\", c: 90junk, d: 5, e: -1.5e-3}"), "doc", "d.yaml");
+  y.number("a");
+  y.number("b");
+  y.number("c");
+  EXPECT_DOUBLE_EQ(y.number("d"), 5.0);
+  EXPECT_DOUBLE_EQ(y.number("e"), -1.5e-3);
+  const std::string what = refusal([&] { y.throwIfProblems(); });
+  EXPECT_NE(what.find("a (a quoted string, not a number: '5')"), std::string::npos) << what;
+  EXPECT_NE(what.find("b (a quoted string, not a number: '1e3')"), std::string::npos) << what;
+  EXPECT_NE(what.find("c (not a number: '90junk')"), std::string::npos) << what;
+  EXPECT_EQ(what.find(" d ("), std::string::npos) << what;
+}
+
 }  // namespace
 }  // namespace omav_inspection

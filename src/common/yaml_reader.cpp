@@ -90,6 +90,7 @@ YAML::Node YamlReader::node(const std::string& path) const { return find(root_, 
 double YamlReader::number(const std::string& path) {
   const YAML::Node n = find(root_, path);
   if (!n.IsDefined() || !n.IsScalar()) return fail(path, "missing or not a number", 0.0);
+  if (n.Tag() == "!") return fail(path, "a quoted string, not a number: '" + n.Scalar() + "'", 0.0);  // "5"
   double value = 0.0;
   if (!YAML::convert<double>::decode(n, value)) return fail(path, "not a number: '" + n.Scalar() + "'", 0.0);
   return value;

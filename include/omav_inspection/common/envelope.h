@@ -16,13 +16,13 @@ namespace omav_inspection {
 // dropped message) instead of computing with it. The bounds are generous next to what the vehicle can do
 // (4.75 kg, 120 N of thrust at most, see config/controller.yaml) so no real flight comes near them.
 struct Envelope {
-  double position_m = 1000.0;                    // [m] |p| of O_b (or a reference) from the world origin
-  double speed_m_s = 20.0;                       // [m/s] |v| of O_b (or of a reference)
-  double rate_rad_s = 35.0;                      // [rad/s] |omega|: the range of a 2000 deg/s gyro
-  double acceleration_m_s2 = 50.0;               // [m/s^2] |a| of a reference
-  double angular_acceleration_rad_s2 = 200.0;    // [rad/s^2] |alpha| of a reference
-  double force_n = 500.0;                        // [N] |F| of a wrench estimate or applied wrench
-  double torque_nm = 100.0;                      // [N m] |tau| of a wrench estimate or applied wrench
+  double position_m = 1000.0;                  // [m] |p| of O_b (or a reference) from the world origin
+  double speed_m_s = 20.0;                     // [m/s] |v| of O_b (or of a reference)
+  double rate_rad_s = 35.0;                    // [rad/s] |omega|: the range of a 2000 deg/s gyro
+  double acceleration_m_s2 = 50.0;             // [m/s^2] |a| of a reference
+  double angular_acceleration_rad_s2 = 200.0;  // [rad/s^2] |alpha| of a reference
+  double force_n = 500.0;                      // [N] |F| of a wrench estimate or applied wrench
+  double torque_nm = 100.0;                    // [N m] |tau| of a wrench estimate or applied wrench
   // Throws std::invalid_argument naming every field that is not finite and > 0.
   void validate() const;
 
