@@ -32,6 +32,8 @@ failsafe:                                    # stale state estimate (Section "Ti
   odometry_timeout_s: 0.1                    # [s] assumption: 25 missed samples at 250 Hz; then the controller
                                              # commands a slow level descent and reports ERROR
   thrust_fraction: 0.9                       # [-] of m g along the last known world z: sinks at ~1 m/s^2
+  recovery_samples: 5                        # [-] fresh samples in a row (20 ms at 250 Hz) before the controller
+                                             # leaves the failsafe: one stray sample does not end it
 
 allocator:
   hold_force_n: 0.3                          # [N] assumption: below this group force the tilt direction is

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Selective impedance controller nodelet: odometry k + wrench_estimate k + reference -> command/wrench k.
-// Failsafe: with stale odometry it commands a slow level descent (see onWatchdog).
+// Failsafe: without fresh odometry + estimate it commands a slow level descent (see onWatchdog).
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -81,6 +81,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     failsafe_ = failsafeParamsFromYaml(config_yaml, config);
+    policy_ = std::make_unique<FailsafePolicy>(failsafe_);
     const Envelope envelope = envelopeFromYaml(config_yaml, config);
     presets_ = loadImpedancePresets(presets);
     controller_ =
@@ -116,7 +117,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed odometry message");
       return;
     }
-    if (msg->header.stamp < last_odometry_stamp_) controller_->reset();  // time went backwards
+    if (msg->header.stamp < last_odometry_stamp_) {  // time went backwards (a bag loop): start over
+      controller_->reset();
+      policy_->reset();
+    }
     odometry_[odometry_head_] = {msg->header.stamp, s};
     odometry_head_ = (odometry_head_ + 1) % odometry_.size();
     last_odometry_stamp_ = msg->header.stamp;
@@ -155,7 +159,13 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                             refused_implausible_);
       return;
     }
-    failsafe_active_ = false;
+    const bool was_engaged = policy_->engaged();
+    if (!policy_->sample(msg->header.stamp.toSec())) {
+      ++held_back_;  // older than the last command, or the failsafe still waits for fresh samples
+      return;
+    }
+    if (was_engaged)
+      NODELET_WARN("impedance_controller: %d fresh samples in a row: failsafe released", failsafe_.recovery_samples);
     publish(wrench_B, msg->header.stamp);
   }
 
@@ -167,22 +177,29 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     wrench_pub_.publish(out);
   }
 
-  // Stale state estimate: a controller without state cannot hold a pose. Command a slow descent — thrust
-  // failsafe.thrust_fraction m g along the last known world z, no torque — and report ERROR until odometry returns.
+  // Stale state estimate (or a dead estimator: no sample is matched): a controller without state cannot hold a
+  // pose. While FailsafePolicy is engaged, only the failsafe command goes out — thrust failsafe.thrust_fraction
+  // m g along the last known world z, no torque, stamped never before the last command — and diagnostics
+  // report ERROR, published at once on engaging and latched for at least one report.
   void onWatchdog(const ros::TimerEvent&) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!initialized_ || last_odometry_stamp_.isZero()) return;
-    const ros::Time now = ros::Time::now();
-    if (now < last_odometry_stamp_) last_odometry_stamp_ = now;  // the clock jumped back: count from here
-    if ((now - last_odometry_stamp_).toSec() <= failsafe_.odometry_timeout_s) return;
-    if (!failsafe_active_)
-      NODELET_ERROR("impedance_controller: odometry stale > %.2f s: failsafe descent", failsafe_.odometry_timeout_s);
-    failsafe_active_ = true;
-    ++failsafe_commands_;
-    Wrench w = Wrench::Zero();
-    w.head<3>() = failsafe_.thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
-                  (last_state_.q_WB.conjugate() * Vector3::UnitZ());
-    publish(w, now);
+    bool engaged_now = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!initialized_) return;
+      const bool was_engaged = policy_->engaged();
+      double stamp_s = 0.0;
+      if (!policy_->tick(ros::Time::now().toSec(), &stamp_s)) return;
+      engaged_now = !was_engaged;
+      if (engaged_now)
+        NODELET_ERROR("impedance_controller: no fresh sample for > %.2f s: failsafe descent",
+                      failsafe_.odometry_timeout_s);
+      ++failsafe_commands_;
+      Wrench w = Wrench::Zero();
+      w.head<3>() = failsafe_.thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
+                    (last_state_.q_WB.conjugate() * Vector3::UnitZ());
+      publish(w, ros::Time(stamp_s));
+    }
+    if (engaged_now) diagnostics_->force_update();  // outside mutex_: diagnose() takes it
   }
 
   void setReference(bool frame_ok, bool converted, const ControlReference& r) {
@@ -278,8 +295,11 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
         stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
       return;
     }
-    if (failsafe_active_)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "odometry stale: failsafe descent");
+    // ERROR while engaged, and once after an episode shorter than the diagnostics period (latched).
+    if (policy_->engaged() || policy_->engagements() != reported_engagements_)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, policy_->engaged()
+                                                                 ? "no fresh odometry + estimate: failsafe descent"
+                                                                 : "failsafe descent since the last report (released)");
     else if (dropped_odometry_ + dropped_estimate_ + dropped_reference_ + refused_implausible_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad input");
     else
@@ -291,6 +311,9 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     stat.add("dropped_reference", dropped_reference_);
     stat.add("refused_implausible", refused_implausible_);
     stat.add("failsafe_commands", failsafe_commands_);
+    stat.add("failsafe_engagements", policy_->engagements());
+    stat.add("held_back", held_back_);
+    reported_engagements_ = policy_->engagements();
   }
 
   struct Sample {
@@ -314,12 +337,13 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   ControlState last_state_;
   ControlReference reference_;
   bool have_reference_ = false;
-  bool failsafe_active_ = false;
+  std::unique_ptr<FailsafePolicy> policy_;
+  unsigned long reported_engagements_ = 0;  // engagements at the last diagnostics report
   ros::Time last_odometry_stamp_;
   FailsafeParams failsafe_;
   std::mutex mutex_;
   unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
-                refused_implausible_ = 0, failsafe_commands_ = 0;
+                refused_implausible_ = 0, failsafe_commands_ = 0, held_back_ = 0;
 };
 
 }  // namespace omav_inspection

@@ -5,6 +5,7 @@
 //   - hover at the reference -> [0 0 m g 0 0 0]; 0.1 m off along x_W -> -K~_t 0.1 = -7.2 N;
 //   - a NaN estimate and a NaN odometry are dropped (no command, one count each in diagnostics);
 //   - odometry stale for 0.3 s -> the failsafe wrench (0.9 m g along the last attitude's world z), ERROR;
+//     normal commands only after failsafe.recovery_samples fresh samples in a row;
 //   - ~set_preset refuses a preset for another arm and keeps the old one; accepts one for this arm;
 //   - dynamic_reconfigure refuses a stiffness of 0 (reply and command keep 72 N/m), accepts 100 N/m.
 // The TESTs share one nodelet and one clock and run in the order written; each sets up what it relies on.
@@ -17,6 +18,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdint>
@@ -29,6 +31,7 @@
 
 #include "../nodelets/ros_conversions.h"  // toWrench / toMsg, as the nodelets convert
 #include "omav_inspection/SetPreset.h"
+#include "omav_inspection/common/failsafe.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
 #include "ros_test_helpers.h"
@@ -67,6 +70,7 @@ class ControllerHarness {
     if (!ros::NodeHandle("~").getParam("vehicle_config", vehicle_path))
       throw std::invalid_argument("~vehicle_config is required");
     vehicle_ = loadVehicleModel(vehicle_path);
+    ros::NodeHandle("~").getParam("controller_config", controller_path_);
     mg_ = vehicle_.mass_kg * vehicle_.gravity_m_s2;
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
@@ -187,6 +191,7 @@ class ControllerHarness {
 
   ros::NodeHandle nh_;
   VehicleModel vehicle_;
+  std::string controller_path_;
   double mg_ = 0.0;
   ros::Publisher clock_pub_, odometry_pub_, estimate_pub_, pose_pub_;
   ros::Subscriber command_sub_, diag_sub_;
@@ -312,7 +317,19 @@ TEST(ImpedanceControllerWiring, StaleOdometryCommandsTheFailsafeDescentUntilOdom
   EXPECT_TRUE(error_seen) << "level " << g_h->diag_.level << ", failsafe_commands "
                           << g_h->diag_.count("failsafe_commands");
 
-  // Fresh odometry + estimate (stamped just ahead of /clock, so no failsafe can carry the same stamp).
+  // Odometry + estimate return (stamped ahead of /clock, which stays put, so no failsafe tick interleaves):
+  // the first recovery_samples - 1 fresh samples produce no command, the next one does and releases it.
+  const int recovery =
+      omav_inspection::failsafeParamsFromYaml(YAML::LoadFile(g_h->controller_path_), g_h->controller_path_)
+          .recovery_samples;
+  ASSERT_GT(recovery, 1);
+  for (int k = 1; k < recovery; ++k) {
+    g_h->now_ns_ += kSample_ns;
+    const std::int64_t t_ns = g_h->now_ns_;
+    g_h->publishOdometry(t_ns, kReference_W, Quaternion::Identity());
+    g_h->publishEstimate(t_ns, Wrench::Zero());
+    EXPECT_FALSE(g_h->waitFor([&] { return g_h->commands_.count(t_ns) > 0; }, 0.3)) << "fresh sample " << k;
+  }
   expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false), g_h->hover(),
                1e-9, "odometry back");
   EXPECT_TRUE(g_h->waitForDiagnostics(

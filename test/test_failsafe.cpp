@@ -202,5 +202,62 @@ TEST(Envelope, ReadsTheControllerConfigAndRefusesNonPositiveBounds) {
   EXPECT_FALSE(e.wrench(wrench(0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0)));
 }
 
+// The policy by hand, timeout 0.1 s, 3 recovery samples, 250 Hz samples.
+TEST(FailsafePolicy, EngagesOnStaleSamplesSendsMonotonicCommandsAndReleasesAfterFreshOnes) {
+  FailsafeParams p;
+  p.odometry_timeout_s = 0.1;
+  p.recovery_samples = 3;
+  FailsafePolicy f(p);
+  double stamp = -1.0;
+  EXPECT_FALSE(f.tick(5.0, &stamp)) << "no failsafe before anything flew";
+  EXPECT_TRUE(f.sample(1.000));
+  EXPECT_TRUE(f.sample(1.000)) << "the same sample again is answered again (lockstep start-up)";
+  EXPECT_TRUE(f.sample(1.004));
+  EXPECT_FALSE(f.sample(1.000)) << "an older sample never produces a command";
+  EXPECT_FALSE(f.tick(1.103, &stamp)) << "0.099 s old: not yet stale";
+  EXPECT_EQ(f.engagements(), 0u);
+  ASSERT_TRUE(f.tick(1.105, &stamp));  // 0.101 s: stale
+  EXPECT_TRUE(f.engaged());
+  EXPECT_EQ(f.engagements(), 1u);
+  EXPECT_DOUBLE_EQ(stamp, 1.105);
+  // A clock that jumped behind the last command: the failsafe stamp still moves forward (by 1 us).
+  ASSERT_TRUE(f.tick(1.000, &stamp));
+  EXPECT_DOUBLE_EQ(stamp, 1.105 + 1e-6);
+  // Samples come back: older than the last command -> nothing; then three fresh ones, the third answered.
+  EXPECT_FALSE(f.sample(1.104));
+  EXPECT_FALSE(f.sample(1.200));
+  EXPECT_FALSE(f.sample(1.204));
+  EXPECT_TRUE(f.engaged());
+  EXPECT_TRUE(f.sample(1.208));
+  EXPECT_FALSE(f.engaged());
+  EXPECT_EQ(f.engagements(), 1u);
+  EXPECT_FALSE(f.tick(1.210, &stamp));
+  // A stray fresh sample between failsafe ticks does not release it: the count restarts on a repeat.
+  ASSERT_TRUE(f.tick(1.400, &stamp));
+  EXPECT_EQ(f.engagements(), 2u);
+  EXPECT_FALSE(f.sample(1.404));
+  EXPECT_FALSE(f.sample(1.404)) << "a repeat is not fresh and restarts the count";
+  EXPECT_FALSE(f.sample(1.408));
+  EXPECT_FALSE(f.sample(1.412));
+  EXPECT_TRUE(f.sample(1.416));
+  // A bag loop: reset forgets the stamps, so the replayed (older) samples are answered again.
+  f.reset();
+  EXPECT_TRUE(f.sample(0.004));
+  EXPECT_FALSE(f.engaged());
+}
+
+TEST(FailsafePolicy, RecoverySamplesAreValidatedAndRead) {
+  const FailsafeParams p = failsafeParamsFromYaml(YAML::LoadFile(sourcePath("config/controller.yaml")), "c.yaml");
+  EXPECT_EQ(p.recovery_samples, 5);
+  FailsafeParams bad;
+  bad.recovery_samples = 0;
+  EXPECT_NE(refusal([&] { bad.validate(); }).find("recovery_samples = 0"), std::string::npos);
+  EXPECT_THROW(FailsafePolicy{bad}, std::invalid_argument);
+  YAML::Node root = YAML::LoadFile(sourcePath("config/controller.yaml"));
+  root["failsafe"]["recovery_samples"] = 2.5;
+  EXPECT_NE(refusal([&] { failsafeParamsFromYaml(root, "c.yaml"); }).find("failsafe.recovery_samples (must be a whole"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace omav_inspection

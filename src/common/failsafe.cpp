@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/common/failsafe.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,6 +15,8 @@ void FailsafeParams::validate() const {
   r.positive("odometry_timeout_s", odometry_timeout_s);
   if (!(thrust_fraction > 0.0 && thrust_fraction < 1.0))
     r.refuse("thrust_fraction", thrust_fraction, "must be in (0, 1)");
+  if (!(recovery_samples >= 1 && recovery_samples <= 1000))
+    r.refuse("recovery_samples", recovery_samples, "must be in [1, 1000]");
   r.throwIfAny();
 }
 
@@ -22,7 +25,54 @@ FailsafeParams failsafeParamsFromYaml(const YAML::Node& root, const std::string&
   FailsafeParams p;
   p.odometry_timeout_s = y.number("failsafe.odometry_timeout_s");
   p.thrust_fraction = y.number("failsafe.thrust_fraction");
+  const double recovery = y.number("failsafe.recovery_samples");
+  if (recovery != std::floor(recovery) || !(std::abs(recovery) < 1e6))
+    y.fail("failsafe.recovery_samples", "must be a whole number");
+  p.recovery_samples = std::abs(recovery) < 1e6 ? static_cast<int>(recovery) : 0;
   return y.checked(p);
+}
+
+FailsafePolicy::FailsafePolicy(const FailsafeParams& params) : params_(params) { params_.validate(); }
+
+void FailsafePolicy::reset() {
+  started_ = engaged_ = false;
+  newest_sample_s_ = last_command_s_ = 0.0;
+  fresh_in_a_row_ = 0;
+}
+
+bool FailsafePolicy::sample(double t_s) {
+  if (started_ && t_s < last_command_s_) {  // older than what went out: never answered
+    fresh_in_a_row_ = 0;
+    return false;
+  }
+  if (engaged_) {
+    if (!(t_s > last_command_s_) || !(t_s > newest_sample_s_)) {  // not fresh (old or a repeat): start over
+      fresh_in_a_row_ = 0;
+      return false;
+    }
+    newest_sample_s_ = t_s;
+    if (++fresh_in_a_row_ < params_.recovery_samples) return false;
+    engaged_ = false;
+  }
+  started_ = true;
+  newest_sample_s_ = std::max(newest_sample_s_, t_s);
+  last_command_s_ = std::max(last_command_s_, t_s);
+  fresh_in_a_row_ = 0;
+  return true;
+}
+
+bool FailsafePolicy::tick(double now_s, double* stamp_s) {
+  if (!started_) return false;  // nothing flew yet: no failsafe before the first command
+  if (!engaged_) {
+    if (!(now_s - newest_sample_s_ > params_.odometry_timeout_s)) return false;
+    engaged_ = true;
+    fresh_in_a_row_ = 0;
+    ++engagements_;
+  }
+  // Strictly after the last command (a repeated stamp would make the allocator repeat its last answer).
+  last_command_s_ = std::max(now_s, last_command_s_ + 1e-6);
+  *stamp_s = last_command_s_;
+  return true;
 }
 
 }  // namespace omav_inspection
