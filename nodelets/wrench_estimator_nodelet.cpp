@@ -8,6 +8,7 @@
 #include <array>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/yaml_reader.h"
@@ -60,6 +61,11 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     }
     applied_[applied_head_] = {msg->header.stamp, w};
     applied_head_ = (applied_head_ + 1) % applied_.size();
+    if (held_ && msg->header.stamp == last_stamp_) {  // the wrench the held sample was waiting for
+      const Held held = *held_;
+      held_.reset();
+      process(held.stamp, held.odometry);
+    }
   }
 
   // The actuator wrench of the interval that ends at `stamp`: the one stamped with the previous odometry sample.
@@ -88,7 +94,26 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       publishEstimate(msg->header.stamp);
       return;
     }
-    if (msg->header.stamp < last_stamp_) {  // bag loop / sim restart: start over
+    if (held_) {  // a newer sample came first: the held one's wrench_applied never will
+      const Held held = *held_;
+      held_.reset();
+      process(held.stamp, held.odometry);
+    }
+    Wrench applied;
+    if (msg->header.stamp > last_stamp_ && estimator_->initialized() && !appliedFor(last_stamp_, &applied)) {
+      // The allocator publishes wrench_applied k before the plant can make odometry k+1, but the manager's
+      // worker threads may deliver them in either order: hold this sample until wrench_applied k arrives (or
+      // the next odometry shows it never will), so the estimate does not depend on thread timing.
+      held_ = Held{msg->header.stamp, odometry};
+      ++held_samples_;
+      return;
+    }
+    process(msg->header.stamp, odometry);
+  }
+
+  // One sample through the observer, with the wrench_applied of the previous one (or a restart without it).
+  void process(const ros::Time& stamp, const OdometryState& odometry) {
+    if (stamp < last_stamp_) {  // bag loop / sim restart: start over
       estimator_->reset();
       ++time_resets_;
     }
@@ -98,14 +123,14 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       ++missing_applied_;
       estimator_->reset();
     }
-    last_stamp_ = msg->header.stamp;
-    if (!estimator_->update(msg->header.stamp.toSec(), odometry.q_WB, odometry.v_B, applied)) {
+    last_stamp_ = stamp;
+    if (!estimator_->update(stamp.toSec(), odometry.q_WB, odometry.v_B, applied)) {
       ++dropped_odometry_;  // a twist or applied wrench outside the envelope (or a repeated stamp)
       NODELET_WARN_THROTTLE(1.0, "wrench_estimator: refused a sample outside the envelope (%lu dropped)",
                             dropped_odometry_);
       return;
     }
-    publishEstimate(msg->header.stamp);
+    publishEstimate(stamp);
   }
 
   void publishEstimate(const ros::Time& stamp) {
@@ -141,6 +166,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     stat.add("dropped_odometry", dropped_odometry_);
     stat.add("dropped_applied", dropped_applied_);
     stat.add("missing_applied", missing_applied_);
+    stat.add("held_for_applied", held_samples_);  // odometry that arrived before its wrench_applied
     stat.add("time_resets", time_resets_);
     stat.add("restarts", estimator_->restartCount());
   }
@@ -157,11 +183,16 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   ros::Publisher estimate_pub_;
   ros::Subscriber applied_sub_, odometry_sub_;
   ros::ServiceServer reset_srv_;
+  struct Held {
+    ros::Time stamp;
+    OdometryState odometry;
+  };
+  std::optional<Held> held_;  // an odometry sample waiting for the previous sample's wrench_applied
   std::array<Applied, 8> applied_{};
   std::size_t applied_head_ = 0;
   ros::Time last_stamp_;
   std::mutex mutex_;
-  unsigned long dropped_odometry_ = 0, dropped_applied_ = 0, missing_applied_ = 0, time_resets_ = 0;
+  unsigned long dropped_odometry_ = 0, dropped_applied_ = 0, missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;
 };
 
 }  // namespace omav_inspection
