@@ -80,8 +80,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     params.moved("failsafe_thrust_fraction", "it is failsafe.thrust_fraction of controller_config");
     vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
-    failsafe_ = failsafeParamsFromYaml(config_yaml, config);
-    policy_ = std::make_unique<FailsafePolicy>(failsafe_);
+    policy_ = std::make_unique<FailsafePolicy>(failsafeParamsFromYaml(config_yaml, config));
     const Envelope envelope = envelopeFromYaml(config_yaml, config);
     presets_ = loadImpedancePresets(presets);
     controller_ =
@@ -165,7 +164,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     if (was_engaged)
-      NODELET_WARN("impedance_controller: %d fresh samples in a row: failsafe released", failsafe_.recovery_samples);
+      NODELET_WARN("impedance_controller: %d fresh samples in a row: failsafe released",
+                   policy_->params().recovery_samples);
     publish(wrench_B, msg->header.stamp);
   }
 
@@ -192,10 +192,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       engaged_now = !was_engaged;
       if (engaged_now)
         NODELET_ERROR("impedance_controller: no fresh sample for > %.2f s: failsafe descent",
-                      failsafe_.odometry_timeout_s);
+                      policy_->params().odometry_timeout_s);
       ++failsafe_commands_;
       Wrench w = Wrench::Zero();
-      w.head<3>() = failsafe_.thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
+      w.head<3>() = policy_->params().thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
                     (last_state_.q_WB.conjugate() * Vector3::UnitZ());
       publish(w, ros::Time(stamp_s));
     }
@@ -340,7 +340,6 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<FailsafePolicy> policy_;
   unsigned long reported_engagements_ = 0;  // engagements at the last diagnostics report
   ros::Time last_odometry_stamp_;
-  FailsafeParams failsafe_;
   std::mutex mutex_;
   unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
                 refused_implausible_ = 0, failsafe_commands_ = 0, held_back_ = 0;

@@ -25,10 +25,8 @@ FailsafeParams failsafeParamsFromYaml(const YAML::Node& root, const std::string&
   FailsafeParams p;
   p.odometry_timeout_s = y.number("failsafe.odometry_timeout_s");
   p.thrust_fraction = y.number("failsafe.thrust_fraction");
-  const double recovery = y.number("failsafe.recovery_samples");
-  if (recovery != std::floor(recovery) || !(std::abs(recovery) < 1e6))
-    y.fail("failsafe.recovery_samples", "must be a whole number");
-  p.recovery_samples = std::abs(recovery) < 1e6 ? static_cast<int>(recovery) : 0;
+  p.recovery_samples =
+      static_cast<int>(y.integer("failsafe.recovery_samples", -999999, 999999, "must be a whole number"));
   return y.checked(p);
 }
 

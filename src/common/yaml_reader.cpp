@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/common/yaml_reader.h"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -94,6 +95,17 @@ double YamlReader::number(const std::string& path) {
   double value = 0.0;
   if (!YAML::convert<double>::decode(n, value)) return fail(path, "not a number: '" + n.Scalar() + "'", 0.0);
   return value;
+}
+
+std::int64_t YamlReader::integer(const std::string& path, std::int64_t min, std::int64_t max, const std::string& rule) {
+  const std::size_t before = problems_->size();
+  const double v = number(path);
+  if (problems_->size() != before) return 0;  // number() said why
+  if (!(v >= static_cast<double>(min) && v <= static_cast<double>(max) && v == std::floor(v))) {
+    fail(path, rule);
+    return 0;
+  }
+  return static_cast<std::int64_t>(v);
 }
 
 std::optional<double> YamlReader::optionalNumber(const std::string& path) {

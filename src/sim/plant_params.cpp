@@ -43,13 +43,8 @@ void readOdometry(YamlReader& y, OdometryNoiseParams& o) {
 }
 
 void readTof(YamlReader& y, TofRaycasterParams& t) {
-  auto pixels = [&y](const char* key) {  // a whole number, cast only when it fits
-    const double px = y.number(key);
-    if (px != std::floor(px) || !(std::abs(px) < 1e6)) y.fail(key, "must be a whole number of pixels");
-    return std::abs(px) < 1e6 ? static_cast<int>(px) : 0;
-  };
-  t.width_px = pixels("tof.width_px");
-  t.height_px = pixels("tof.height_px");
+  t.width_px = static_cast<int>(y.integer("tof.width_px", -999999, 999999, "must be a whole number of pixels"));
+  t.height_px = static_cast<int>(y.integer("tof.height_px", -999999, 999999, "must be a whole number of pixels"));
   t.fov_x_deg = y.number("tof.fov_x_deg");
   t.fov_y_deg = y.number("tof.fov_y_deg");
   t.range_min_m = y.number("tof.range_min_m");
@@ -119,10 +114,7 @@ PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& sourc
   YamlReader y(root, "plant params", source);
   PlantParams p;
   p.physics_dt_s = y.number("physics.dt_s");
-  const double seed = y.number("physics.seed");
-  if (!(seed >= 0.0 && seed < 9.0e15 && seed == std::floor(seed)))
-    y.fail("physics.seed", "must be a non-negative integer");
-  p.seed = (seed >= 0.0 && seed < 9.0e15) ? static_cast<std::uint64_t>(seed) : 0;  // no cast of an out-of-range value
+  p.seed = static_cast<std::uint64_t>(y.integer("physics.seed", 0, 8999999999999999, "must be a non-negative integer"));
   p.contact_time_constant_s = y.number("physics.contact_time_constant_s");
   p.contact_damping_ratio = y.number("physics.contact_damping_ratio");
   p.com_offset_m = y.vector3("model_errors.com_offset_m");

@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,6 +39,8 @@ class YamlReader {
   static YamlReader fromFile(const std::string& path, const std::string& what);
 
   double number(const std::string& path);
+  // A whole number in [min, max]; otherwise the problem "<path> (<rule>)" and 0 (nothing out of range is cast).
+  std::int64_t integer(const std::string& path, std::int64_t min, std::int64_t max, const std::string& rule);
   std::optional<double> optionalNumber(const std::string& path);  // null (~) means "not set"; absent is a problem
   std::string text(const std::string& path);
   bool flag(const std::string& path);
