@@ -36,6 +36,7 @@ add_library(omav_core
   src/common/yaml_reader.cpp
   src/common/refusals.cpp
   src/common/failsafe.cpp
+  src/common/input_watchdog.cpp
   src/common/envelope.cpp
   src/common/vehicle_model.cpp
   src/common/rigid_body_dynamics.cpp

@@ -35,6 +35,21 @@ failsafe:                                    # stale state estimate (Section "Ti
   recovery_samples: 5                        # [-] fresh samples in a row (20 ms at 250 Hz) before the controller
                                              # leaves the failsafe: one stray sample does not end it
 
+inputs:                                      # InputWatchdog of every stamped input: a sample is acted on only if
+                                             # fresh (newer than the last, not ahead of the clock by more than
+                                             # max_future_s, not behind it by more than its max age)
+  max_future_s: 0.05                         # [s] assumption: clocks of one computer; /clock and a sample may
+                                             # arrive in either order (12 samples of slack)
+  clock_reset_s: 0.01                        # [s] the clock going back by more than this (a bag loop, a sim
+                                             # restart) starts a new timeline: every nodelet restarts
+  sample_max_age_s: 0.05                     # [s] odometry, estimate, wrench_applied, command/wrench: older
+                                             # than this at arrival is too late to act on (late)
+  sample_period_s: 0.004                     # [s] 250 Hz: stamp gaps beyond 1.5 periods count as missed samples
+  reference_timeout_s: 0.5                   # [s] command/trajectory: no new point for this long -> stale, the
+                                             # controller holds the last position with no feed-forward (2.5
+                                             # periods of the 5 Hz planner); also its max age
+  reference_period_s: 0.2                    # [s] the 5 Hz planner
+
 allocator:
   hold_force_n: 0.3                          # [N] assumption: below this group force the tilt direction is
                                              # undefined (idle is 0.45 N per group): the tilt is held

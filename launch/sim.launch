@@ -16,6 +16,8 @@
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
   <arg name="manager" default="omav_manager"/>
   <arg name="min_truth_subscribers" default="0"/>  <!-- lockstep waits for this many ground-truth recorders -->
+  <arg name="lockstep_waits_for" default="[wrench_estimator, impedance_controller, allocator]"/>  <!-- lockstep
+       publishes its first sample once these nodelets of the stack have set ~wired (all their topics connected) -->
   <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample -->
 
   <param name="/use_sim_time" value="true"/>
@@ -43,6 +45,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_tof" value="$(arg publish_tof)"/>
     <param name="min_truth_subscribers" value="$(arg min_truth_subscribers)"/>
+    <rosparam param="lockstep_waits_for" subst_value="true">$(arg lockstep_waits_for)</rosparam>
     <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
   </node>
 

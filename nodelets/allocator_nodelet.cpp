@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Allocator nodelet: command/wrench (base_link) -> command/actuators + wrench_applied, same stamp.
+// Allocator nodelet: command/wrench (base_link) -> command/actuators + wrench_applied, same stamp. The
+// attitude of the odometry sample of the same stamp tells the desaturation where the weight is.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <array>
 #include <memory>
 #include <mutex>
 
+#include "diagnostics_timer.h"
+#include "input_gate.h"
 #include "omav_inspection/allocation/actuator_predictor.h"
 #include "omav_inspection/allocation/allocator.h"
+#include "omav_inspection/common/input_watchdog.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
@@ -23,9 +28,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("allocator");
     diagnostics_->add("allocation", this, &AllocatorNodelet::diagnose);
-    // Updater::update() throttles itself to ~diagnostic_period; this timer only gives it the chance.
-    diagnostics_timer_ =
-        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
@@ -36,9 +39,15 @@ class AllocatorNodelet : public nodelet::Nodelet {
     actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
     applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 100);
     achieved_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("achieved", 1);
-    wrench_sub_ =
-        nh.subscribe("command/wrench", 1, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     initialized_ = true;
+    // Queues of 10 samples (40 ms at 250 Hz): the chain never loses one of its own; a flood drops the
+    // oldest (roscpp) and the stamp gaps count them (wrench_missed). Odometry last: the plant starts the
+    // lockstep chain once every stage subscribes to it (plant_sim's min_odometry_subscribers).
+    wrench_sub_ =
+        nh.subscribe("command/wrench", 10, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 10, &AllocatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    markWired(pnh);
     NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N",
                  vehicle_.tool_pitch_rad * 180.0 / M_PI, vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
   }
@@ -51,7 +60,10 @@ class AllocatorNodelet : public nodelet::Nodelet {
       params.moved(key, std::string("it is allocator.") + key + " of controller_config");
     params.moved("frame_id", "commands are in base_link");
     vehicle_ = loadVehicle(params);
-    params_ = allocatorParamsFromYaml(loadYamlFile(config, "controller config"), config);
+    const YAML::Node config_yaml = loadYamlFile(config, "controller config");
+    params_ = allocatorParamsFromYaml(config_yaml, config);
+    watchdog_ =
+        std::make_unique<InputWatchdog>("wrench", inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config));
     allocator_ = std::make_unique<Allocator>(vehicle_, params_);
     predictor_ = std::make_unique<ActuatorPredictor>(vehicle_);
     forward_ = std::make_unique<ForwardModel>(vehicle_);
@@ -64,48 +76,54 @@ class AllocatorNodelet : public nodelet::Nodelet {
     idle.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
     predictor_->reset(idle);
     last_stamp_ = ros::Time(0);
-    last_actuators_.reset();
-    last_applied_.reset();
+    attitudes_.fill(Attitude{});
+  }
+
+  // The attitude only, for the desaturation's weight direction: world z in base_link, by stamp.
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+    if (!initialized_) return;
+    OdometryState odometry;
+    if (!fromMsg(*msg, &odometry)) return;  // the estimator and the controller count bad odometry
+    std::lock_guard<std::mutex> lock(mutex_);
+    attitudes_[attitude_head_] = {msg->header.stamp, odometry.q_WB.conjugate() * Vector3::UnitZ()};
+    attitude_head_ = (attitude_head_ + 1) % attitudes_.size();
+  }
+
+  // The attitude of the sample stamped `stamp`, else the newest older one (a failsafe command), else level.
+  Vector3 upFor(const ros::Time& stamp) {
+    const Attitude* best = nullptr;
+    for (const Attitude& a : attitudes_)
+      if (!a.stamp.isZero() && a.stamp <= stamp && (best == nullptr || a.stamp > best->stamp)) best = &a;
+    if (best == nullptr || best->stamp != stamp) ++attitude_unmatched_;
+    return best == nullptr ? Vector3::UnitZ() : best->up_B;
   }
 
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     if (!initialized_) return;
-    const Wrench wrench_B = toWrench(msg->wrench);
+    Wrench wrench_B;
+    const MsgCheck check = checkedFromMsg(*msg, kBodyFrame, &wrench_B);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!wrench_B.allFinite()) {
-      ++dropped_nonfinite_;
-      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a non-finite wrench (%lu so far)", dropped_nonfinite_);
+    bool new_timeline = false;
+    if (!admit(*watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "allocator: dropped a wrench command (%lu so far): non-finite, not in %s, or "
+                            "its stamp repeated, old, ahead of or behind the clock",
+                            watchdog_->refused(), kBodyFrame);
       return;
     }
-    if (msg->header.frame_id != kBodyFrame) {
-      ++dropped_frame_;
-      NODELET_WARN_THROTTLE(1.0, "allocator: dropped a wrench in frame '%s' (expected '%s')",
-                            msg->header.frame_id.c_str(), kBodyFrame);
-      return;
-    }
-    if (!last_stamp_.isZero() && msg->header.stamp == last_stamp_ && last_actuators_) {
-      // The same sample again (plant start-up repeats its first one): repeat the answer, allocate nothing.
-      applied_pub_.publish(last_applied_);
-      actuators_pub_.publish(last_actuators_);
-      return;
+    if (new_timeline) {  // the clock went back (bag loop, sim restart): start over, never integrate negative dt
+      ++time_resets_;
+      resetState();
     }
     double dt = params_.nominal_dt_s;
-    if (!last_stamp_.isZero()) {
-      dt = (msg->header.stamp - last_stamp_).toSec();
-      if (dt < 0.0) {  // time went backwards (bag loop, sim restart): start over, never integrate negative dt
-        ++time_resets_;
-        resetState();
-        dt = params_.nominal_dt_s;
-      } else if (dt > params_.max_dt_s) {
-        dt = params_.max_dt_s;
-      }
-    }
+    if (!last_stamp_.isZero()) dt = std::min((msg->header.stamp - last_stamp_).toSec(), params_.max_dt_s);
     last_stamp_ = msg->header.stamp;
 
-    const AllocationResult result = allocator_->allocate(wrench_B, dt);
+    const AllocationResult result = allocator_->allocate(wrench_B, dt, upFor(msg->header.stamp));
     const ActuatorState& predicted = predictor_->step(result.command, dt);
     if (result.saturated()) ++saturated_;
     if (result.request_limited) ++limited_;
+    last_weight_scale_ = result.weight_scale;
     last_force_scale_ = result.force_scale;
     last_torque_scale_ = result.torque_scale;
 
@@ -120,8 +138,6 @@ class AllocatorNodelet : public nodelet::Nodelet {
     // overtake the wrench_applied the estimator integrates with.
     applied_pub_.publish(applied);
     actuators_pub_.publish(actuators);
-    last_applied_ = applied;
-    last_actuators_ = actuators;
 
     if (achieved_pub_.getNumSubscribers() > 0) {
       auto achieved = boost::make_shared<geometry_msgs::WrenchStamped>();
@@ -139,21 +155,24 @@ class AllocatorNodelet : public nodelet::Nodelet {
         stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
       else
         stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
-    else if (dropped_nonfinite_ + dropped_frame_ > 0)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad wrench commands");
+    else if (watchdog_->refused() > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "dropped wrench commands: non-finite, mis-framed, or stamps repeated, old or off the clock");
     else if (limited_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                    "absurd wrench requests scaled back to the actuators' envelope");
-    else if (last_force_scale_ < 1.0 || last_torque_scale_ < 1.0)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "saturated: wrench desaturated");
+    else if (last_weight_scale_ < 1.0 || last_force_scale_ < 1.0 || last_torque_scale_ < 1.0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "saturated: wrench desaturated (weight, torque, rest)");
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+    if (!initialized_) return;
     stat.add("allocated", allocated_);
-    stat.add("dropped_nonfinite", dropped_nonfinite_);
-    stat.add("dropped_frame", dropped_frame_);
+    reportInput(*watchdog_, stat);
+    stat.add("attitude_unmatched", attitude_unmatched_);
     stat.add("saturated", saturated_);
     stat.add("request_limited", limited_);
     stat.add("time_resets", time_resets_);
+    stat.add("last_weight_scale", last_weight_scale_);
     stat.add("last_force_scale", last_force_scale_);
     stat.add("last_torque_scale", last_torque_scale_);
   }
@@ -166,16 +185,20 @@ class AllocatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<ForwardModel> forward_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Subscriber wrench_sub_;
+  ros::Subscriber wrench_sub_, odometry_sub_;
   ros::Publisher actuators_pub_, applied_pub_, achieved_pub_;
   Allocator::Params params_;
+  std::unique_ptr<InputWatchdog> watchdog_;  // command/wrench
   ros::Time last_stamp_;
-  Actuators::ConstPtr last_actuators_;
-  geometry_msgs::WrenchStamped::ConstPtr last_applied_;
+  struct Attitude {
+    ros::Time stamp;
+    Vector3 up_B = Vector3::UnitZ();  // world z in base_link
+  };
+  std::array<Attitude, 16> attitudes_{};
+  std::size_t attitude_head_ = 0;
   std::mutex mutex_;
-  unsigned long allocated_ = 0, dropped_nonfinite_ = 0, dropped_frame_ = 0, saturated_ = 0, limited_ = 0,
-                time_resets_ = 0;
-  double last_force_scale_ = 1.0, last_torque_scale_ = 1.0;
+  unsigned long allocated_ = 0, saturated_ = 0, limited_ = 0, time_resets_ = 0, attitude_unmatched_ = 0;
+  double last_weight_scale_ = 1.0, last_force_scale_ = 1.0, last_torque_scale_ = 1.0;
 };
 
 }  // namespace omav_inspection

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Selective impedance controller nodelet: odometry k + wrench_estimate k + reference -> command/wrench k.
-// Failsafe: without fresh odometry + estimate it commands a slow level descent (see onWatchdog).
+// Every input passes the envelope and its InputWatchdog first. Failsafe: without fresh odometry + estimate
+// it commands a slow level descent (see onWatchdog); a stale trajectory is held still.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -11,12 +12,16 @@
 #include <array>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <vector>
 
+#include "diagnostics_timer.h"
+#include "input_gate.h"
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
 #include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/failsafe.h"
+#include "omav_inspection/common/input_watchdog.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
@@ -28,14 +33,18 @@ namespace omav_inspection {
 
 class ImpedanceControllerNodelet : public nodelet::Nodelet {
  private:
+  struct Sample {
+    ros::Time stamp;
+    ControlState state;
+  };
+
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("impedance_controller");
     diagnostics_->add("impedance_controller", this, &ImpedanceControllerNodelet::diagnose);
-    diagnostics_timer_ =
-        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
@@ -44,18 +53,21 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
-    odometry_sub_ =
-        nh.subscribe("odometry", 8, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
-    estimate_sub_ = nh.subscribe("wrench_estimate", 4, &ImpedanceControllerNodelet::onEstimate, this,
-                                 ros::TransportHints().tcpNoDelay());
-    pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
-    trajectory_sub_ = nh.subscribe("command/trajectory", 1, &ImpedanceControllerNodelet::onTrajectory, this);
     preset_srv_ = pnh.advertiseService("set_preset", &ImpedanceControllerNodelet::onSetPreset, this);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ImpedanceControllerConfig>>(reconfigure_mutex_, pnh);
     reconfigure_->updateConfig(toConfig());
     reconfigure_->setCallback([this](ImpedanceControllerConfig& c, uint32_t) { onReconfigure(c); });
     watchdog_ = nh.createTimer(ros::Duration(0.01), &ImpedanceControllerNodelet::onWatchdog, this);
     initialized_ = true;
+    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps);
+    // odometry last: the plant starts the lockstep chain once every stage subscribes to it.
+    pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
+    trajectory_sub_ = nh.subscribe("command/trajectory", 10, &ImpedanceControllerNodelet::onTrajectory, this);
+    estimate_sub_ = nh.subscribe("wrench_estimate", 10, &ImpedanceControllerNodelet::onEstimate, this,
+                                 ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 10, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    markWired(pnh);
     NODELET_INFO("impedance_controller: preset '%s' (%s frame)", controller_->preset().name.c_str(),
                  frameName(controller_->preset().frame));
   }
@@ -82,6 +94,11 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     policy_ = std::make_unique<FailsafePolicy>(failsafeParamsFromYaml(config_yaml, config));
     const Envelope envelope = envelopeFromYaml(config_yaml, config);
+    const InputWatchdogParams samples = inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config);
+    odometry_watchdog_ = std::make_unique<InputWatchdog>("odometry", samples);
+    estimate_watchdog_ = std::make_unique<InputWatchdog>("estimate", samples);
+    reference_watchdog_ = std::make_unique<InputWatchdog>(
+        "reference", inputWatchdogParamsFromYaml(config_yaml, InputKind::kReference, config));
     presets_ = loadImpedancePresets(presets);
     controller_ =
         std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
@@ -97,32 +114,38 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     have_reference_ = true;
   }
 
-  static bool parseOdometry(const nav_msgs::Odometry& m, ControlState* s) {
-    OdometryState o;
-    if (!fromMsg(m, &o)) return false;
-    s->p_W = o.p_W;
-    s->q_WB = o.q_WB;
-    s->v_B = o.v_B.head<3>();
-    s->omega_B = o.v_B.tail<3>();
-    return true;
-  }
-
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
     if (!initialized_) return;
-    ControlState s;
+    OdometryState o;
+    MsgCheck check = checkedFromMsg(*msg, &o);
+    const Envelope& envelope = controller_->envelope();
+    if (check == MsgCheck::kOk && !(envelope.position(o.p_W) && envelope.twist(o.v_B.head<3>(), o.v_B.tail<3>())))
+      check = MsgCheck::kInvalid;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!parseOdometry(*msg, &s)) {
-      ++dropped_odometry_;
-      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed odometry message");
+    bool new_timeline = false;
+    if (!admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "impedance_controller: dropped an odometry sample (%lu so far): outside the "
+                            "envelope, not world -> base_link, or its stamp repeated, old, ahead of or behind "
+                            "the clock",
+                            odometry_watchdog_->refused());
       return;
     }
-    if (msg->header.stamp < last_odometry_stamp_) {  // time went backwards (a bag loop): start over
+    if (new_timeline) {  // the clock went back (a bag loop): start over
       controller_->reset();
       policy_->reset();
+      estimate_watchdog_->reset();
+      odometry_.fill(Sample{});
+      pending_estimate_.reset();
+      ++time_resets_;
     }
+    ControlState s;
+    s.p_W = o.p_W;
+    s.q_WB = o.q_WB;
+    s.v_B = o.v_B.head<3>();
+    s.omega_B = o.v_B.tail<3>();
     odometry_[odometry_head_] = {msg->header.stamp, s};
     odometry_head_ = (odometry_head_ + 1) % odometry_.size();
-    last_odometry_stamp_ = msg->header.stamp;
     last_state_ = s;
     if (!have_reference_) {  // no reference yet: hold where we are, level, at the current yaw
       const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
@@ -133,40 +156,76 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       NODELET_INFO("impedance_controller: no reference yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(),
                    s.p_W.z());
     }
+    if (pending_estimate_ && pending_estimate_->stamp == msg->header.stamp) {
+      // Its estimate came first (the manager's threads deliver the shared odometry message to the estimator
+      // and to this nodelet in either order): answer it now.
+      const Pending pending = *pending_estimate_;
+      pending_estimate_.reset();
+      answer(odometry_[(odometry_head_ + odometry_.size() - 1) % odometry_.size()], pending.tau_hat_B);
+    } else if (estimate_watchdog_->stale(ros::Time::now().toSec()) && policy_->failsafeFor(msg->header.stamp.toSec())) {
+      publishFailsafe(msg->header.stamp);  // engaged and no estimate will come for it: answer with the failsafe
+    }
   }
 
   void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     if (!initialized_) return;
-    const Wrench tau_hat_B = toWrench(msg->wrench);
+    Wrench tau_hat_B;
+    MsgCheck check = checkedFromMsg(*msg, kBodyFrame, &tau_hat_B);
+    if (check == MsgCheck::kOk && !controller_->envelope().wrench(tau_hat_B)) check = MsgCheck::kInvalid;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!tau_hat_B.allFinite() || msg->header.frame_id != kBodyFrame) {
-      ++dropped_estimate_;
-      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed wrench estimate");
+    bool new_timeline = false;
+    if (!admit(*estimate_watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "impedance_controller: dropped a wrench estimate (%lu so far): outside the "
+                            "envelope, not in %s, or its stamp repeated, old, ahead of or behind the clock",
+                            estimate_watchdog_->refused(), kBodyFrame);
       return;
     }
     const Sample* sample = nullptr;
     for (const Sample& o : odometry_)
-      if (o.stamp == msg->header.stamp) sample = &o;
-    if (sample == nullptr || !have_reference_) {
-      ++unmatched_estimate_;  // an estimate without its odometry sample: nothing to control with
+      if (!o.stamp.isZero() && o.stamp == msg->header.stamp) sample = &o;
+    if (sample == nullptr) {
+      if (pending_estimate_) ++unmatched_estimate_;  // replaced: its odometry never came
+      pending_estimate_ = Pending{msg->header.stamp, tau_hat_B};
       return;
     }
+    answer(*sample, tau_hat_B);
+  }
+
+  // One matched sample: the impedance law, then what FailsafePolicy allows (normal, failsafe or nothing).
+  void answer(const Sample& sample, const Wrench& tau_hat_B) {
     Wrench wrench_B;
-    if (!controller_->compute(sample->state, reference_, tau_hat_B, wrench_B)) {
-      ++refused_implausible_;  // odometry, reference or estimate outside the envelope: no command from it
+    if (!controller_->compute(sample.state, reference_, tau_hat_B, wrench_B)) {
+      ++refused_implausible_;  // the controller's own check (inputs are checked above): no command from it
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: state, reference or estimate outside the envelope (%lu)",
                             refused_implausible_);
       return;
     }
-    const bool was_engaged = policy_->engaged();
-    if (!policy_->sample(msg->header.stamp.toSec())) {
-      ++held_back_;  // older than the last command, or the failsafe still waits for fresh samples
-      return;
+    switch (policy_->sample(sample.stamp.toSec())) {
+      case FailsafePolicy::Answer::kNone:
+        ++held_back_;  // not newer than the last command
+        return;
+      case FailsafePolicy::Answer::kFailsafe:
+        publishFailsafe(sample.stamp);  // engaged: counting fresh samples toward recovery
+        return;
+      case FailsafePolicy::Answer::kNormal:
+        if (policy_->engagements() > 0 && released_engagements_ != policy_->engagements()) {
+          released_engagements_ = policy_->engagements();
+          NODELET_WARN("impedance_controller: %d fresh samples in a row: failsafe released",
+                       policy_->params().recovery_samples);
+        }
+        publish(wrench_B, sample.stamp);
+        return;
     }
-    if (was_engaged)
-      NODELET_WARN("impedance_controller: %d fresh samples in a row: failsafe released",
-                   policy_->params().recovery_samples);
-    publish(wrench_B, msg->header.stamp);
+  }
+
+  // thrust_fraction m g along the last known world z, no torque.
+  void publishFailsafe(const ros::Time& stamp) {
+    ++failsafe_commands_;
+    Wrench w = Wrench::Zero();
+    w.head<3>() = policy_->params().thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
+                  (last_state_.q_WB.conjugate() * Vector3::UnitZ());
+    publish(w, stamp);
   }
 
   void publish(const Wrench& wrench_B, const ros::Time& stamp) {
@@ -177,54 +236,93 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     wrench_pub_.publish(out);
   }
 
-  // Stale state estimate (or a dead estimator: no sample is matched): a controller without state cannot hold a
-  // pose. While FailsafePolicy is engaged, only the failsafe command goes out — thrust failsafe.thrust_fraction
-  // m g along the last known world z, no torque, stamped never before the last command — and diagnostics
-  // report ERROR, published at once on engaging and latched for at least one report.
+  // Stale state estimate (odometry or estimate not fresh for failsafe.odometry_timeout_s: stopped, frozen or
+  // lagging stamps, a dead estimator): a controller without state cannot hold a pose. While FailsafePolicy is
+  // engaged, only the failsafe command goes out — thrust failsafe.thrust_fraction m g along the last known
+  // world z, no torque, stamped after the last command — and diagnostics report ERROR, published at once on
+  // engaging and latched for at least one report. A stale trajectory is held: its last pose, no feed-forward.
   void onWatchdog(const ros::TimerEvent&) {
-    bool engaged_now = false;
+    bool changed = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!initialized_) return;
+      const double now_s = ros::Time::now().toSec();
+      if (reference_from_trajectory_ && !reference_held_ && reference_watchdog_->stale(now_s)) {
+        reference_.v_W.setZero();
+        reference_.omega_W.setZero();
+        reference_.a_W.setZero();
+        reference_.alpha_W.setZero();
+        reference_held_ = true;
+        ++reference_timeouts_;
+        changed = true;
+        NODELET_WARN("impedance_controller: no trajectory point for %.2f s: holding its last pose",
+                     reference_watchdog_->params().timeout_s);
+      }
       const bool was_engaged = policy_->engaged();
+      const bool odometry_stale = odometry_watchdog_->stale(now_s);
+      const bool stale = odometry_stale || estimate_watchdog_->stale(now_s);
       double stamp_s = 0.0;
-      if (!policy_->tick(ros::Time::now().toSec(), &stamp_s)) return;
-      engaged_now = !was_engaged;
-      if (engaged_now)
-        NODELET_ERROR("impedance_controller: no fresh sample for > %.2f s: failsafe descent",
-                      policy_->params().odometry_timeout_s);
-      ++failsafe_commands_;
-      Wrench w = Wrench::Zero();
-      w.head<3>() = policy_->params().thrust_fraction * vehicle_.mass_kg * vehicle_.gravity_m_s2 *
-                    (last_state_.q_WB.conjugate() * Vector3::UnitZ());
-      publish(w, ros::Time(stamp_s));
+      const bool send = policy_->tick(now_s, stale, odometry_stale, &stamp_s);
+      if (policy_->engaged() && !was_engaged) {
+        changed = true;
+        NODELET_ERROR("impedance_controller: no fresh %s for > %.2f s: failsafe descent",
+                      odometry_stale ? "odometry" : "wrench estimate", odometry_watchdog_->params().timeout_s);
+      }
+      if (send) publishFailsafe(ros::Time(stamp_s));
     }
-    if (engaged_now) diagnostics_->force_update();  // outside mutex_: diagnose() takes it
+    if (changed) diagnostics_->force_update();  // outside mutex_: diagnose() takes it
   }
 
-  void setReference(bool frame_ok, bool converted, const ControlReference& r) {
+  // command/pose: a set point, held until replaced (its stamp is not checked: a latched pose is valid).
+  // command/trajectory: its point must be fresh (InputWatchdog) and goes stale after reference_timeout_s.
+  void setReference(MsgCheck check, const ControlReference& r, const ros::Time* trajectory_stamp) {
+    const Envelope& envelope = controller_->envelope();
+    if (check == MsgCheck::kOk &&
+        !(envelope.position(r.p_W) && envelope.twist(r.v_W, r.omega_W) && envelope.acceleration(r.a_W, r.alpha_W)))
+      check = MsgCheck::kInvalid;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!frame_ok || !converted) {
-      ++dropped_reference_;
-      NODELET_WARN_THROTTLE(1.0, "impedance_controller: dropped a non-finite or mis-framed reference (need world)");
+    bool new_timeline = false;
+    bool admitted = false;
+    if (trajectory_stamp != nullptr)
+      admitted = admit(*reference_watchdog_, check, *trajectory_stamp, &new_timeline);
+    else if (check == MsgCheck::kFrame)
+      reference_watchdog_->countFrame();
+    else if (check == MsgCheck::kInvalid)
+      reference_watchdog_->countInvalid();
+    else
+      admitted = true;
+    if (!admitted) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "impedance_controller: dropped a reference (%lu so far): outside the envelope, "
+                            "not in %s, or a trajectory stamp repeated, old or off the clock; the previous one "
+                            "is kept",
+                            reference_watchdog_->refused(), kWorldFrame);
       return;
     }
     reference_ = r;
     have_reference_ = true;
+    reference_from_trajectory_ = trajectory_stamp != nullptr;
+    reference_held_ = false;
   }
 
   void onPose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
     if (!initialized_) return;
     ControlReference r;
     const bool converted = fromMsg(msg->pose, &r);
-    setReference(msg->header.frame_id == kWorldFrame, converted, r);
+    setReference(msg->header.frame_id != kWorldFrame ? MsgCheck::kFrame
+                 : converted                         ? MsgCheck::kOk
+                                                     : MsgCheck::kInvalid,
+                 r, nullptr);
   }
 
   void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     if (!initialized_) return;
     ControlReference r;
     const bool converted = !msg->points.empty() && fromMsg(msg->points.front(), &r);
-    setReference(msg->header.frame_id == kWorldFrame, converted, r);
+    setReference(msg->header.frame_id != kWorldFrame ? MsgCheck::kFrame
+                 : converted                         ? MsgCheck::kOk
+                                                     : MsgCheck::kInvalid,
+                 r, &msg->header.stamp);
   }
 
   bool onSetPreset(SetPreset::Request& req, SetPreset::Response& res) {
@@ -296,30 +394,33 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     // ERROR while engaged, and once after an episode shorter than the diagnostics period (latched).
+    const unsigned long refused =
+        odometry_watchdog_->refused() + estimate_watchdog_->refused() + reference_watchdog_->refused();
     if (policy_->engaged() || policy_->engagements() != reported_engagements_)
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, policy_->engaged()
                                                                  ? "no fresh odometry + estimate: failsafe descent"
                                                                  : "failsafe descent since the last report (released)");
-    else if (dropped_odometry_ + dropped_estimate_ + dropped_reference_ + refused_implausible_ > 0)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad input");
+    else if (reference_held_)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "trajectory stale: holding its last pose");
+    else if (refused + refused_implausible_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "dropped inputs: bad content, frame or stamp (see the counters)");
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
     stat.add("preset", controller_->preset().name);
-    stat.add("dropped_odometry", dropped_odometry_);
-    stat.add("dropped_estimate", dropped_estimate_);
+    reportInput(*odometry_watchdog_, stat);
+    reportInput(*estimate_watchdog_, stat);
+    reportInput(*reference_watchdog_, stat);
     stat.add("unmatched_estimate", unmatched_estimate_);
-    stat.add("dropped_reference", dropped_reference_);
     stat.add("refused_implausible", refused_implausible_);
+    stat.add("reference_timeouts", reference_timeouts_);
     stat.add("failsafe_commands", failsafe_commands_);
     stat.add("failsafe_engagements", policy_->engagements());
     stat.add("held_back", held_back_);
+    stat.add("time_resets", time_resets_);
     reported_engagements_ = policy_->engagements();
   }
 
-  struct Sample {
-    ros::Time stamp;
-    ControlState state;
-  };
   bool initialized_ = false;
   bool refused_ = false;  // parameters refused at load: inert
   VehicleModel vehicle_;
@@ -337,12 +438,20 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   ControlState last_state_;
   ControlReference reference_;
   bool have_reference_ = false;
+  bool reference_from_trajectory_ = false;  // the reference is a trajectory point (it can go stale)
+  bool reference_held_ = false;             // ... and went stale: held still
+  std::unique_ptr<InputWatchdog> odometry_watchdog_, estimate_watchdog_, reference_watchdog_;
+  struct Pending {
+    ros::Time stamp;
+    Wrench tau_hat_B;
+  };
+  std::optional<Pending> pending_estimate_;  // an estimate that arrived before its odometry sample
+  unsigned long released_engagements_ = 0;
   std::unique_ptr<FailsafePolicy> policy_;
   unsigned long reported_engagements_ = 0;  // engagements at the last diagnostics report
-  ros::Time last_odometry_stamp_;
   std::mutex mutex_;
-  unsigned long dropped_odometry_ = 0, dropped_estimate_ = 0, unmatched_estimate_ = 0, dropped_reference_ = 0,
-                refused_implausible_ = 0, failsafe_commands_ = 0, held_back_ = 0;
+  unsigned long unmatched_estimate_ = 0, refused_implausible_ = 0, failsafe_commands_ = 0, held_back_ = 0,
+                reference_timeouts_ = 0, time_resets_ = 0;
 };
 
 }  // namespace omav_inspection

@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,6 +16,11 @@
 #include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
+
+// Sets ~wired = true: this nodelet has advertised and subscribed everything (its odometry subscription
+// last). The lockstep plant waits for the stages it is told to (plant_sim's ~lockstep_waits_for), because
+// roscpp counts all subscribers of one process as a single connection.
+inline void markWired(ros::NodeHandle& pnh) { pnh.setParam("wired", true); }
 
 class ParamLoader {
  public:

@@ -39,6 +39,7 @@ class PlantPublishers {
   }
 
   int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
+  int odometrySubscribers() const { return static_cast<int>(odometry_pub_.getNumSubscribers()); }
 
   void publishTof(const TofRaycaster& tof, const ros::Time& stamp) {
     if (tof_pub_.getNumSubscribers() == 0) return;

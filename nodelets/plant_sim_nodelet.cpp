@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "omav_inspection/ApplyDisturbance.h"
@@ -62,7 +63,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~plant_config, ~scene and ~scenes_dir, ~experiment and
   // ~experiments_dir (optional: scene, estimation, model errors and the pinned pulls), ~mode, ~estimation,
-  // ~seed, ~lockstep_timeout_s, ~publish_tof, ~min_truth_subscribers (defaults in sim.launch).
+  // ~seed, ~lockstep_timeout_s, ~publish_tof, ~min_truth_subscribers, ~min_odometry_subscribers,
+  // ~lockstep_waits_for (defaults in sim.launch).
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string plant_config = params.required<std::string>("plant_config", "path to plant.yaml");
@@ -74,7 +76,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
     std::string estimation = params.optional<std::string>("estimation", "");
     lockstep_timeout_s_ = params.optional("lockstep_timeout_s", 5.0);
     publish_tof_ = params.optional("publish_tof", true);
-    min_truth_subscribers_ = params.optional("min_truth_subscribers", 0);  // experiments: wait for the recorder
+    min_truth_subscribers_ = params.optional("min_truth_subscribers", 0);        // experiments: wait for the recorder
+    min_odometry_subscribers_ = params.optional("min_odometry_subscribers", 0);  // lockstep: other processes
+    lockstep_waits_for_ = params.optional("lockstep_waits_for", std::vector<std::string>{});  // nodelets
     const bool seed_given = params.has("seed");
     const int seed = params.optional("seed", 0);
     if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
@@ -160,19 +164,70 @@ class PlantSimNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  // Lockstep start-up, the one place the chain's start is handled: the first sample goes out only once the
+  // stack is wired — every nodelet named in ~lockstep_waits_for has set its ~wired parameter (after
+  // subscribing to odometry, last of its topics), odometry has ~min_odometry_subscribers connections (other
+  // processes: roscpp counts all subscribers of one process as one) — and the recorders listen. Every sample
+  // is then published exactly once: the stack drops a repeated stamp.
+  bool chainWired(std::string* waiting) {
+    ros::NodeHandle nh = getNodeHandle();
+    for (const std::string& name : lockstep_waits_for_) {
+      bool wired = false;
+      if (!nh.getParam(name + "/wired", wired) || !wired) {
+        *waiting = name;
+        return false;
+      }
+    }
+    if (publishers_->odometrySubscribers() < min_odometry_subscribers_) {
+      *waiting = "odometry subscribers";
+      return false;
+    }
+    if (publishers_->truthSubscribers() < min_truth_subscribers_) {
+      *waiting = "ground-truth subscribers";
+      return false;
+    }
+    return true;
+  }
+
+  // The nodelets of this process check stamps against ros::Time::now(), which follows /clock through the
+  // manager's main thread: on a loaded machine it can lag the samples by many periods. The process has one
+  // clock, so the plant publishes a sample only once that clock shows its time (1 s wall at most).
+  void waitForClock(const ros::Time& stamp) {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(1.0);
+    while (running_ && ros::Time::now() < stamp && ros::WallTime::now() < until) ros::WallDuration(2e-5).sleep();
+    if (ros::Time::now() < stamp) ++clock_lags_;
+  }
+
+  bool waitForListeners() {
+    const ros::WallTime start = ros::WallTime::now();
+    ros::WallTime next_report = start + ros::WallDuration(5.0);
+    std::string waiting;
+    while (running_ && ros::ok()) {
+      if (chainWired(&waiting)) return true;
+      if (ros::WallTime::now() > next_report) {
+        NODELET_WARN("plant_sim: lockstep waits for %s (%.0f s)", waiting.c_str(),
+                     (ros::WallTime::now() - start).toSec());
+        next_report += ros::WallDuration(5.0);
+      }
+      ros::WallDuration(0.005).sleep();
+    }
+    return false;
+  }
+
   // One odometry sample: publish everything for time t, then get the command for it, then step.
   void run() {
     const double sample_s = 1.0 / sim_->params().odometry_rate_hz;
     sim_->step(sample_s);  // first sample at t = one period: ROS treats time 0 as "unset"
+    if (lockstep_ && !waitForListeners()) return;
     const ros::WallTime wall_start = ros::WallTime::now();
     const double t_start = sim_->time();
     double next_tof_s = 0.0;
-    bool first = true;
     while (running_ && ros::ok()) {
       const ros::Time stamp(sim_->time());
       rosgraph_msgs::Clock clock;
       clock.clock = stamp;
       clock_pub_.publish(clock);
+      waitForClock(stamp);
       addRequestedDisturbances();
       publishers_->publishState(*sim_, stamp);
       if (publish_tof_ && sim_->time() >= next_tof_s) {
@@ -184,42 +239,33 @@ class PlantSimNodelet : public nodelet::Nodelet {
         next_tof_s = sim_->time() + 1.0 / sim_->params().tof.rate_hz;
       }
       if (lockstep_) {
-        if (!waitForCommand(stamp, first)) continue;  // startup: keep re-publishing the first sample
-        if (first && publishers_->truthSubscribers() < min_truth_subscribers_) {
-          ros::WallDuration(0.01).sleep();  // a recorder is still loading: do not start without it
-          continue;
-        }
+        waitForCommand(stamp);
       } else {
         std::lock_guard<std::mutex> lock(mutex_);
         if (have_pending_) sim_->setCommand(pending_);
         have_pending_ = false;
         ros::WallTime::sleepUntil(wall_start + ros::WallDuration(sim_->time() - t_start));
       }
-      first = false;
       sim_->step(sample_s);
       sim_time_s_ = sim_->time();
       ++samples_;
     }
   }
 
-  // Lockstep: the actuators stamped `stamp`. At startup the stack may not be up yet: wait (re-publishing)
-  // without counting misses; afterwards a timeout is a missed step and the previous command stays.
-  bool waitForCommand(const ros::Time& stamp, bool startup) {
+  // Lockstep: the actuators stamped `stamp`. A timeout is a missed step: the previous command stays.
+  void waitForCommand(const ros::Time& stamp) {
     std::unique_lock<std::mutex> lock(mutex_);
-    const double timeout_s = startup ? 0.5 : lockstep_timeout_s_;
-    const bool got = cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+    const bool got = cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
                                   [&] { return !running_ || (have_pending_ && pending_stamp_ == stamp); });
-    if (!running_) return false;
+    if (!running_) return;
     if (got) {
       sim_->setCommand(pending_);
       have_pending_ = false;
-      return true;
+      return;
     }
-    if (startup) return false;
     ++missed_steps_;
     NODELET_ERROR_THROTTLE(1.0, "plant_sim: lockstep: no actuators for t = %.3f s within %.1f s (%lu missed)",
                            stamp.toSec(), lockstep_timeout_s_, missed_steps_.load());
-    return true;
   }
 
   void addRequestedDisturbances() {
@@ -246,6 +292,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("dropped_actuators", dropped_actuators_.load());
     stat.add("samples", samples_.load());
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
+    stat.add("clock_lags", clock_lags_);
   }
 
   std::atomic<bool> refused_{false};  // parameters refused at load: inert
@@ -262,6 +309,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
   int min_truth_subscribers_ = 0;
+  int min_odometry_subscribers_ = 0;
+  std::vector<std::string> lockstep_waits_for_;
+  unsigned long clock_lags_ = 0;  // samples published before the process clock showed their time
   std::vector<Disturbance> scripted_, requested_;
   std::thread thread_;
   std::atomic<bool> running_{false};

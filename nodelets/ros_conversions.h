@@ -49,19 +49,31 @@ struct OdometryState {
   Twist v_B = Twist::Zero();
 };
 
-// False unless the pose and twist are finite, the child frame is base_link and the quaternion is not
-// degenerate (it is normalised here). The world frame is not checked: a VI estimator names its own.
-inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
+// What an input check found: a message is acted on only if kOk.
+enum class MsgCheck { kOk, kFrame, kInvalid };
+
+// kFrame unless the pose is world -> base_link (header.frame_id world, child_frame_id base_link); kInvalid
+// unless the pose and twist are finite and the quaternion is not degenerate (it is normalised here).
+inline MsgCheck checkedFromMsg(const nav_msgs::Odometry& m, OdometryState* s) {
+  if (m.header.frame_id != kWorldFrame || m.child_frame_id != kBodyFrame) return MsgCheck::kFrame;
   const auto& p = m.pose.pose;
   const auto& t = m.twist.twist;
   s->p_W = Vector3(p.position.x, p.position.y, p.position.z);
   s->q_WB = Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   s->v_B << t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z;
   const double qn = s->q_WB.norm();
-  if (m.child_frame_id != kBodyFrame || !s->p_W.allFinite() || !s->v_B.allFinite() || !std::isfinite(qn) || qn < 0.5)
-    return false;
+  if (!s->p_W.allFinite() || !s->v_B.allFinite() || !std::isfinite(qn) || qn < 0.5) return MsgCheck::kInvalid;
   s->q_WB.normalize();
-  return true;
+  return MsgCheck::kOk;
+}
+
+inline bool fromMsg(const nav_msgs::Odometry& m, OdometryState* s) { return checkedFromMsg(m, s) == MsgCheck::kOk; }
+
+// kFrame unless the wrench is in `frame`; kInvalid unless finite.
+inline MsgCheck checkedFromMsg(const geometry_msgs::WrenchStamped& m, const char* frame, Wrench* w) {
+  if (m.header.frame_id != frame) return MsgCheck::kFrame;
+  *w = toWrench(m.wrench);
+  return w->allFinite() ? MsgCheck::kOk : MsgCheck::kInvalid;
 }
 
 // The inverse: world pose of base_link and its body-frame twist as nav_msgs/Odometry (world -> base_link).

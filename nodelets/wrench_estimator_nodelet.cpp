@@ -10,7 +10,10 @@
 #include <mutex>
 #include <optional>
 
+#include "diagnostics_timer.h"
+#include "input_gate.h"
 #include "omav_inspection/common/envelope.h"
+#include "omav_inspection/common/input_watchdog.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/estimation/wrench_estimator.h"
 #include "param_loader.h"
@@ -26,8 +29,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("wrench_estimator");
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
-    diagnostics_timer_ =
-        nh.createTimer(ros::Duration(0.05), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section).
       ParamLoader params(pnh);
@@ -36,29 +38,40 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       const YAML::Node config_yaml = loadYamlFile(config, "controller config");
       estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(config_yaml, config));
       estimator_->setEnvelope(envelopeFromYaml(config_yaml, config));
+      const InputWatchdogParams inputs = inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config);
+      odometry_watchdog_ = std::make_unique<InputWatchdog>("odometry", inputs);
+      applied_watchdog_ = std::make_unique<InputWatchdog>("applied", inputs);
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
       refused_ = true;
       return;
     }
     estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
-    applied_sub_ =
-        nh.subscribe("wrench_applied", 4, &WrenchEstimatorNodelet::onApplied, this, ros::TransportHints().tcpNoDelay());
-    odometry_sub_ =
-        nh.subscribe("odometry", 4, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
     reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
     initialized_ = true;
+    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps);
+    // odometry last: the plant starts the lockstep chain once every stage subscribes to it.
+    applied_sub_ = nh.subscribe("wrench_applied", 10, &WrenchEstimatorNodelet::onApplied, this,
+                                ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 10, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    markWired(pnh);
   }
 
   void onApplied(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     if (!initialized_) return;
-    const Wrench w = toWrench(msg->wrench);
+    Wrench w;
+    const MsgCheck check = checkedFromMsg(*msg, kBodyFrame, &w);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!w.allFinite() || msg->header.frame_id != kBodyFrame) {
-      ++dropped_applied_;
-      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed wrench_applied");
+    bool new_timeline = false;
+    if (!admit(*applied_watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "wrench_estimator: dropped a wrench_applied (%lu so far): non-finite, not in %s, "
+                            "or its stamp repeated, old, ahead of or behind the clock",
+                            applied_watchdog_->refused(), kBodyFrame);
       return;
     }
+    if (new_timeline) applied_.fill(Applied{});
     applied_[applied_head_] = {msg->header.stamp, w};
     applied_head_ = (applied_head_ + 1) % applied_.size();
     if (held_ && msg->header.stamp == last_stamp_) {  // the wrench the held sample was waiting for
@@ -81,18 +94,21 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
     if (!initialized_) return;
     OdometryState odometry;
-    const bool valid = fromMsg(*msg, &odometry);
+    const MsgCheck check = checkedFromMsg(*msg, &odometry);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!valid) {
-      ++dropped_odometry_;
-      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: dropped a non-finite or mis-framed odometry message");
+    bool new_timeline = false;
+    if (!admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "wrench_estimator: dropped an odometry sample (%lu so far): non-finite, not "
+                            "world -> base_link, or its stamp repeated, old, ahead of or behind the clock",
+                            odometry_watchdog_->refused());
       return;
     }
-    if (msg->header.stamp == last_stamp_ && estimator_->initialized()) {
-      // A re-published sample (the plant repeats its first one until the chain answers): answer it again,
-      // unchanged, so a consumer that missed the first answer still gets it.
-      publishEstimate(msg->header.stamp);
-      return;
+    if (new_timeline) {  // the clock went back (bag loop, sim restart): start over
+      estimator_->reset();
+      held_.reset();
+      last_stamp_ = ros::Time(0);
+      ++time_resets_;
     }
     if (held_) {  // a newer sample came first: the held one's wrench_applied never will
       const Held held = *held_;
@@ -113,23 +129,21 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
 
   // One sample through the observer, with the wrench_applied of the previous one (or a restart without it).
   void process(const ros::Time& stamp, const OdometryState& odometry) {
-    if (stamp < last_stamp_) {  // bag loop / sim restart: start over
-      estimator_->reset();
-      ++time_resets_;
-    }
     Wrench applied = Wrench::Zero();
     if (!appliedFor(last_stamp_, &applied) && estimator_->initialized()) {
       // No actuator prediction for the last interval (allocator silent): restart rather than integrate a guess.
       ++missing_applied_;
       estimator_->reset();
     }
-    last_stamp_ = stamp;
     if (!estimator_->update(stamp.toSec(), odometry.q_WB, odometry.v_B, applied)) {
-      ++dropped_odometry_;  // a twist or applied wrench outside the envelope (or a repeated stamp)
-      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: refused a sample outside the envelope (%lu dropped)",
-                            dropped_odometry_);
+      // A twist outside the physical envelope: skipped like a lost sample (the controller refuses it too, so
+      // the next sample integrates from the last good one with its wrench_applied).
+      odometry_watchdog_->countInvalid();
+      NODELET_WARN_THROTTLE(1.0, "wrench_estimator: refused a sample outside the envelope (%lu so far)",
+                            odometry_watchdog_->invalid());
       return;
     }
+    last_stamp_ = stamp;
     publishEstimate(stamp);
   }
 
@@ -159,12 +173,13 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
         stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
       return;
     }
-    if (dropped_odometry_ + dropped_applied_ > 0)
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad odometry or wrench_applied");
+    if (odometry_watchdog_->refused() + applied_watchdog_->refused() > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "dropped odometry or wrench_applied: bad content, frame or stamp (see the counters)");
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
-    stat.add("dropped_odometry", dropped_odometry_);
-    stat.add("dropped_applied", dropped_applied_);
+    reportInput(*odometry_watchdog_, stat);
+    reportInput(*applied_watchdog_, stat);
     stat.add("missing_applied", missing_applied_);
     stat.add("held_for_applied", held_samples_);  // odometry that arrived before its wrench_applied
     stat.add("time_resets", time_resets_);
@@ -178,6 +193,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   bool initialized_ = false;
   bool refused_ = false;  // parameters refused at load: inert
   std::unique_ptr<WrenchEstimator> estimator_;
+  std::unique_ptr<InputWatchdog> odometry_watchdog_, applied_watchdog_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::Publisher estimate_pub_;
@@ -192,7 +208,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   std::size_t applied_head_ = 0;
   ros::Time last_stamp_;
   std::mutex mutex_;
-  unsigned long dropped_odometry_ = 0, dropped_applied_ = 0, missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;
+  unsigned long missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;
 };
 
 }  // namespace omav_inspection

@@ -13,6 +13,7 @@ omav_add_gtest(test_yaml_reader omav_core)
 omav_add_gtest(test_vehicle_model omav_core)
 omav_add_gtest(test_rigid_body_dynamics omav_core)
 omav_add_gtest(test_failsafe omav_core)
+omav_add_gtest(test_input_watchdog omav_core)
 omav_add_gtest(test_allocation omav_core)
 omav_add_gtest(test_wrench_estimator omav_core)
 omav_add_gtest(test_impedance_presets omav_core)
@@ -86,3 +87,38 @@ endforeach()
 # static checks of the tree: formatted as .clang-format says; the core includes no ROS header
 add_test(NAME code_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.sh format)
 add_test(NAME core_is_ros_free COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.sh ros-free)
+
+# --- fault-injection suite (begin) ---
+# One rostest per fault, instantiated from test/fault_injection.test.in: the onboard stack (stack.launch) in one
+# manager on sim time, and fault_injection (one gtest node, the fault chosen by its ~fault) playing the plant in
+# lockstep, injecting the fault and asserting the stack's reaction (every actuator command finite and within the
+# limits of config/vehicle.yaml, the diagnostics counters, recovery). ctest -R fault_ runs the suite.
+catkin_add_executable_with_gtest(fault_injection fault_injection.cpp)
+target_include_directories(fault_injection SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(fault_injection omav_core ${catkin_LIBRARIES})
+add_dependencies(fault_injection ${PROJECT_NAME}_generate_messages_cpp omav_flight_nodelets)
+add_dependencies(tests fault_injection)
+set(FAULT_NAMES
+  huge_wrench nan_wrench huge_twist poison_twist absurd_trajectory huge_fz far_reference jump_1km roll_20nm
+  odometry_dropout nan_burst_then_dropout estimator_dead stale_reference wrong_frame time_backwards
+  odometry_future frozen_stamps stamp_lag odometry_flood invalid_params_at_load invalid_reconfigure)
+# The refused vehicle file: config/vehicle.yaml with rotor_spin_direction [1e30, -1] and nothing else changed,
+# so the stack refuses it for that value alone.
+set(FAULT_DIR ${PROJECT_BINARY_DIR}/fault_injection)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/vehicle.yaml)
+file(READ ${PROJECT_SOURCE_DIR}/config/vehicle.yaml vehicle_yaml)
+string(REGEX REPLACE "(rotor_spin_direction:[ ]*)\\[[^]\n]*\\]" "\\1[1e30, -1]" invalid_spin_yaml "${vehicle_yaml}")
+if(invalid_spin_yaml STREQUAL vehicle_yaml)
+  message(FATAL_ERROR "fault_invalid_params_at_load: no rotor_spin_direction list in config/vehicle.yaml to break")
+endif()
+file(WRITE ${FAULT_DIR}/vehicle_invalid_spin.yaml "${invalid_spin_yaml}")
+foreach(FAULT ${FAULT_NAMES})
+  set(FAULT_VEHICLE_CONFIG "$(find omav_inspection)/config/vehicle.yaml")
+  set(FAULT_CONTROLLER_CONFIG "$(find omav_inspection)/config/controller.yaml")
+  if(FAULT STREQUAL "invalid_params_at_load")
+    set(FAULT_VEHICLE_CONFIG ${FAULT_DIR}/vehicle_invalid_spin.yaml)
+  endif()
+  configure_file(fault_injection.test.in ${FAULT_DIR}/fault_${FAULT}.test @ONLY)
+  add_rostest(${FAULT_DIR}/fault_${FAULT}.test DEPENDENCIES fault_injection)
+endforeach()
+# --- fault-injection suite (end) ---

@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Wiring of the allocator nodelet: answers a wrench with the core's 12 + 6 values and the same stamp;
-// drops a NaN wrench (no actuator message, drop counter + 1) and a mis-framed one.
+// Wiring of the allocator nodelet, on sim time driven by this node's /clock: answers a wrench with the core's
+// 12 + 6 values and the same stamp; drops a NaN wrench (no actuator message, wrench_invalid + 1), a
+// mis-framed one (wrench_frame + 1) and one whose stamp repeats the last (wrench_repeated + 1).
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 
 #include <cmath>
 #include <limits>
@@ -22,6 +24,8 @@ namespace {
 class AllocatorWiring : public ::testing::Test {
  protected:
   void SetUp() override {
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10, true);
+    setClock(ros::Time(1000.0));
     wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("command/wrench", 10);
     actuators_sub_ = nh_.subscribe("command/actuators", 10, &AllocatorWiring::onActuators, this);
     applied_sub_ = nh_.subscribe("wrench_applied", 10, &AllocatorWiring::onApplied, this);
@@ -41,7 +45,31 @@ class AllocatorWiring : public ::testing::Test {
     return test::waitFor(pred, timeout_s);
   }
 
+  // The clock never goes back (that would be a new timeline, a bag loop).
+  void setClock(ros::Time t) {
+    if (t < clock_) t = clock_;
+    rosgraph_msgs::Clock c;
+    c.clock = t;
+    clock_pub_.publish(c);
+    clock_ = t;
+  }
+
+  // The allocator reports on ROS time (diagnostic_period 1 ms here): move the clock on by 0.5 ms steps while
+  // waiting for a report; the wrench stamps stay within inputs.sample_max_age_s (0.05 s) of it.
+  template <typename Pred>
+  bool waitForReport(Pred pred, double timeout_s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      if (waitFor(pred, 0.005)) return true;
+      setClock(clock_ + ros::Duration(0.0005));
+    }
+    return pred();
+  }
+
+  // The clock first (a wrench stamped ahead of the allocator's clock by > inputs.max_future_s is refused).
   void publish(const Wrench& w, const ros::Time& stamp, const std::string& frame = "base_link") {
+    setClock(stamp);
+    ros::WallDuration(0.05).sleep();
     geometry_msgs::WrenchStamped m;
     m.header.stamp = stamp;
     m.header.frame_id = frame;
@@ -58,21 +86,25 @@ class AllocatorWiring : public ::testing::Test {
     for (const auto& s : m->status) {
       if (s.name.find("allocation") == std::string::npos) continue;
       for (const auto& kv : s.values)
-        if (kv.key == "dropped_nonfinite")
+        if (kv.key == "wrench_invalid")
           dropped_nonfinite_ = std::stoi(kv.value);
-        else if (kv.key == "dropped_frame")
+        else if (kv.key == "wrench_frame")
           dropped_frame_ = std::stoi(kv.value);
+        else if (kv.key == "wrench_repeated")
+          dropped_repeated_ = std::stoi(kv.value);
     }
   }
 
   ros::NodeHandle nh_;
-  ros::Publisher wrench_pub_;
+  ros::Publisher wrench_pub_, clock_pub_;
+  ros::Time clock_;
   ros::Subscriber actuators_sub_, applied_sub_, diag_sub_;
   std::optional<Actuators> actuators_;
   std::optional<geometry_msgs::WrenchStamped> applied_;
   int actuator_count_ = 0;
   int dropped_nonfinite_ = -1;
   int dropped_frame_ = -1;
+  int dropped_repeated_ = -1;
 };
 
 TEST_F(AllocatorWiring, AnswersAWrenchWithTheCoresValuesAndDropsBadOnes) {
@@ -98,7 +130,7 @@ TEST_F(AllocatorWiring, AnswersAWrenchWithTheCoresValuesAndDropsBadOnes) {
   EXPECT_EQ(applied_->header.frame_id, "base_link");
 
   // Wait for a diagnostics snapshot before the bad input, to measure the increment.
-  ASSERT_TRUE(waitFor([&] { return dropped_nonfinite_ >= 0; }, 5.0));
+  ASSERT_TRUE(waitForReport([&] { return dropped_nonfinite_ >= 0; }, 5.0));
   const int nonfinite_before = dropped_nonfinite_;
   const int frame_before = dropped_frame_;
 
@@ -108,16 +140,22 @@ TEST_F(AllocatorWiring, AnswersAWrenchWithTheCoresValuesAndDropsBadOnes) {
   bad[4] = std::numeric_limits<double>::quiet_NaN();
   publish(bad, ros::Time(1000.004));
   EXPECT_FALSE(waitFor([&] { return actuator_count_ > count_before; }, 0.5)) << "a NaN wrench reached the actuators";
-  EXPECT_TRUE(waitFor([&] { return dropped_nonfinite_ == nonfinite_before + 1; }, 3.0))
+  EXPECT_TRUE(waitForReport([&] { return dropped_nonfinite_ == nonfinite_before + 1; }, 3.0))
       << "dropped_nonfinite " << dropped_nonfinite_ << " (before " << nonfinite_before << ")";
 
   // 3) A wrench in the wrong frame is dropped too.
   publish(w, ros::Time(1000.008), "world");
   EXPECT_FALSE(waitFor([&] { return actuator_count_ > count_before; }, 0.5))
       << "a mis-framed wrench reached the actuators";
-  EXPECT_TRUE(waitFor([&] { return dropped_frame_ == frame_before + 1; }, 3.0));
+  EXPECT_TRUE(waitForReport([&] { return dropped_frame_ == frame_before + 1; }, 3.0));
 
-  // 4) The allocator still answers afterwards, with its state unchanged by the dropped messages.
+  // 4) The same stamp as the last answered wrench: a repeat never produces a command.
+  const int repeated_before = dropped_repeated_;
+  publish(w, stamp);
+  EXPECT_FALSE(waitFor([&] { return actuator_count_ > count_before; }, 0.5)) << "a repeated stamp was answered";
+  EXPECT_TRUE(waitForReport([&] { return dropped_repeated_ == repeated_before + 1; }, 3.0));
+
+  // 5) The allocator still answers afterwards, with its state unchanged by the dropped messages.
   publish(w, ros::Time(1000.012));
   ASSERT_TRUE(waitFor([&] { return actuator_count_ > count_before; }, 5.0));
   const AllocationResult next = core.allocate(w, 0.012);

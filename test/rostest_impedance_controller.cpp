@@ -5,7 +5,7 @@
 //   - hover at the reference -> [0 0 m g 0 0 0]; 0.1 m off along x_W -> -K~_t 0.1 = -7.2 N;
 //   - a NaN estimate and a NaN odometry are dropped (no command, one count each in diagnostics);
 //   - odometry stale for 0.3 s -> the failsafe wrench (0.9 m g along the last attitude's world z), ERROR;
-//     normal commands only after failsafe.recovery_samples fresh samples in a row;
+//     during recovery each fresh sample gets the failsafe command, the failsafe.recovery_samples-th the normal one;
 //   - ~set_preset refuses a preset for another arm and keeps the old one; accepts one for this arm;
 //   - dynamic_reconfigure refuses a stiffness of 0 (reply and command keep 72 N/m), accepts 100 N/m.
 // The TESTs share one nodelet and one clock and run in the order written; each sets up what it relies on.
@@ -255,7 +255,7 @@ TEST(ImpedanceControllerWiring, HoversAtTheReferenceAndPullsBackAnOffset) {
 
 TEST(ImpedanceControllerWiring, DropsANanEstimateAndANanOdometry) {
   const Diagnostics before = g_h->freshDiagnostics();
-  const long estimates_before = before.count("dropped_estimate"), odometry_before = before.count("dropped_odometry");
+  const long estimates_before = before.count("estimate_invalid"), odometry_before = before.count("odometry_invalid");
   ASSERT_GE(estimates_before, 0) << "no diagnostics from the controller";
   ASSERT_GE(odometry_before, 0);
 
@@ -277,11 +277,11 @@ TEST(ImpedanceControllerWiring, DropsANanEstimateAndANanOdometry) {
       << "a NaN input produced a command";
 
   EXPECT_TRUE(g_h->waitForDiagnostics([&](const Diagnostics& d) {
-    return d.count("dropped_estimate") >= estimates_before + 1 && d.count("dropped_odometry") >= odometry_before + 1;
+    return d.count("estimate_invalid") >= estimates_before + 1 && d.count("odometry_invalid") >= odometry_before + 1;
   }));
   const Diagnostics after = g_h->freshDiagnostics();
-  EXPECT_EQ(after.count("dropped_estimate"), estimates_before + 1);
-  EXPECT_EQ(after.count("dropped_odometry"), odometry_before + 1);
+  EXPECT_EQ(after.count("estimate_invalid"), estimates_before + 1);
+  EXPECT_EQ(after.count("odometry_invalid"), odometry_before + 1);
   EXPECT_EQ(g_h->commands_.count(t1) + g_h->commands_.count(t2), 0u);
   expectWrench(g_h->step(), g_h->hover(), 1e-9, "after the dropped inputs");
 }
@@ -317,19 +317,18 @@ TEST(ImpedanceControllerWiring, StaleOdometryCommandsTheFailsafeDescentUntilOdom
   EXPECT_TRUE(error_seen) << "level " << g_h->diag_.level << ", failsafe_commands "
                           << g_h->diag_.count("failsafe_commands");
 
-  // Odometry + estimate return (stamped ahead of /clock, which stays put, so no failsafe tick interleaves):
-  // the first recovery_samples - 1 fresh samples produce no command, the next one does and releases it.
+  // Odometry + estimate return (stamped ahead of /clock, which stays put, so the timer stays silent): each of
+  // the first recovery_samples - 1 fresh samples is answered with the failsafe command, stamped like it; the
+  // next one gets the normal command and releases it.
   const int recovery =
       omav_inspection::failsafeParamsFromYaml(YAML::LoadFile(g_h->controller_path_), g_h->controller_path_)
           .recovery_samples;
   ASSERT_GT(recovery, 1);
-  for (int k = 1; k < recovery; ++k) {
-    g_h->now_ns_ += kSample_ns;
-    const std::int64_t t_ns = g_h->now_ns_;
-    g_h->publishOdometry(t_ns, kReference_W, Quaternion::Identity());
-    g_h->publishEstimate(t_ns, Wrench::Zero());
-    EXPECT_FALSE(g_h->waitFor([&] { return g_h->commands_.count(t_ns) > 0; }, 0.3)) << "fresh sample " << k;
-  }
+  Wrench level_failsafe = Wrench::Zero();
+  level_failsafe[2] = 0.9 * g_h->mg_;
+  for (int k = 1; k < recovery; ++k)
+    expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false),
+                 level_failsafe, 1e-9, "fresh sample during recovery");
   expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false), g_h->hover(),
                1e-9, "odometry back");
   EXPECT_TRUE(g_h->waitForDiagnostics(

@@ -81,6 +81,12 @@ class ClosedLoop {
     controller_.gravity_m_s2 = vehicle.gravity_m_s2;
     const auto fast = ros::TransportHints().tcpNoDelay();
     wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("command/wrench", 10);
+    // The plant starts once odometry has min_odometry_subscribers (2: the allocator and this node): subscribe
+    // only when the allocator hears this node's commands, or the first sample's answer could be lost.
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(20.0);
+    while (ros::ok() && wrench_pub_.getNumSubscribers() == 0 && ros::WallTime::now() < until)
+      ros::WallDuration(0.01).sleep();
+    ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
     odometry_sub_ = nh_.subscribe("odometry", 100, &ClosedLoop::onOdometry, this, fast);
     truth_sub_ = nh_.subscribe("ground_truth/odometry", 10000, &ClosedLoop::onTruth, this, fast);
     disturbance_sub_ = nh_.subscribe("ground_truth/disturbance", 10000, &ClosedLoop::onDisturbance, this, fast);
@@ -272,11 +278,12 @@ TEST(PlantClosedLoop, ClockAdvancesInLockstep) {
     const std::vector<double>& stamps = g_loop->odometry_stamps_;
     ASSERT_GE(stamps.size(), 2u);
     EXPECT_NEAR(stamps.front(), kSample_s, kStampTol_s) << "the first sample is at one period";
-    // At startup the plant re-publishes its first sample until it is answered; afterwards each stamp is
-    // exactly one period after the previous one.
+    // The plant waits for the chain before its first sample and publishes every sample once: each stamp is
+    // exactly one period after the previous one, none repeats.
     size_t k = 1;
     while (k < stamps.size() && std::abs(stamps[k] - stamps.front()) < kStampTol_s) ++k;
     const size_t startup_repeats = k - 1;
+    EXPECT_EQ(startup_repeats, 0u) << "the first sample was published more than once";
     int bad_steps = 0;
     double worst_s = 0.0;
     for (; k < stamps.size(); ++k) {

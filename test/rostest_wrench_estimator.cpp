@@ -4,7 +4,8 @@
 // mirrors every accepted sample into a core WrenchEstimator to know the exact answer. It checks:
 //   - one wrench_estimate per odometry sample, with its stamp, in base_link; ~0 at hover;
 //   - a constant external force (+5 N along x_b) is found as the first-order rise of Eq. (3);
-//   - NaN and mis-framed odometry are dropped (no estimate, dropped_odometry + 2), the estimate continues;
+//   - NaN and mis-framed odometry are dropped (no estimate, odometry_invalid + 1, odometry_frame + 1), the
+//     estimate continues;
 //   - ~reset zeroes the estimate; a stamp 1 s back restarts it (time_resets + 1).
 // The TESTs share one nodelet and run in the order written; each starts its own phase with a 1 s gap in the
 // stamps (> max_dt_s), which restarts the observer from zero.
@@ -13,9 +14,11 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <std_srvs/Trigger.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -61,6 +64,8 @@ class EstimatorHarness {
         vehicle_, wrenchEstimatorParamsFromYaml(YAML::LoadFile(controller_path), controller_path));
     hover_ << 0.0, 0.0, vehicle_.mass_kg * vehicle_.gravity_m_s2, 0.0, 0.0, 0.0;
     applied_now_ = hover_;
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10, true);
+    setClock(kStart_ns);
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
     applied_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 10);
     estimate_sub_ = nh_.subscribe("wrench_estimate", 100, &EstimatorHarness::onEstimate, this);
@@ -89,6 +94,7 @@ class EstimatorHarness {
   std::optional<geometry_msgs::WrenchStamped> step(const Twist& v = Twist::Zero(),
                                                    const Quaternion& q = Quaternion::Identity()) {
     const std::int64_t t_ns = next_ns_;
+    setClock(t_ns);
     publishApplied(t_ns, applied_now_);
     const auto prev = applied_sent_.find(last_ns_);
     core_->update(stampOf(t_ns).toSec(), q, v, prev != applied_sent_.end() ? prev->second : Wrench::Zero());
@@ -99,6 +105,18 @@ class EstimatorHarness {
     next_ns_ = t_ns + kSample_ns;
     if (!waitFor([&] { return estimates_.count(t_ns) > 0; }, 3.0)) return std::nullopt;
     return estimates_.at(t_ns);
+  }
+
+  // The estimator checks stamps against its clock (inputs.max_future_s = 0.05 s): the clock moves with the
+  // samples; after a jump it is given time to arrive before the sample does.
+  // The clock never goes back (that is a new timeline, a bag loop) unless `back` says so.
+  void setClock(std::int64_t t_ns, bool back = false) {
+    if (!back) t_ns = std::max(t_ns, clock_ns_);
+    rosgraph_msgs::Clock c;
+    c.clock = stampOf(t_ns);
+    clock_pub_.publish(c);
+    if (std::abs(t_ns - clock_ns_) > 10'000'000) ros::WallDuration(0.2).sleep();
+    clock_ns_ = t_ns;
   }
 
   // The next sample comes dt_ns after the last one (negative: time goes backwards).
@@ -131,9 +149,15 @@ class EstimatorHarness {
 
   // A diagnostics value from a snapshot taken after everything sent so far was handled: two new snapshots
   // (the first may have been in flight). -1 if none came.
+  // The estimator reports on ROS time (diagnostic_period 1 ms here): the clock moves on by 0.5 ms steps, a
+  // few ms ahead of the samples, which stay fresh (inputs.sample_max_age_s = 0.05 s).
   long freshDiagnostic(const std::string& key) {
     const int count = diag_count_;
-    waitFor([&] { return diag_count_ >= count + 2; }, 3.0);
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(3.0);
+    while (diag_count_ < count + 2 && ros::ok() && ros::WallTime::now() < end) {
+      setClock(clock_ns_ + 500'000);
+      waitFor([&] { return diag_count_ >= count + 2; }, 0.005);
+    }
     const auto it = diag_.find(key);
     return it == diag_.end() ? -1 : it->second;
   }
@@ -156,7 +180,8 @@ class EstimatorHarness {
   std::unique_ptr<WrenchEstimator> core_;  // the answer: the same core fed the same samples
   Wrench hover_ = Wrench::Zero();          // [0 0 m g 0 0 0]: cancels the estimator's gravity term at rest
   Wrench applied_now_ = Wrench::Zero();    // what the "allocator" reports for the coming samples
-  ros::Publisher odometry_pub_, applied_pub_;
+  ros::Publisher odometry_pub_, applied_pub_, clock_pub_;
+  std::int64_t clock_ns_ = 0;
   ros::Subscriber estimate_sub_, diag_sub_;
   std::map<std::int64_t, Wrench> applied_sent_;
   std::map<std::int64_t, geometry_msgs::WrenchStamped> estimates_;
@@ -222,8 +247,10 @@ TEST(WrenchEstimatorWiring, DropsNanAndMisframedOdometryAndContinuesUnchanged) {
   g_h->applied_now_ = pushedHover();
   ASSERT_TRUE(g_h->restart().has_value());
   for (int n = 1; n <= 50; ++n) ASSERT_TRUE(g_h->step().has_value());
-  const long dropped_before = g_h->freshDiagnostic("dropped_odometry");
-  ASSERT_GE(dropped_before, 0) << "no diagnostics from the estimator";
+  const long invalid_before = g_h->freshDiagnostic("odometry_invalid");
+  const long frame_before = g_h->diag_["odometry_frame"];
+  ASSERT_GE(invalid_before, 0) << "no diagnostics from the estimator";
+  ASSERT_GE(frame_before, 0);
 
   // Two bad messages carrying the next sample's stamp: neither may be answered nor touch the observer.
   const int received_before = g_h->estimate_count_;
@@ -233,8 +260,8 @@ TEST(WrenchEstimatorWiring, DropsNanAndMisframedOdometryAndContinuesUnchanged) {
   g_h->publishOdometry(g_h->next_ns_, Twist::Zero(), Quaternion::Identity(), "tool");
   EXPECT_FALSE(g_h->waitFor([&] { return g_h->estimate_count_ > received_before; }, 0.5))
       << "a NaN or mis-framed odometry message was answered";
-  EXPECT_TRUE(g_h->waitFor([&] { return g_h->diag_["dropped_odometry"] >= dropped_before + 2; }, 3.0));
-  EXPECT_EQ(g_h->freshDiagnostic("dropped_odometry"), dropped_before + 2);
+  EXPECT_EQ(g_h->freshDiagnostic("odometry_invalid"), invalid_before + 1);
+  EXPECT_EQ(g_h->diag_["odometry_frame"], frame_before + 1);
 
   // The same stamp, valid: the rise continues as if nothing had come in between.
   const auto e = g_h->step();
@@ -273,8 +300,9 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
   const long resets_before = g_h->freshDiagnostic("time_resets");
   ASSERT_GE(resets_before, 0);
 
-  g_h->jump(-1'000'000'000);  // a bag loop: the next stamp is 1 s before the last one
+  g_h->jump(-1'000'000'000);  // a bag loop: the next stamp and the clock 1 s before the last ones
   const std::int64_t t_ns = g_h->next_ns_;
+  g_h->setClock(t_ns, /*back=*/true);
   e = g_h->step();
   expectEstimate(e, Wrench::Zero(), 1e-12, "first sample after time went backwards");
   ASSERT_TRUE(e.has_value());

@@ -92,15 +92,18 @@ TEST(Allocation, RandomFeasibleWrenchesRoundTrip) {
   }
 }
 
-TEST(Allocation, InfeasibleForceKeepsTorqueAndLimits) {
+// Priority when infeasible: the weight share (the force along world up, at most m g = 46.5975 N), then the
+// torque, then the rest of the force. Level vehicle: up is z_b.
+TEST(Allocation, InfeasibleForceKeepsWeightThenTorqueAndLimits) {
   const VehicleModel v;
   Allocator alloc(v, staticParams());
   const Wrench w = wrench(80, -30, 60, 1.0, -0.5, 2.0);  // 106 N: far above what 6 x 20 N can give sideways
   const AllocationResult r = alloc.allocate(w, 0.004);
   ASSERT_TRUE(r.saturated());
+  EXPECT_DOUBLE_EQ(r.weight_scale, 1.0);
+  EXPECT_DOUBLE_EQ(r.torque_scale, 1.0);
   EXPECT_LT(r.force_scale, 1.0);
   EXPECT_GT(r.force_scale, 0.0);
-  EXPECT_DOUBLE_EQ(r.torque_scale, 1.0);
   double max_group = 0.0;
   for (int g = 0; g < kNumGroups; ++g) {
     const double f = groupThrust(v, r.command, g);
@@ -114,18 +117,71 @@ TEST(Allocation, InfeasibleForceKeepsTorqueAndLimits) {
   }
   EXPECT_NEAR(max_group, v.groupThrustMax_n(), 1e-6);            // as much force as possible: one group at its limit
   EXPECT_TRUE(near(r.achieved_B.tail<3>(), w.tail<3>(), 1e-9));  // torque kept
-  EXPECT_TRUE(near(r.achieved_B.head<3>(), r.force_scale * w.head<3>(), 1e-9));  // force direction kept
+  // Force: the weight share m g along z, plus the scaled rest (80, -30, 60 - m g); |rest| = 86.5 N is beyond
+  // the 120 - 46.6 N the actuators have left, so the envelope shortened it first.
+  const Vector3 weight(0, 0, 4.75 * 9.81);
+  const Vector3 rest = w.head<3>() - weight;
+  EXPECT_NEAR(r.envelope_force_scale, (120.0 - weight.z()) / rest.norm(), 1e-12);
+  EXPECT_TRUE(near(r.achieved_B.head<3>(), weight + r.force_scale * r.envelope_force_scale * rest, 1e-9));
+  EXPECT_GE(r.achieved_B[2], weight.z() - 1e-9);
 }
 
-TEST(Allocation, InfeasibleTorqueAloneIsScaled) {
+// 50 N m of yaw with the weight held: each group keeps 46.5975 / 6 N vertical, the rest of its 20 N goes
+// lateral: yaw = 6 x sqrt(20^2 - 7.766^2) x 0.3 m = 33.17 N m (it was 36 N m with no lift at all).
+TEST(Allocation, InfeasibleTorqueIsScaledOnTopOfTheWeight) {
   const VehicleModel v;
   Allocator alloc(v, staticParams());
-  // Max yaw torque: 6 groups x 20 N lateral x 0.3 m = 36 N m; ask for 50.
-  const AllocationResult r = alloc.allocate(wrench(0, 0, 46.5975, 0, 0, 50.0), 0.004);
-  EXPECT_DOUBLE_EQ(r.force_scale, 0.0);
-  EXPECT_NEAR(r.torque_scale, 36.0 / 50.0, 1e-9);
-  EXPECT_NEAR(r.achieved_B[5], 36.0, 1e-6);
+  const double weight = 4.75 * 9.81;
+  const AllocationResult r = alloc.allocate(wrench(0, 0, weight, 0, 0, 50.0), 0.004);
+  const double yaw_max = 6.0 * std::sqrt(20.0 * 20.0 - (weight / 6.0) * (weight / 6.0)) * 0.3;
+  EXPECT_DOUBLE_EQ(r.weight_scale, 1.0);
+  EXPECT_NEAR(r.envelope_torque_scale, 36.0 / 50.0, 1e-12) << "50 N m is beyond 6 f_max arm_length = 36 N m";
+  EXPECT_NEAR(r.torque_scale, yaw_max / 36.0, 1e-9);
+  EXPECT_NEAR(r.achieved_B[5], yaw_max, 1e-6);
+  EXPECT_NEAR(r.achieved_B[2], weight, 1e-6);
   for (int g = 0; g < kNumGroups; ++g) EXPECT_LE(groupThrust(v, r.command, g), v.groupThrustMax_n() + 1e-9);
+}
+
+// Issue 8: 20 N m of roll (beyond the actuators with the weight held) dropped all force, the vehicle fell.
+// Now the lift stays at m g, the roll torque is as large as fits, nothing else appears.
+TEST(Allocation, TwentyNewtonMetresOfRollKeepTheLift) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const double weight = 4.75 * 9.81;
+  const AllocationResult r = alloc.allocate(wrench(0, 0, weight, 20.0, 0, 0), 0.004);
+  ASSERT_TRUE(r.saturated());
+  EXPECT_DOUBLE_EQ(r.weight_scale, 1.0);
+  EXPECT_GT(r.torque_scale, 0.3);
+  EXPECT_LT(r.torque_scale, 1.0);
+  EXPECT_NEAR(r.achieved_B[2], weight, 1e-6);
+  EXPECT_NEAR(r.achieved_B[3], 20.0 * r.torque_scale, 1e-6);
+  EXPECT_TRUE(near(Vector3(r.achieved_B[0], r.achieved_B[1], r.achieved_B[4]), Vector3::Zero(), 1e-6));
+  EXPECT_NEAR(r.achieved_B[5], 0.0, 1e-6);
+  // Vertical force from the command itself: sum of 2 k_f w^2 cos(tilt) over the groups.
+  double vertical = 0.0;
+  for (int g = 0; g < kNumGroups; ++g) vertical += groupThrust(v, r.command, g) * std::cos(r.command.tilt_rad[g]);
+  EXPECT_NEAR(vertical, weight, 1e-6);
+}
+
+// A 1 km reference jump: the controller's position error is clamped, but its force (342 N sideways at
+// 4.75 kg x 72 N/m x 1 m) is still far beyond the actuators; it desaturated to 31 N of lift. Now the lift is
+// m g and the sideways force is what remains. Tilted vehicle: up_B is world z seen from a 20 deg roll.
+TEST(Allocation, FarReferenceKeepsTheWeightAlongWorldUp) {
+  const VehicleModel v;
+  Allocator alloc(v, staticParams());
+  const double weight = 4.75 * 9.81;
+  const Vector3 up_B(0.0, std::sin(20.0 * M_PI / 180.0), std::cos(20.0 * M_PI / 180.0));  // R_WB^T e_z, roll 20 deg
+  const Vector3 sideways = 342.0 * Vector3(1, 0, 0);
+  const Wrench w = wrench(sideways.x() + weight * up_B.x(), weight * up_B.y(), weight * up_B.z(), 0, 0, 0);
+  const AllocationResult r = alloc.allocate(w, 0.004, up_B);
+  ASSERT_TRUE(r.saturated());
+  EXPECT_DOUBLE_EQ(r.weight_scale, 1.0);
+  EXPECT_NEAR(r.achieved_B.head<3>().dot(up_B), weight, 1e-6) << "lift along world up = m g";
+  EXPECT_GT(r.achieved_B[0], 10.0) << "what remains goes toward the reference";
+  // A non-finite attitude counts as level: the weight share is then the request's z component, kept.
+  const AllocationResult level = alloc.allocate(w, 0.004, Vector3(NAN, 0, 1));
+  EXPECT_TRUE(level.command.rotor_speed_rad_s.allFinite());
+  EXPECT_NEAR(level.achieved_B[2], w[2], 1e-6);
 }
 
 TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
@@ -238,5 +294,7 @@ TEST(Allocation, HugeLiftGivesFullThrust) {
     EXPECT_NEAR(groupThrust(v, r.command, g), 20.0, 1e-9) << g;  // max_group_thrust_n = 2 k_f 1000^2
   }
   EXPECT_TRUE(near(r.achieved_B, wrench(0, 0, 120.0, 0, 0, 0), 1e-9));
-  EXPECT_NEAR(r.force_scale, 120.0 / 1e160, 1e-170);  // the fraction of the request that is kept
+  // The fraction of the request beyond the weight share that is kept: (120 - m g) of 1e160 - m g.
+  EXPECT_NEAR(r.envelope_force_scale, (120.0 - 4.75 * 9.81) / 1e160, 1e-170);
+  EXPECT_NEAR(r.force_scale, 1.0, 1e-12) << "what the envelope left fits";
 }

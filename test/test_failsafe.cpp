@@ -202,48 +202,59 @@ TEST(Envelope, ReadsTheControllerConfigAndRefusesNonPositiveBounds) {
   EXPECT_FALSE(e.wrench(wrench(0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0)));
 }
 
-// The policy by hand, timeout 0.1 s, 3 recovery samples, 250 Hz samples.
-TEST(FailsafePolicy, EngagesOnStaleSamplesSendsMonotonicCommandsAndReleasesAfterFreshOnes) {
+// The policy by hand, 3 recovery samples, 250 Hz samples; staleness is the caller's (InputWatchdog).
+TEST(FailsafePolicy, EngagesOnStaleInputsAnswersEachSampleOnceAndReleasesAfterFreshOnes) {
+  using Answer = FailsafePolicy::Answer;
   FailsafeParams p;
-  p.odometry_timeout_s = 0.1;
   p.recovery_samples = 3;
   FailsafePolicy f(p);
   double stamp = -1.0;
-  EXPECT_FALSE(f.tick(5.0, &stamp)) << "no failsafe before anything flew";
-  EXPECT_TRUE(f.sample(1.000));
-  EXPECT_TRUE(f.sample(1.000)) << "the same sample again is answered again (lockstep start-up)";
-  EXPECT_TRUE(f.sample(1.004));
-  EXPECT_FALSE(f.sample(1.000)) << "an older sample never produces a command";
-  EXPECT_FALSE(f.tick(1.103, &stamp)) << "0.099 s old: not yet stale";
+  EXPECT_FALSE(f.tick(5.0, true, true, &stamp)) << "no failsafe before anything flew";
+  EXPECT_EQ(f.sample(1.000), Answer::kNormal);
+  EXPECT_EQ(f.sample(1.000), Answer::kNone) << "a repeated sample never produces a command";
+  EXPECT_EQ(f.sample(1.004), Answer::kNormal);
+  EXPECT_EQ(f.sample(1.000), Answer::kNone) << "an older sample never produces a command";
+  EXPECT_FALSE(f.failsafeFor(1.008)) << "not engaged";
+  EXPECT_FALSE(f.tick(1.103, false, false, &stamp)) << "inputs fresh: no failsafe";
   EXPECT_EQ(f.engagements(), 0u);
-  ASSERT_TRUE(f.tick(1.105, &stamp));  // 0.101 s: stale
+  // Odometry stopped: engaged, and the timer answers (nothing else will).
+  ASSERT_TRUE(f.tick(1.105, true, true, &stamp));
   EXPECT_TRUE(f.engaged());
   EXPECT_EQ(f.engagements(), 1u);
   EXPECT_DOUBLE_EQ(stamp, 1.105);
-  // A clock that jumped behind the last command: the failsafe stamp still moves forward (by 1 us).
-  ASSERT_TRUE(f.tick(1.000, &stamp));
+  // A clock that stands still or went behind the last command: the stamp still moves forward (by 1 us).
+  ASSERT_TRUE(f.tick(1.105, true, true, &stamp));
   EXPECT_DOUBLE_EQ(stamp, 1.105 + 1e-6);
-  // Samples come back: older than the last command -> nothing; then three fresh ones, the third answered.
-  EXPECT_FALSE(f.sample(1.104));
-  EXPECT_FALSE(f.sample(1.200));
-  EXPECT_FALSE(f.sample(1.204));
+  ASSERT_TRUE(f.tick(1.000, true, true, &stamp));
+  EXPECT_DOUBLE_EQ(stamp, 1.105 + 2e-6);
+  // Odometry is back but not yet its estimate: the timer is silent, each odometry sample gets the failsafe.
+  EXPECT_FALSE(f.tick(1.200, true, false, &stamp)) << "samples arrive: no timer command";
+  EXPECT_TRUE(f.failsafeFor(1.200));
+  EXPECT_FALSE(f.failsafeFor(1.200)) << "one answer per stamp";
+  // Its estimate: counted (1 of 3), but stamp 1.200 was answered already.
+  EXPECT_EQ(f.sample(1.200), Answer::kNone);
+  EXPECT_EQ(f.sample(1.204), Answer::kFailsafe);  // 2 of 3
   EXPECT_TRUE(f.engaged());
-  EXPECT_TRUE(f.sample(1.208));
+  EXPECT_EQ(f.sample(1.208), Answer::kNormal);  // 3 of 3: released, answered normally
   EXPECT_FALSE(f.engaged());
   EXPECT_EQ(f.engagements(), 1u);
-  EXPECT_FALSE(f.tick(1.210, &stamp));
-  // A stray fresh sample between failsafe ticks does not release it: the count restarts on a repeat.
-  ASSERT_TRUE(f.tick(1.400, &stamp));
+  EXPECT_FALSE(f.tick(1.210, false, false, &stamp));
+  EXPECT_FALSE(f.failsafeFor(1.212)) << "released";
+  // Staleness going away does not release it: only fresh samples in a row do; a repeat restarts the count.
+  EXPECT_FALSE(f.tick(1.400, true, false, &stamp)) << "engaged by a stale estimate; odometry answers";
   EXPECT_EQ(f.engagements(), 2u);
-  EXPECT_FALSE(f.sample(1.404));
-  EXPECT_FALSE(f.sample(1.404)) << "a repeat is not fresh and restarts the count";
-  EXPECT_FALSE(f.sample(1.408));
-  EXPECT_FALSE(f.sample(1.412));
-  EXPECT_TRUE(f.sample(1.416));
+  for (int k = 0; k < 10; ++k) EXPECT_FALSE(f.tick(1.41 + 0.01 * k, false, false, &stamp));
+  EXPECT_TRUE(f.engaged());
+  EXPECT_EQ(f.sample(1.504), Answer::kFailsafe);
+  EXPECT_EQ(f.sample(1.504), Answer::kNone) << "a repeat is not fresh and restarts the count";
+  EXPECT_EQ(f.sample(1.508), Answer::kFailsafe);
+  EXPECT_EQ(f.sample(1.512), Answer::kFailsafe);
+  EXPECT_EQ(f.sample(1.516), Answer::kNormal);
   // A bag loop: reset forgets the stamps, so the replayed (older) samples are answered again.
   f.reset();
-  EXPECT_TRUE(f.sample(0.004));
+  EXPECT_EQ(f.sample(0.004), Answer::kNormal);
   EXPECT_FALSE(f.engaged());
+  EXPECT_EQ(f.engagements(), 2u);
 }
 
 TEST(FailsafePolicy, RecoverySamplesAreValidatedAndRead) {

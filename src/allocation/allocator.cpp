@@ -60,32 +60,20 @@ Allocator::Allocator(const VehicleModel& vehicle, const Params& params)
   A_pinv_ = A_.transpose() * lu.inverse();
   f_max_ = vehicle_.groupThrustMax_n();
   f_min_ = vehicle_.groupThrustMin_n();
+  weight_n_ = vehicle_.mass_kg * vehicle_.gravity_m_s2;
   force_limit_n_ = kNumGroups * f_max_;                            // every group at f_max, all aligned
   torque_limit_nm_ = kNumGroups * f_max_ * vehicle_.arm_length_m;  // every group at f_max, all tangential
 }
 
-// What no combination of actuator states can exceed; a request beyond it is scaled back to it, direction
-// kept, so finite but absurd numbers (1e308) cannot overflow the desaturation below. Non-finite: zero.
-// kept[0], kept[1]: the fractions of the requested force and torque that remain.
-Wrench Allocator::envelope(const Wrench& wrench_B, double kept[2]) const {
-  kept[0] = kept[1] = 1.0;
-  if (!wrench_B.allFinite()) {
-    kept[0] = kept[1] = 0.0;
-    return Wrench::Zero();
-  }
-  Wrench w = wrench_B;
-  for (int block = 0; block < 2; ++block) {
-    const double limit = block == 0 ? force_limit_n_ : torque_limit_nm_;
-    const Vector3 v = w.segment<3>(3 * block);
-    const double largest = v.cwiseAbs().maxCoeff();  // divide first: the norm of 1e308 components overflows
-    if (largest == 0.0) continue;
-    const double norm = (v / largest).norm();  // |v| / largest
-    if (largest * norm > limit) {
-      kept[block] = (limit / largest) / norm;
-      w.segment<3>(3 * block) = (v / largest) * (limit / norm);
-    }
-  }
-  return w;
+// What no combination of actuator states can exceed: a vector beyond `limit` is scaled back to it, direction
+// kept, so finite but absurd numbers (1e308) cannot overflow the desaturation. Returns the fraction kept.
+double Allocator::scaleBack(Vector3& v, double limit) {
+  const double largest = v.cwiseAbs().maxCoeff();  // divide first: the norm of 1e308 components overflows
+  if (largest == 0.0) return 1.0;
+  const double norm = (v / largest).norm();  // |v| / largest
+  if (largest * norm <= limit) return 1.0;
+  v = (v / largest) * (limit / norm);
+  return (limit / largest) / norm;
 }
 
 void Allocator::reset(const TiltAngles& tilt_rad) {
@@ -102,45 +90,67 @@ double Allocator::unwrapNearest(double target, double current) const {
   return candidate;
 }
 
-// Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= f_max, where a = torque part and
-// b = force part of the solution; |a_g| <= f_max holds on entry. Per group the bound is the larger root of
-// |b|^2 s^2 + 2 (a.b) s + |a|^2 - f_max^2 = 0.
-double Allocator::desaturateForce(const GroupVector& u_torque, const GroupVector& u_force) const {
+// Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= f_max, where a is what is kept
+// already and b the part being added; |a_g| <= f_max holds on entry. Per group the bound is the larger root
+// of |b|^2 s^2 + 2 (a.b) s + |a|^2 - f_max^2 = 0.
+double Allocator::largestFeasibleScale(const GroupVector& base, const GroupVector& addition) const {
   double scale = 1.0;
   for (int g = 0; g < kNumGroups; ++g) {
-    const Eigen::Vector2d a = u_torque.segment<2>(2 * g);
-    const Eigen::Vector2d b = u_force.segment<2>(2 * g);
+    const Eigen::Vector2d a = base.segment<2>(2 * g);
+    const Eigen::Vector2d b = addition.segment<2>(2 * g);
     if ((a + scale * b).squaredNorm() <= f_max_ * f_max_) continue;
     const double bb = b.squaredNorm();
     const double ab = a.dot(b);
-    const double c = a.squaredNorm() - f_max_ * f_max_;  // <= 0
+    const double c = std::min(0.0, a.squaredNorm() - f_max_ * f_max_);
     const double root = (-ab + std::sqrt(std::max(0.0, ab * ab - bb * c))) / bb;
     scale = std::min(scale, std::max(0.0, root));
   }
   return scale;
 }
 
-AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s) {
+bool Allocator::feasible(const GroupVector& u) const {
+  for (int g = 0; g < kNumGroups; ++g)
+    if (u.segment<2>(2 * g).squaredNorm() > f_max_ * f_max_) return false;
+  return true;
+}
+
+AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const Vector3& up_request_B) {
   AllocationResult result;
   result.requested_B = request_B;
-  double kept[2];
-  const Wrench wrench_B = envelope(request_B, kept);
-  result.request_limited = kept[0] < 1.0 || kept[1] < 1.0;
-  GroupVector u_torque = A_pinv_.rightCols<3>() * wrench_B.tail<3>();
-  const GroupVector u_force = A_pinv_.leftCols<3>() * wrench_B.head<3>();
-
-  // Desaturation: keep the torque (attitude), scale the force; scale the torque only if alone infeasible.
-  double torque_group_max_sq = 0.0;
-  for (int g = 0; g < kNumGroups; ++g)
-    torque_group_max_sq = std::max(torque_group_max_sq, u_torque.segment<2>(2 * g).squaredNorm());
-  if (torque_group_max_sq > f_max_ * f_max_) {
-    result.torque_scale = f_max_ / std::sqrt(torque_group_max_sq);
-    result.force_scale = 0.0;
-    u_torque *= result.torque_scale;
-  } else {
-    result.force_scale = desaturateForce(u_torque, u_force);
+  const double up_norm = up_request_B.allFinite() ? up_request_B.norm() : 0.0;
+  const Vector3 up_B = up_norm > 0.5 ? Vector3(up_request_B / up_norm) : Vector3::UnitZ();
+  // The weight share of the requested force (its component along world up, at most m g) and the rest; the
+  // envelope applies to the rest and to the torque, so scaling back an absurd request keeps the weight.
+  Vector3 force_B = request_B.head<3>();
+  Vector3 torque_B = request_B.tail<3>();
+  if (!request_B.allFinite()) {  // nothing to act on: zero (request_limited)
+    force_B.setZero();
+    torque_B.setZero();
+    result.envelope_force_scale = result.envelope_torque_scale = 0.0;
   }
-  const GroupVector u = u_torque + result.force_scale * u_force;
+  const double largest = force_B.cwiseAbs().maxCoeff();
+  const double along_up = largest > 0.0 ? largest * (force_B / largest).dot(up_B) : 0.0;  // may be +-inf
+  const Vector3 weight_share_B = std::clamp(along_up, 0.0, weight_n_) * up_B;
+  Vector3 rest_B = force_B - weight_share_B;
+  if (request_B.allFinite()) {
+    result.envelope_force_scale = scaleBack(rest_B, force_limit_n_ - weight_share_B.norm());
+    result.envelope_torque_scale = scaleBack(torque_B, torque_limit_nm_);
+  }
+  result.request_limited = result.envelope_force_scale < 1.0 || result.envelope_torque_scale < 1.0;
+  const GroupVector u_torque = A_pinv_.rightCols<3>() * torque_B;
+  GroupVector u =
+      u_torque + A_pinv_.leftCols<3>() * (result.request_limited ? Vector3(weight_share_B + rest_B) : force_B);
+  if (!feasible(u)) {
+    // Desaturation by priority: the weight share, then the torque, then the rest of the force.
+    const GroupVector u_weight = A_pinv_.leftCols<3>() * weight_share_B;
+    const GroupVector u_rest = A_pinv_.leftCols<3>() * rest_B;
+    result.weight_scale = largestFeasibleScale(GroupVector::Zero(), u_weight);
+    const GroupVector kept_weight = result.weight_scale * u_weight;
+    result.torque_scale = largestFeasibleScale(kept_weight, u_torque);
+    const GroupVector kept_torque = kept_weight + result.torque_scale * u_torque;
+    result.force_scale = largestFeasibleScale(kept_torque, u_rest);
+    u = kept_torque + result.force_scale * u_rest;
+  }
 
   const double max_step =
       (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s) : kTwoPi * 4.0;
@@ -186,8 +196,6 @@ AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s) {
   // Both rotors of a group get the same speed and counter-rotate (validated), so their drag torques cancel and
   // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested).
   result.achieved_B = A_ * u_achieved;
-  result.force_scale *= kept[0];  // as fractions of the request, not of its enveloped copy
-  result.torque_scale *= kept[1];
   return result;
 }
 

@@ -38,36 +38,44 @@ void FailsafePolicy::reset() {
   fresh_in_a_row_ = 0;
 }
 
-bool FailsafePolicy::sample(double t_s) {
-  if (started_ && t_s < last_command_s_) {  // older than what went out: never answered
-    fresh_in_a_row_ = 0;
-    return false;
-  }
+FailsafePolicy::Answer FailsafePolicy::sample(double t_s) {
   if (engaged_) {
-    if (!(t_s > last_command_s_) || !(t_s > newest_sample_s_)) {  // not fresh (old or a repeat): start over
+    if (!(t_s > newest_sample_s_)) {  // not fresh: the count starts over
       fresh_in_a_row_ = 0;
-      return false;
+      return Answer::kNone;
     }
     newest_sample_s_ = t_s;
-    if (++fresh_in_a_row_ < params_.recovery_samples) return false;
+    ++fresh_in_a_row_;
+    if (!(t_s > last_command_s_)) return Answer::kNone;  // counted, but a command with this stamp went out
+    last_command_s_ = t_s;
+    if (fresh_in_a_row_ < params_.recovery_samples) return Answer::kFailsafe;
     engaged_ = false;
+    fresh_in_a_row_ = 0;
+    return Answer::kNormal;
   }
+  if (started_ && !(t_s > last_command_s_)) return Answer::kNone;  // not newer than what went out
   started_ = true;
   newest_sample_s_ = std::max(newest_sample_s_, t_s);
-  last_command_s_ = std::max(last_command_s_, t_s);
-  fresh_in_a_row_ = 0;
+  last_command_s_ = t_s;
+  return Answer::kNormal;
+}
+
+bool FailsafePolicy::failsafeFor(double t_s) {
+  if (!engaged_ || !(t_s > last_command_s_)) return false;
+  last_command_s_ = t_s;
   return true;
 }
 
-bool FailsafePolicy::tick(double now_s, double* stamp_s) {
+bool FailsafePolicy::tick(double now_s, bool inputs_stale, bool odometry_stale, double* stamp_s) {
   if (!started_) return false;  // nothing flew yet: no failsafe before the first command
   if (!engaged_) {
-    if (!(now_s - newest_sample_s_ > params_.odometry_timeout_s)) return false;
+    if (!inputs_stale) return false;
     engaged_ = true;
     fresh_in_a_row_ = 0;
     ++engagements_;
   }
-  // Strictly after the last command (a repeated stamp would make the allocator repeat its last answer).
+  if (!odometry_stale) return false;  // samples arrive: each is answered (failsafeFor, sample)
+  // Strictly after the last command (the allocator drops a repeated or older stamp).
   last_command_s_ = std::max(now_s, last_command_s_ + 1e-6);
   *stamp_s = last_command_s_;
   return true;

@@ -18,22 +18,30 @@ struct AllocationResult {
   ActuatorState command;                // what goes to the actuators
   Wrench requested_B = Wrench::Zero();  // the wrench asked for
   Wrench achieved_B = Wrench::Zero();   // forwardWrench(command): what the command produces at rest
-  double force_scale = 1.0;             // fraction of the requested force kept by desaturation
-  double torque_scale = 1.0;     // fraction of the requested torque kept (< 1 only if torque alone is infeasible)
-  int rate_limited_groups = 0;   // groups whose tilt was clipped by the rate limit
-  int held_groups = 0;           // groups whose tilt was held (force near zero)
-  bool request_limited = false;  // the request was beyond what the actuators can produce at all (scaled back
-                                 // to it, direction kept) or not finite (treated as zero)
-  bool saturated() const { return force_scale < 1.0 || torque_scale < 1.0; }
+  // Desaturation keeps, in this order: the weight share of the force (its component along up_B, at most m g),
+  // the torque, the rest of the force. Each scale is the fraction kept of its part of the request after the
+  // envelope (below).
+  double weight_scale = 1.0;           // < 1 only if the weight alone is beyond the actuators
+  double torque_scale = 1.0;           // < 1 only if the torque does not fit on top of the weight share
+  double force_scale = 1.0;            // of the rest of the force (the request minus the weight share)
+  int rate_limited_groups = 0;         // groups whose tilt was clipped by the rate limit
+  int held_groups = 0;                 // groups whose tilt was held (force near zero)
+  bool request_limited = false;        // the request was beyond what the actuators can produce at all (scaled back
+                                       // to it, direction kept) or not finite (treated as zero)
+  double envelope_force_scale = 1.0;   // the fraction of the requested force beyond the weight share (of the
+  double envelope_torque_scale = 1.0;  // requested torque) the envelope kept
+  bool saturated() const { return weight_scale < 1.0 || force_scale < 1.0 || torque_scale < 1.0; }
 };
 
 // Tilt-rotor allocation after Bodie 2018 / Kamel 2018: each group's force split into its vertical
 // (along z_b) and lateral (along e_t,g) components makes the map to the body wrench a constant 6x12 matrix A,
 // pseudo-inverted once (minimum sum of squared group forces). Per group, tilt = atan2(lateral, vertical) and
 // the magnitude gives the two (equal) rotor speeds. Beyond the textbook version:
-//  - group thrust and rotor speed limits always hold; an infeasible wrench keeps its torque and scales its
-//    force by the largest feasible factor (closed form per group), torque is scaled only if it alone is
-//    infeasible;
+//  - group thrust and rotor speed limits always hold; an infeasible wrench is desaturated by priority: first
+//    the share of the force that holds the weight (the requested force's component along world up, at most
+//    m g), then the torque (attitude), then the rest of the force, each scaled by the largest feasible
+//    factor (closed form per group) on top of the parts before it. A huge lift request gives full thrust; a
+//    torque beyond reach or a reference far away never takes the lift below the weight;
 //  - each tilt is unwrapped to the equivalent angle nearest the current tilt inside the travel limits,
 //    rate limited to tilt_rate_max * dt, and held where the group's force is below hold_force_n;
 //  - a group whose tilt lags its target produces only the projection of its force on its actual axis.
@@ -54,11 +62,12 @@ class Allocator {
   Allocator(const VehicleModel& vehicle, const Params& params);
 
   // One allocation for `wrench_B` (base_link, at O_b). dt_s is the time since the previous call, used by the
-  // tilt rate limit (ignored when rate_limit is false). Updates the internal tilt state. No allocation. Any
-  // input gives finite commands within the actuator limits: a request beyond what the actuators can produce
-  // at all (6 f_max of force, 6 f_max arm_length of torque) is scaled back to it first, a non-finite one is
-  // zero (request_limited), and no non-finite tilt is ever stored.
-  AllocationResult allocate(const Wrench& wrench_B, double dt_s);
+  // tilt rate limit (ignored when rate_limit is false). up_B is world z (against gravity) in base_link, from
+  // the attitude; a non-finite or zero one counts as z_b (level). Updates the internal tilt state. No
+  // allocation. Any input gives finite commands within the actuator limits: a request beyond what the
+  // actuators can produce at all (6 f_max of force with the weight share, 6 f_max arm_length of torque) is
+  // scaled back to it first, a non-finite one is zero (request_limited), and no non-finite tilt is stored.
+  AllocationResult allocate(const Wrench& wrench_B, double dt_s, const Vector3& up_B = Vector3::UnitZ());
 
   // Sets the current tilts (e.g. from the actuator feedback or a restart).
   void reset(const TiltAngles& tilt_rad = TiltAngles::Zero());
@@ -68,10 +77,11 @@ class Allocator {
   const VehicleModel& vehicle() const { return vehicle_; }
 
  private:
-  double desaturateForce(const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_torque,
-                         const Eigen::Matrix<double, 2 * kNumGroups, 1>& u_force) const;
+  double largestFeasibleScale(const Eigen::Matrix<double, 2 * kNumGroups, 1>& base,
+                              const Eigen::Matrix<double, 2 * kNumGroups, 1>& addition) const;
+  bool feasible(const Eigen::Matrix<double, 2 * kNumGroups, 1>& u) const;
   double unwrapNearest(double target, double current) const;
-  Wrench envelope(const Wrench& wrench_B, double kept[2]) const;
+  static double scaleBack(Vector3& v, double limit);
 
   VehicleModel vehicle_;
   Params params_;
@@ -81,6 +91,7 @@ class Allocator {
   TiltAngles tilt_rad_ = TiltAngles::Zero();
   double f_max_ = 0.0;            // [N] per group
   double f_min_ = 0.0;            // [N] per group (idle)
+  double weight_n_ = 0.0;         // [N] m g
   double force_limit_n_ = 0.0;    // [N] 6 f_max: no actuator state gives more force
   double torque_limit_nm_ = 0.0;  // [N m] 6 f_max arm_length: no actuator state gives more torque about O_b
 };

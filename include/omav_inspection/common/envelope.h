@@ -30,6 +30,10 @@ struct Envelope {
   bool twist(const Vector3& v, const Vector3& omega) const {
     return v.allFinite() && omega.allFinite() && v.norm() <= speed_m_s && omega.norm() <= rate_rad_s;
   }
+  bool acceleration(const Vector3& a, const Vector3& alpha) const {
+    return a.allFinite() && alpha.allFinite() && a.norm() <= acceleration_m_s2 &&
+           alpha.norm() <= angular_acceleration_rad_s2;
+  }
   bool wrench(const Wrench& w) const {
     return w.allFinite() && w.head<3>().norm() <= force_n && w.tail<3>().norm() <= torque_nm;
   }

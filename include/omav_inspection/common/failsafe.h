@@ -13,7 +13,8 @@ namespace omav_inspection {
 // pose, so it commands a slow level descent, thrust_fraction m g along the last known world z and no torque,
 // until odometry returns.
 struct FailsafeParams {
-  double odometry_timeout_s = 0.1;  // [s] odometry older than this is stale (25 samples at 250 Hz)
+  double odometry_timeout_s = 0.1;  // [s] no fresh odometry + estimate for this long: stale (25 samples at 250 Hz);
+                                    // the timeout of the chain's InputWatchdogs
   double thrust_fraction = 0.9;     // [-] of the weight m g: below 1 so the vehicle sinks, near 1 so slowly
   int recovery_samples = 5;         // [-] fresh samples in a row before normal commands resume (20 ms at 250 Hz)
   // Throws std::invalid_argument naming the field and value: timeout finite > 0, fraction in (0, 1),
@@ -21,24 +22,30 @@ struct FailsafeParams {
   void validate() const;
 };
 
-// When the controller may command, as a state machine of stamps (ROS-free; the nodelet only wires it).
-//  - sample(t): a matched odometry + estimate sample at stamp t was turned into a command. It may go out if t
-//    is not older than the last command sent (a repeat of the last stamp is answered again, as the start-up
-//    of the lockstep chain needs; an older sample never is).
-//  - tick(now): the watchdog. When the newest sample is older than odometry_timeout_s at `now` (odometry
-//    stopped, or the estimator died: then no sample is matched), the failsafe engages. While it is engaged,
-//    every tick sends a failsafe command, stamped never earlier than the last command (so the allocator
-//    never sees time go backwards), and no sample is answered until recovery_samples fresh samples in a row
-//    (each newer than the last command and than the sample before) have arrived; the last of them is
-//    answered and releases it.
-//  - reset(): time went backwards (a bag loop): forget the stamps.
+// When the controller may command, and what, as a state machine of stamps (ROS-free; the nodelet only wires
+// it, with the staleness of its inputs from InputWatchdog). Every command carries a stamp newer than the
+// last one: a sample is answered at most once, and an old or repeated one never.
+//  - sample(t): a fresh, matched odometry + estimate sample at stamp t. Not engaged: kNormal (the computed
+//    command goes out), or kNone if t is not newer than the last command. Engaged: each sample newer than
+//    the one before counts toward recovery and is answered with the failsafe command (kFailsafe); the
+//    recovery_samples-th in a row (or the first answerable one after it) releases it (kNormal).
+//  - failsafeFor(t): an odometry sample t arrived while engaged and its estimate cannot come (the estimate
+//    is stale): true if a failsafe command stamped t may go out — so a lockstep plant is answered per sample.
+//  - tick(now, inputs_stale, odometry_stale): the timer. Engages when the inputs are stale (odometry
+//    stopped, frozen or lagging stamps, the estimator died). While engaged and odometry is stale (no sample
+//    to answer), true: a failsafe command goes out stamped max(now, last + 1 us). Staleness going away never
+//    releases it: only fresh samples do, so it cannot flap with the timer.
+//  - reset(): a new timeline (a bag loop): forget the stamps, keep the count of engagements.
 class FailsafePolicy {
  public:
+  enum class Answer { kNone, kFailsafe, kNormal };
+
   explicit FailsafePolicy(const FailsafeParams& params);
 
-  bool sample(double t_s);
+  Answer sample(double t_s);
+  bool failsafeFor(double t_s);
   // True if a failsafe command must go out now, with its stamp in *stamp_s.
-  bool tick(double now_s, double* stamp_s);
+  bool tick(double now_s, bool inputs_stale, bool odometry_stale, double* stamp_s);
   void reset();
 
   bool engaged() const { return engaged_; }
