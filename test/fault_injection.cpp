@@ -1019,9 +1019,8 @@ FAULT_TEST(jump_1km) {
             << " N (m g = " << h_->vehicle.mg() << " N)\n";
   EXPECT_GE(checked, 200u);
   EXPECT_EQ(below, 0u) << below << " of " << checked
-                       << " actuators messages after the jump below the weight share min(Fz, m g = "
-                       << h_->vehicle.mg() << " N) of their command (or a command below 0.9 m g); the first: "
-                       << first;
+                       << " actuators messages after the jump below the weight share min(Fz, m g = " << h_->vehicle.mg()
+                       << " N) of their command (or a command below 0.9 m g); the first: " << first;
 }
 
 // 9. [0, 0, m g, 20 N m, 0, 0] right after a normal answer (beyond the roll authority): weight first, and a

@@ -101,6 +101,8 @@ InputWatchdog::Verdict InputWatchdog::offer(double stamp_s, double now_s, bool* 
   return Verdict::kFresh;
 }
 
-bool InputWatchdog::stale(double now_s) const { return !received_ || !(now_s - last_fresh_now_s_ <= params_.timeout_s); }
+bool InputWatchdog::stale(double now_s) const {
+  return !received_ || !(now_s - last_fresh_now_s_ <= params_.timeout_s);
+}
 
 }  // namespace omav_inspection

@@ -80,7 +80,7 @@ class InputWatchdog {
  private:
   std::string name_;
   InputWatchdogParams params_;
-  bool received_ = false;     // a fresh sample in this timeline
+  bool received_ = false;      // a fresh sample in this timeline
   double last_stamp_s_ = 0.0;  // of the last fresh sample
   double last_fresh_now_s_ = 0.0;
   bool have_clock_ = false;
@@ -102,7 +102,6 @@ const char* verdictName(InputWatchdog::Verdict v);
 // kSample gives the chain's watchdog (timeout_s = failsafe.odometry_timeout_s), kReference the trajectory's.
 // Every missing or malformed key is reported in one std::invalid_argument naming `source`; validated.
 enum class InputKind { kSample, kReference };
-InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKind kind,
-                                                const std::string& source = "");
+InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKind kind, const std::string& source = "");
 
 }  // namespace omav_inspection
