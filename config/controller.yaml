@@ -38,12 +38,18 @@ failsafe:                                    # stale state estimate (Section "Ti
 inputs:                                      # InputWatchdog of every stamped input: a sample is acted on only if
                                              # fresh (newer than the last, not ahead of the clock by more than
                                              # max_future_s, not behind it by more than its max age)
-  max_future_s: 0.05                         # [s] assumption: clocks of one computer; /clock and a sample may
-                                             # arrive in either order (12 samples of slack)
+  max_future_s: 0.05                         # [s] assumption: clocks of one computer; a sample from another
+                                             # process may overtake /clock by several periods on a loaded
+                                             # machine (10 ms was too tight for the fault suite). A stamp up
+                                             # to this far ahead is accepted and shadows later samples for at
+                                             # most as long (12 samples, inside the 0.1 s failsafe timeout)
   clock_reset_s: 0.01                        # [s] the clock going back by more than this (a bag loop, a sim
                                              # restart) starts a new timeline: every nodelet restarts
   sample_max_age_s: 0.05                     # [s] odometry, estimate, wrench_applied, command/wrench: older
                                              # than this at arrival is too late to act on (late)
+  command_max_age_s: 0.1                     # [s] command/wrench at the allocator: the sample's age plus the
+                                             # chain's latency (the allocator must not drop what the
+                                             # controller accepted)
   sample_period_s: 0.004                     # [s] 250 Hz: stamp gaps beyond 1.5 periods count as missed samples
   reference_timeout_s: 0.5                   # [s] command/trajectory: no new point for this long -> stale, the
                                              # controller holds the last position with no feed-forward (2.5

@@ -25,6 +25,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.setParam("wired", false);  // a restarted nodelet is not wired until it subscribes again
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("allocator");
     diagnostics_->add("allocation", this, &AllocatorNodelet::diagnose);
@@ -62,8 +63,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     vehicle_ = loadVehicle(params);
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     params_ = allocatorParamsFromYaml(config_yaml, config);
-    watchdog_ =
-        std::make_unique<InputWatchdog>("wrench", inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config));
+    watchdog_ = std::make_unique<InputWatchdog>("wrench",
+                                                inputWatchdogParamsFromYaml(config_yaml, InputKind::kCommand, config));
     allocator_ = std::make_unique<Allocator>(vehicle_, params_);
     predictor_ = std::make_unique<ActuatorPredictor>(vehicle_);
     forward_ = std::make_unique<ForwardModel>(vehicle_);
@@ -104,16 +105,18 @@ class AllocatorNodelet : public nodelet::Nodelet {
     const MsgCheck check = checkedFromMsg(*msg, kBodyFrame, &wrench_B);
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
-    if (!admit(*watchdog_, check, msg->header.stamp, &new_timeline)) {
+    const bool admitted = admit(*watchdog_, check, msg->header.stamp, &new_timeline);
+    // A new timeline is started even if this sample is refused (the last of the old one, late).
+    if (new_timeline) {  // the clock went back (bag loop, sim restart): start over, never integrate negative dt
+      ++time_resets_;
+      resetState();
+    }
+    if (!admitted) {
       NODELET_WARN_THROTTLE(1.0,
                             "allocator: dropped a wrench command (%lu so far): non-finite, not in %s, or "
                             "its stamp repeated, old, ahead of or behind the clock",
                             watchdog_->refused(), kBodyFrame);
       return;
-    }
-    if (new_timeline) {  // the clock went back (bag loop, sim restart): start over, never integrate negative dt
-      ++time_resets_;
-      resetState();
     }
     double dt = params_.nominal_dt_s;
     if (!last_stamp_.isZero()) dt = std::min((msg->header.stamp - last_stamp_).toSec(), params_.max_dt_s);

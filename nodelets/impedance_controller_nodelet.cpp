@@ -41,6 +41,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.setParam("wired", false);  // a restarted nodelet is not wired until it subscribes again
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("impedance_controller");
     diagnostics_->add("impedance_controller", this, &ImpedanceControllerNodelet::diagnose);
@@ -123,14 +124,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       check = MsgCheck::kInvalid;
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
-    if (!admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline)) {
-      NODELET_WARN_THROTTLE(1.0,
-                            "impedance_controller: dropped an odometry sample (%lu so far): outside the "
-                            "envelope, not world -> base_link, or its stamp repeated, old, ahead of or behind "
-                            "the clock",
-                            odometry_watchdog_->refused());
-      return;
-    }
+    const bool admitted = admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline);
+    // A new timeline is started even if this sample is refused (the last of the old one, late).
     if (new_timeline) {  // the clock went back (a bag loop): start over
       controller_->reset();
       policy_->reset();
@@ -138,6 +133,14 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       odometry_.fill(Sample{});
       pending_estimate_.reset();
       ++time_resets_;
+    }
+    if (!admitted) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "impedance_controller: dropped an odometry sample (%lu so far): outside the "
+                            "envelope, not world -> base_link, or its stamp repeated, old, ahead of or behind "
+                            "the clock",
+                            odometry_watchdog_->refused());
+      return;
     }
     ControlState s;
     s.p_W = o.p_W;
@@ -162,8 +165,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       const Pending pending = *pending_estimate_;
       pending_estimate_.reset();
       answer(odometry_[(odometry_head_ + odometry_.size() - 1) % odometry_.size()], pending.tau_hat_B);
-    } else if (estimate_watchdog_->stale(ros::Time::now().toSec()) && policy_->failsafeFor(msg->header.stamp.toSec())) {
-      publishFailsafe(msg->header.stamp);  // engaged and no estimate will come for it: answer with the failsafe
+    } else if (policy_->failsafeFor(msg->header.stamp.toSec(), previousStamp(msg->header.stamp))) {
+      publishFailsafe(msg->header.stamp);  // engaged: every odometry sample gets the failsafe command
     }
   }
 
@@ -201,7 +204,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                             refused_implausible_);
       return;
     }
-    switch (policy_->sample(sample.stamp.toSec())) {
+    switch (policy_->sample(sample.stamp.toSec(), previousStamp(sample.stamp))) {
       case FailsafePolicy::Answer::kNone:
         ++held_back_;  // not newer than the last command
         return;
@@ -217,6 +220,14 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
         publish(wrench_B, sample.stamp);
         return;
     }
+  }
+
+  // [s] The stamp of the fresh odometry sample before `stamp` in the ring (0 if none).
+  double previousStamp(const ros::Time& stamp) const {
+    ros::Time previous;
+    for (const Sample& o : odometry_)
+      if (!o.stamp.isZero() && o.stamp < stamp && o.stamp > previous) previous = o.stamp;
+    return previous.toSec();
   }
 
   // thrust_fraction m g along the last known world z, no torque.

@@ -217,8 +217,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
   // One odometry sample: publish everything for time t, then get the command for it, then step.
   void run() {
     const double sample_s = 1.0 / sim_->params().odometry_rate_hz;
-    sim_->step(sample_s);  // first sample at t = one period: ROS treats time 0 as "unset"
-    if (lockstep_ && !waitForListeners()) return;
+    sim_->step(sample_s);             // first sample at t = one period: ROS treats time 0 as "unset"
+    if (!waitForListeners()) return;  // realtime too: never fly uncommanded while the stack loads
     const ros::WallTime wall_start = ros::WallTime::now();
     const double t_start = sim_->time();
     double next_tof_s = 0.0;

@@ -26,6 +26,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.setParam("wired", false);  // a restarted nodelet is not wired until it subscribes again
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("wrench_estimator");
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
@@ -64,14 +65,15 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     const MsgCheck check = checkedFromMsg(*msg, kBodyFrame, &w);
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
-    if (!admit(*applied_watchdog_, check, msg->header.stamp, &new_timeline)) {
+    const bool admitted = admit(*applied_watchdog_, check, msg->header.stamp, &new_timeline);
+    if (new_timeline) applied_.fill(Applied{});
+    if (!admitted) {
       NODELET_WARN_THROTTLE(1.0,
                             "wrench_estimator: dropped a wrench_applied (%lu so far): non-finite, not in %s, "
                             "or its stamp repeated, old, ahead of or behind the clock",
                             applied_watchdog_->refused(), kBodyFrame);
       return;
     }
-    if (new_timeline) applied_.fill(Applied{});
     applied_[applied_head_] = {msg->header.stamp, w};
     applied_head_ = (applied_head_ + 1) % applied_.size();
     if (held_ && msg->header.stamp == last_stamp_) {  // the wrench the held sample was waiting for
@@ -97,18 +99,20 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     const MsgCheck check = checkedFromMsg(*msg, &odometry);
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
-    if (!admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline)) {
-      NODELET_WARN_THROTTLE(1.0,
-                            "wrench_estimator: dropped an odometry sample (%lu so far): non-finite, not "
-                            "world -> base_link, or its stamp repeated, old, ahead of or behind the clock",
-                            odometry_watchdog_->refused());
-      return;
-    }
+    const bool admitted = admit(*odometry_watchdog_, check, msg->header.stamp, &new_timeline);
+    // A new timeline is started even if this sample is refused (the last of the old one, late).
     if (new_timeline) {  // the clock went back (bag loop, sim restart): start over
       estimator_->reset();
       held_.reset();
       last_stamp_ = ros::Time(0);
       ++time_resets_;
+    }
+    if (!admitted) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "wrench_estimator: dropped an odometry sample (%lu so far): non-finite, not "
+                            "world -> base_link, or its stamp repeated, old, ahead of or behind the clock",
+                            odometry_watchdog_->refused());
+      return;
     }
     if (held_) {  // a newer sample came first: the held one's wrench_applied never will
       const Held held = *held_;

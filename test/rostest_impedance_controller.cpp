@@ -317,8 +317,8 @@ TEST(ImpedanceControllerWiring, StaleOdometryCommandsTheFailsafeDescentUntilOdom
   EXPECT_TRUE(error_seen) << "level " << g_h->diag_.level << ", failsafe_commands "
                           << g_h->diag_.count("failsafe_commands");
 
-  // Odometry + estimate return (stamped ahead of /clock, which stays put, so the timer stays silent): each of
-  // the first recovery_samples - 1 fresh samples is answered with the failsafe command, stamped like it; the
+  // Odometry + estimate return, with the clock (the timer is silent while odometry is fresh): each of the
+  // first recovery_samples - 1 fresh samples is answered with the failsafe command, stamped like it; the
   // next one gets the normal command and releases it.
   const int recovery =
       omav_inspection::failsafeParamsFromYaml(YAML::LoadFile(g_h->controller_path_), g_h->controller_path_)
@@ -327,10 +327,9 @@ TEST(ImpedanceControllerWiring, StaleOdometryCommandsTheFailsafeDescentUntilOdom
   Wrench level_failsafe = Wrench::Zero();
   level_failsafe[2] = 0.9 * g_h->mg_;
   for (int k = 1; k < recovery; ++k)
-    expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false),
-                 level_failsafe, 1e-9, "fresh sample during recovery");
-  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero(), /*publish_clock=*/false), g_h->hover(),
-               1e-9, "odometry back");
+    expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero()), level_failsafe, 1e-9,
+                 "fresh sample during recovery");
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), Wrench::Zero()), g_h->hover(), 1e-9, "odometry back");
   EXPECT_TRUE(g_h->waitForDiagnostics(
       [](const Diagnostics& d) { return d.level != diagnostic_msgs::DiagnosticStatus::ERROR; }));
 }

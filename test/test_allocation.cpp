@@ -184,6 +184,33 @@ TEST(Allocation, FarReferenceKeepsTheWeightAlongWorldUp) {
   EXPECT_NEAR(level.achieved_B[2], w[2], 1e-6);
 }
 
+// Review of issue 8: with the tilt rate limit on, a saturated 342 N sideways request held for 1 s tilts the
+// groups to about +-1.17 rad; reversing it to -342 N made the groups swing back through zero while giving only
+// v cos^2(tilt) of vertical force: 1.5 N of lift for 80 samples. Every sample must keep the weight share.
+TEST(Allocation, SwingingBackAfterSaturationKeepsTheLift) {
+  const VehicleModel v;
+  Allocator alloc(v, Allocator::Params{});  // rate limited, as flown
+  const double weight = 4.75 * 9.81;
+  auto vertical = [&](const AllocationResult& r) {
+    double fz = 0.0;  // sum of 2 k_f w^2 cos(tilt): from the command, not from the allocator's bookkeeping
+    for (int g = 0; g < kNumGroups; ++g) fz += groupThrust(v, r.command, g) * std::cos(r.command.tilt_rad[g]);
+    return fz;
+  };
+  double lowest = 1e9;
+  for (int k = 0; k < 250; ++k)
+    lowest = std::min(lowest, vertical(alloc.allocate(wrench(342, 0, weight, 0, 0, 0), 0.004)));
+  double max_tilt = 0.0;
+  for (int g = 0; g < kNumGroups; ++g) max_tilt = std::max(max_tilt, std::abs(alloc.tilt()[g]));
+  EXPECT_GT(max_tilt, 1.0) << "the groups did not tilt far: the case is not exercised";
+  for (int k = 0; k < 250; ++k)
+    lowest = std::min(lowest, vertical(alloc.allocate(wrench(-342, 0, weight, 0, 0, 0), 0.004)));
+  EXPECT_GE(lowest, weight - 1e-6) << "lift below the weight while the tilts moved";
+  // The failsafe right after a saturation: 0.9 m g, no torque; the lift must be there at once.
+  for (int k = 0; k < 250; ++k) alloc.allocate(wrench(342, 0, weight, 0, 0, 0), 0.004);
+  for (int k = 0; k < 100; ++k)
+    EXPECT_GE(vertical(alloc.allocate(wrench(0, 0, 0.9 * weight, 0, 0, 0), 0.004)), 0.9 * weight - 1e-6) << k;
+}
+
 TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
   const VehicleModel v;
   Allocator alloc(v, Allocator::Params{});

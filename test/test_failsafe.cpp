@@ -202,7 +202,8 @@ TEST(Envelope, ReadsTheControllerConfigAndRefusesNonPositiveBounds) {
   EXPECT_FALSE(e.wrench(wrench(0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0)));
 }
 
-// The policy by hand, 3 recovery samples, 250 Hz samples; staleness is the caller's (InputWatchdog).
+// The policy by hand, 3 recovery samples, 250 Hz samples; staleness is the caller's (InputWatchdog), the
+// second argument of sample/failsafeFor is the stamp of the odometry sample before.
 TEST(FailsafePolicy, EngagesOnStaleInputsAnswersEachSampleOnceAndReleasesAfterFreshOnes) {
   using Answer = FailsafePolicy::Answer;
   FailsafeParams p;
@@ -210,11 +211,11 @@ TEST(FailsafePolicy, EngagesOnStaleInputsAnswersEachSampleOnceAndReleasesAfterFr
   FailsafePolicy f(p);
   double stamp = -1.0;
   EXPECT_FALSE(f.tick(5.0, true, true, &stamp)) << "no failsafe before anything flew";
-  EXPECT_EQ(f.sample(1.000), Answer::kNormal);
-  EXPECT_EQ(f.sample(1.000), Answer::kNone) << "a repeated sample never produces a command";
-  EXPECT_EQ(f.sample(1.004), Answer::kNormal);
-  EXPECT_EQ(f.sample(1.000), Answer::kNone) << "an older sample never produces a command";
-  EXPECT_FALSE(f.failsafeFor(1.008)) << "not engaged";
+  EXPECT_EQ(f.sample(1.000, 0.0), Answer::kNormal);
+  EXPECT_EQ(f.sample(1.000, 0.0), Answer::kNone) << "a repeated sample never produces a command";
+  EXPECT_EQ(f.sample(1.004, 1.000), Answer::kNormal);
+  EXPECT_EQ(f.sample(1.000, 0.996), Answer::kNone) << "an older sample never produces a command";
+  EXPECT_FALSE(f.failsafeFor(1.008, 1.004)) << "not engaged";
   EXPECT_FALSE(f.tick(1.103, false, false, &stamp)) << "inputs fresh: no failsafe";
   EXPECT_EQ(f.engagements(), 0u);
   // Odometry stopped: engaged, and the timer answers (nothing else will).
@@ -227,34 +228,65 @@ TEST(FailsafePolicy, EngagesOnStaleInputsAnswersEachSampleOnceAndReleasesAfterFr
   EXPECT_DOUBLE_EQ(stamp, 1.105 + 1e-6);
   ASSERT_TRUE(f.tick(1.000, true, true, &stamp));
   EXPECT_DOUBLE_EQ(stamp, 1.105 + 2e-6);
-  // Odometry is back but not yet its estimate: the timer is silent, each odometry sample gets the failsafe.
+  // Odometry is back: the timer is silent, every odometry sample gets the failsafe at once, its estimate
+  // only counts; the sample that can release it waits for its estimate and gets the normal command.
   EXPECT_FALSE(f.tick(1.200, true, false, &stamp)) << "samples arrive: no timer command";
-  EXPECT_TRUE(f.failsafeFor(1.200));
-  EXPECT_FALSE(f.failsafeFor(1.200)) << "one answer per stamp";
-  // Its estimate: counted (1 of 3), but stamp 1.200 was answered already.
-  EXPECT_EQ(f.sample(1.200), Answer::kNone);
-  EXPECT_EQ(f.sample(1.204), Answer::kFailsafe);  // 2 of 3
+  EXPECT_TRUE(f.failsafeFor(1.200, 1.004));
+  EXPECT_FALSE(f.failsafeFor(1.200, 1.004)) << "one answer per stamp";
+  EXPECT_EQ(f.sample(1.200, 1.004), Answer::kNone);  // 1 of 3, answered already
+  EXPECT_TRUE(f.failsafeFor(1.204, 1.200));
+  EXPECT_EQ(f.sample(1.204, 1.200), Answer::kNone);  // 2 of 3
+  EXPECT_FALSE(f.failsafeFor(1.208, 1.204)) << "this one may release: it waits for its estimate";
   EXPECT_TRUE(f.engaged());
-  EXPECT_EQ(f.sample(1.208), Answer::kNormal);  // 3 of 3: released, answered normally
+  EXPECT_EQ(f.sample(1.208, 1.204), Answer::kNormal);  // 3 of 3: released, answered normally
   EXPECT_FALSE(f.engaged());
   EXPECT_EQ(f.engagements(), 1u);
   EXPECT_FALSE(f.tick(1.210, false, false, &stamp));
-  EXPECT_FALSE(f.failsafeFor(1.212)) << "released";
-  // Staleness going away does not release it: only fresh samples in a row do; a repeat restarts the count.
+  EXPECT_FALSE(f.failsafeFor(1.212, 1.208)) << "released";
+  // Staleness going away does not release it; an estimate arriving after the next odometry still counts.
   EXPECT_FALSE(f.tick(1.400, true, false, &stamp)) << "engaged by a stale estimate; odometry answers";
   EXPECT_EQ(f.engagements(), 2u);
   for (int k = 0; k < 10; ++k) EXPECT_FALSE(f.tick(1.41 + 0.01 * k, false, false, &stamp));
   EXPECT_TRUE(f.engaged());
-  EXPECT_EQ(f.sample(1.504), Answer::kFailsafe);
-  EXPECT_EQ(f.sample(1.504), Answer::kNone) << "a repeat is not fresh and restarts the count";
-  EXPECT_EQ(f.sample(1.508), Answer::kFailsafe);
-  EXPECT_EQ(f.sample(1.512), Answer::kFailsafe);
-  EXPECT_EQ(f.sample(1.516), Answer::kNormal);
+  EXPECT_TRUE(f.failsafeFor(1.504, 1.500));
+  EXPECT_TRUE(f.failsafeFor(1.508, 1.504));            // its estimate 1.504 is late
+  EXPECT_EQ(f.sample(1.504, 1.500), Answer::kNone);    // 1
+  EXPECT_EQ(f.sample(1.508, 1.504), Answer::kNone);    // 2, in a row with 1.504
+  EXPECT_FALSE(f.failsafeFor(1.512, 1.508));           // may release
+  EXPECT_EQ(f.sample(1.512, 1.508), Answer::kNormal);  // 3
   // A bag loop: reset forgets the stamps, so the replayed (older) samples are answered again.
   f.reset();
-  EXPECT_EQ(f.sample(0.004), Answer::kNormal);
+  EXPECT_EQ(f.sample(0.004, 0.0), Answer::kNormal);
   EXPECT_FALSE(f.engaged());
   EXPECT_EQ(f.engagements(), 2u);
+}
+
+// Review of issue 8: an estimator that delivers two estimates every 0.12 s released the failsafe between
+// its gaps (7 engagements in 2.4 s). Matched samples only count in a row when their odometry predecessors
+// were matched too, so an intermittent estimator keeps it engaged, answered by failsafe commands.
+TEST(FailsafePolicy, AnIntermittentEstimatorNeverReleasesIt) {
+  using Answer = FailsafePolicy::Answer;
+  FailsafeParams p;
+  p.recovery_samples = 5;
+  FailsafePolicy f(p);
+  double stamp = 0.0;
+  ASSERT_EQ(f.sample(1.000, 0.0), Answer::kNormal);
+  ASSERT_FALSE(f.tick(1.200, true, false, &stamp));  // engaged, odometry keeps coming
+  ASSERT_TRUE(f.engaged());
+  int normal = 0, failsafe = 0;
+  for (int k = 1; k <= 600; ++k) {
+    const double t = 1.200 + 0.004 * k, previous = t - 0.004;
+    if (f.failsafeFor(t, previous)) ++failsafe;
+    if (k % 30 == 0 || k % 30 == 1) {  // two estimates every 0.12 s
+      const Answer a = f.sample(t, previous);
+      if (a == Answer::kNormal) ++normal;
+      if (a == Answer::kFailsafe) ++failsafe;
+    }
+  }
+  EXPECT_EQ(normal, 0);
+  EXPECT_EQ(failsafe, 600) << "every odometry sample answered once, by the failsafe";
+  EXPECT_TRUE(f.engaged());
+  EXPECT_EQ(f.engagements(), 1u);
 }
 
 TEST(FailsafePolicy, RecoverySamplesAreValidatedAndRead) {

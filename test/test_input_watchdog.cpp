@@ -47,7 +47,7 @@ TEST(InputWatchdog, ClassifiesRepeatedOldFutureAndLateSamples) {
 
 TEST(InputWatchdog, NonFiniteTimesAreNeverFresh) {
   InputWatchdog w("odometry", params());
-  EXPECT_EQ(w.offer(NAN, 1.0), Verdict::kFuture);
+  EXPECT_NE(w.offer(NAN, 1.0), Verdict::kFresh);
   EXPECT_EQ(w.offer(1.0, NAN), Verdict::kFuture);
   EXPECT_EQ(w.offer(-INFINITY, 1.0), Verdict::kLate);
   EXPECT_FALSE(w.received());
@@ -67,6 +67,15 @@ TEST(InputWatchdog, StaleAfterTheTimeoutOfClockTimeWithoutAFreshSample) {
   EXPECT_TRUE(w.stale(1.4));
   EXPECT_EQ(w.offer(1.4, 1.4), Verdict::kFresh);
   EXPECT_FALSE(w.stale(1.4));
+}
+
+TEST(InputWatchdog, AZeroStampIsLateAndTheClockGoingBackMakesItStale) {
+  InputWatchdog w("odometry", params());
+  EXPECT_EQ(w.offer(0.0, 0.0), Verdict::kLate) << "ROS time 0 is unset";
+  ASSERT_EQ(w.offer(5.000, 5.000), Verdict::kFresh);
+  EXPECT_FALSE(w.stale(5.05));
+  EXPECT_TRUE(w.stale(3.0)) << "the clock went back 2 s and no sample of the new timeline came";
+  EXPECT_FALSE(w.stale(4.995)) << "5 ms back is jitter";
 }
 
 TEST(InputWatchdog, CountsMissedSamplesFromStampGaps) {
@@ -123,6 +132,8 @@ TEST(InputWatchdog, ParamsAreValidatedAndRead) {
   const InputWatchdogParams sample = inputWatchdogParamsFromYaml(root, InputKind::kSample, "c.yaml");
   EXPECT_DOUBLE_EQ(sample.timeout_s, root["failsafe"]["odometry_timeout_s"].as<double>());
   EXPECT_DOUBLE_EQ(sample.period_s, 0.004);
+  const InputWatchdogParams command = inputWatchdogParamsFromYaml(root, InputKind::kCommand, "c.yaml");
+  EXPECT_GT(command.max_age_s, sample.max_age_s) << "the allocator must not drop what the controller accepted";
   const InputWatchdogParams reference = inputWatchdogParamsFromYaml(root, InputKind::kReference, "c.yaml");
   EXPECT_DOUBLE_EQ(reference.timeout_s, 0.5);
   EXPECT_DOUBLE_EQ(reference.max_age_s, 0.5);

@@ -15,6 +15,7 @@ namespace omav_inspection {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
+constexpr double kMinCosForLift = 0.2;  // [-] a lagging group tilted beyond 78 deg is not asked for lift
 
 using GroupVector = Eigen::Matrix<double, 2 * kNumGroups, 1>;  // [vertical_0, lateral_0, vertical_1, ...] [N]
 
@@ -182,7 +183,13 @@ AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const
     }
     tilt_rad_[g] = tilt;
     // Only the component of the requested force along the actual axis: a lagging tilt must not push sideways.
-    const double along_axis = vertical * cos_tilt + lateral * sin_tilt;
+    double along_axis = vertical * cos_tilt + lateral * sin_tilt;
+    // ... but the weight comes first: swinging back, the projection alone gives v cos^2(tilt) of vertical
+    // force (3 % of the weight after a saturated 342 N sideways request reverses). While the axis points up
+    // enough, the group gives at least its requested vertical force, at the price of some lateral force
+    // along the old axis until the tilt arrives.
+    if (!on_target && vertical > 0.0 && cos_tilt > kMinCosForLift)
+      along_axis = std::max(along_axis, vertical / cos_tilt);
     const double group_thrust = std::clamp(along_axis, f_min_, f_max_);
     const double speed = std::clamp(std::sqrt(group_thrust * speed_per_thrust), vehicle_.rotor_speed_min_rad_s,
                                     vehicle_.rotor_speed_max_rad_s);

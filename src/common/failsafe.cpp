@@ -38,15 +38,17 @@ void FailsafePolicy::reset() {
   fresh_in_a_row_ = 0;
 }
 
-FailsafePolicy::Answer FailsafePolicy::sample(double t_s) {
+FailsafePolicy::Answer FailsafePolicy::sample(double t_s, double previous_s) {
   if (engaged_) {
     if (!(t_s > newest_sample_s_)) {  // not fresh: the count starts over
       fresh_in_a_row_ = 0;
       return Answer::kNone;
     }
+    // In a row: this sample's odometry predecessor was the last matched one (an intermittent estimator
+    // leaves gaps and never releases it).
+    fresh_in_a_row_ = (fresh_in_a_row_ > 0 && previous_s == newest_sample_s_) ? fresh_in_a_row_ + 1 : 1;
     newest_sample_s_ = t_s;
-    ++fresh_in_a_row_;
-    if (!(t_s > last_command_s_)) return Answer::kNone;  // counted, but a command with this stamp went out
+    if (!(t_s > last_command_s_)) return Answer::kNone;  // counted; a command with this stamp went out
     last_command_s_ = t_s;
     if (fresh_in_a_row_ < params_.recovery_samples) return Answer::kFailsafe;
     engaged_ = false;
@@ -60,8 +62,10 @@ FailsafePolicy::Answer FailsafePolicy::sample(double t_s) {
   return Answer::kNormal;
 }
 
-bool FailsafePolicy::failsafeFor(double t_s) {
+bool FailsafePolicy::failsafeFor(double t_s, double previous_s) {
   if (!engaged_ || !(t_s > last_command_s_)) return false;
+  const bool may_release = fresh_in_a_row_ >= params_.recovery_samples - 1 && previous_s == newest_sample_s_;
+  if (may_release) return false;  // its estimate answers it: normally, releasing the failsafe
   last_command_s_ = t_s;
   return true;
 }

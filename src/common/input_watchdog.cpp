@@ -25,8 +25,8 @@ InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKin
   InputWatchdogParams p;
   p.max_future_s = y.number("inputs.max_future_s");
   p.clock_reset_s = y.number("inputs.clock_reset_s");
-  if (kind == InputKind::kSample) {
-    p.max_age_s = y.number("inputs.sample_max_age_s");
+  if (kind == InputKind::kSample || kind == InputKind::kCommand) {
+    p.max_age_s = y.number(kind == InputKind::kSample ? "inputs.sample_max_age_s" : "inputs.command_max_age_s");
     p.period_s = y.number("inputs.sample_period_s");
     p.timeout_s = y.number("failsafe.odometry_timeout_s");
   } else {
@@ -74,6 +74,10 @@ InputWatchdog::Verdict InputWatchdog::offer(double stamp_s, double now_s, bool* 
   }
   have_clock_ = true;
   last_now_s_ = std::max(last_now_s_, now_s);
+  if (!(stamp_s > 0.0)) {  // ROS time 0 is "unset": no sample is that old
+    ++late_;
+    return Verdict::kLate;
+  }
   if (!(stamp_s - now_s <= params_.max_future_s)) {
     ++future_;
     return Verdict::kFuture;
@@ -102,7 +106,9 @@ InputWatchdog::Verdict InputWatchdog::offer(double stamp_s, double now_s, bool* 
 }
 
 bool InputWatchdog::stale(double now_s) const {
-  return !received_ || !(now_s - last_fresh_now_s_ <= params_.timeout_s);
+  // The clock went back since the last fresh sample: a new timeline without a sample yet is stale too.
+  return !received_ || !(now_s - last_fresh_now_s_ <= params_.timeout_s) ||
+         now_s < last_fresh_now_s_ - params_.clock_reset_s;
 }
 
 }  // namespace omav_inspection

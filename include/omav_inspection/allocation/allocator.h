@@ -44,7 +44,8 @@ struct AllocationResult {
 //    torque beyond reach or a reference far away never takes the lift below the weight;
 //  - each tilt is unwrapped to the equivalent angle nearest the current tilt inside the travel limits,
 //    rate limited to tilt_rate_max * dt, and held where the group's force is below hold_force_n;
-//  - a group whose tilt lags its target produces only the projection of its force on its actual axis.
+//  - a group whose tilt lags its target produces the projection of its force on its actual axis, but at
+//    least its requested vertical force while its axis is within 78 deg of z_b (the weight comes first).
 class Allocator {
  public:
   struct Params {

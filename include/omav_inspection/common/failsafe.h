@@ -25,16 +25,19 @@ struct FailsafeParams {
 // When the controller may command, and what, as a state machine of stamps (ROS-free; the nodelet only wires
 // it, with the staleness of its inputs from InputWatchdog). Every command carries a stamp newer than the
 // last one: a sample is answered at most once, and an old or repeated one never.
-//  - sample(t): a fresh, matched odometry + estimate sample at stamp t. Not engaged: kNormal (the computed
-//    command goes out), or kNone if t is not newer than the last command. Engaged: each sample newer than
-//    the one before counts toward recovery and is answered with the failsafe command (kFailsafe); the
-//    recovery_samples-th in a row (or the first answerable one after it) releases it (kNormal).
-//  - failsafeFor(t): an odometry sample t arrived while engaged and its estimate cannot come (the estimate
-//    is stale): true if a failsafe command stamped t may go out — so a lockstep plant is answered per sample.
+//  - sample(t, previous): a fresh, matched odometry + estimate sample at stamp t; `previous` is the stamp of
+//    the fresh odometry sample before it (0 if none). Not engaged: kNormal (the computed command goes out),
+//    or kNone if t is not newer than the last command. Engaged: matched samples of consecutive odometry
+//    samples count toward recovery (a sample whose predecessor was not matched starts the count over); once
+//    recovery_samples have, the next answerable one releases it (kNormal); before, an answerable one gets
+//    the failsafe command (kFailsafe).
+//  - failsafeFor(t, previous): an odometry sample t arrived while engaged: true if it is to be answered with
+//    a failsafe command stamped t now — every one, so a lockstep plant is answered per sample, except the one
+//    that may release the failsafe (recovery_samples - 1 counted up to `previous`): it waits for its estimate.
 //  - tick(now, inputs_stale, odometry_stale): the timer. Engages when the inputs are stale (odometry
 //    stopped, frozen or lagging stamps, the estimator died). While engaged and odometry is stale (no sample
 //    to answer), true: a failsafe command goes out stamped max(now, last + 1 us). Staleness going away never
-//    releases it: only fresh samples do, so it cannot flap with the timer.
+//    releases it: only fresh matched samples do, so it cannot flap with the timer.
 //  - reset(): a new timeline (a bag loop): forget the stamps, keep the count of engagements.
 class FailsafePolicy {
  public:
@@ -42,8 +45,8 @@ class FailsafePolicy {
 
   explicit FailsafePolicy(const FailsafeParams& params);
 
-  Answer sample(double t_s);
-  bool failsafeFor(double t_s);
+  Answer sample(double t_s, double previous_s);
+  bool failsafeFor(double t_s, double previous_s);
   // True if a failsafe command must go out now, with its stamp in *stamp_s.
   bool tick(double now_s, bool inputs_stale, bool odometry_stale, double* stamp_s);
   void reset();
@@ -56,7 +59,7 @@ class FailsafePolicy {
   FailsafeParams params_;
   bool started_ = false;  // a sample has been answered
   bool engaged_ = false;
-  double newest_sample_s_ = 0.0;
+  double newest_sample_s_ = 0.0;  // the last matched sample (counted, while engaged)
   double last_command_s_ = 0.0;
   int fresh_in_a_row_ = 0;
   unsigned long engagements_ = 0;

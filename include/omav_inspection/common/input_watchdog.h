@@ -33,7 +33,8 @@ struct InputWatchdogParams {
 // Only kFresh samples may be acted on. The clock going back by more than clock_reset_s (a bag loop, a
 // simulation restart) starts a new timeline: offer() forgets the previous one first and reports it in
 // *timeline_reset, so the caller restarts what it integrates. stale(now) holds until the first fresh sample
-// and whenever none arrived for more than timeout_s of clock time.
+// and whenever none arrived for more than timeout_s of clock time (or the clock went back since). A stamp of
+// 0 (ROS time "unset") is late.
 class InputWatchdog {
  public:
   enum class Verdict { kFresh, kRepeated, kOld, kFuture, kLate };
@@ -95,13 +96,15 @@ const char* verdictName(InputWatchdog::Verdict v);
 //   inputs:
 //     max_future_s: 0.05          # [s] shared by every input
 //     clock_reset_s: 0.01         # [s]
-//     sample_max_age_s: 0.05      # [s] the 250 Hz chain (odometry, estimate, applied, command/wrench)
+//     sample_max_age_s: 0.05      # [s] the 250 Hz chain's measurements (odometry, estimate, applied)
+//     command_max_age_s: 0.1      # [s] command/wrench at the allocator (a sample's age plus the chain's)
 //     sample_period_s: 0.004      # [s]
 //     reference_timeout_s: 0.5    # [s] command/trajectory: stale after this; also its max age
 //     reference_period_s: 0.2     # [s] the 5 Hz planner
-// kSample gives the chain's watchdog (timeout_s = failsafe.odometry_timeout_s), kReference the trajectory's.
+// kSample gives the chain's watchdog (timeout_s = failsafe.odometry_timeout_s), kCommand the allocator's
+// (command_max_age_s), kReference the trajectory's.
 // Every missing or malformed key is reported in one std::invalid_argument naming `source`; validated.
-enum class InputKind { kSample, kReference };
+enum class InputKind { kSample, kCommand, kReference };
 InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKind kind, const std::string& source = "");
 
 }  // namespace omav_inspection
