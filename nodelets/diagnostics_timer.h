@@ -10,11 +10,15 @@
 
 namespace omav_inspection {
 
-// [s] ~diagnostic_period, the period diagnostic_updater::Updater reads (default 1 s).
+// [s] ~diagnostic_period, the period diagnostic_updater::Updater reads (default 1 s); a value that is not a
+// number >= 1 ms is reported and replaced by the default (diagnostics are not worth refusing to fly).
 inline double diagnosticPeriod(const ros::NodeHandle& pnh) {
   double period_s = 1.0;
   pnh.param("diagnostic_period", period_s, period_s);
-  return std::isfinite(period_s) && period_s >= 0.001 ? period_s : 1.0;
+  if (std::isfinite(period_s) && period_s >= 0.001) return period_s;
+  ROS_WARN("%s = %g is not a period >= 0.001 s: diagnostics every 1 s", pnh.resolveName("diagnostic_period").c_str(),
+           period_s);
+  return 1.0;
 }
 
 // A ROS-time timer of ~diagnostic_period calling update(). After the clock went back (a bag loop) it calls

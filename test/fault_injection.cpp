@@ -1063,6 +1063,22 @@ FAULT_TEST(odometry_dropout) {
   expectEngagedAndStayed(from, to, "dropout");
   const Episode e = episode(from, to);
   EXPECT_EQ(e.normal, 0u) << "normal commands without odometry";
+  // The failsafe must reach the motors, not only command/wrench: every failsafe command was allocated, and
+  // its actuators give 0.9 m g of vertical force (level, tilts settled after a few samples).
+  std::size_t allocated = 0, failsafe = 0;
+  double last_vertical = 0.0;
+  for (std::size_t i = from; i < to; ++i) {
+    const StampedWrench& c = h_->commands.all()[i];
+    if (!h_->isFailsafe(c)) continue;
+    ++failsafe;
+    const Actuators* a = h_->actuators.at(c.stamp_ns);
+    if (a == nullptr) continue;
+    ++allocated;
+    last_vertical = wrenchOf(*a, h_->vehicle).vertical();
+  }
+  EXPECT_GT(failsafe, 10u);
+  EXPECT_EQ(allocated, failsafe) << "failsafe commands that never reached command/actuators";
+  EXPECT_NEAR(last_vertical, 0.9 * h_->vehicle.mg(), 0.01 * h_->vehicle.mg()) << "the last failsafe's vertical force";
   const int first = resume();
   EXPECT_EQ(first, h_->controller.recovery_samples)
       << "the first fresh sample answered normally after the dropout (0: none of 30)";

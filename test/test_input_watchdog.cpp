@@ -137,6 +137,15 @@ TEST(InputWatchdog, ParamsAreValidatedAndRead) {
   const InputWatchdogParams reference = inputWatchdogParamsFromYaml(root, InputKind::kReference, "c.yaml");
   EXPECT_DOUBLE_EQ(reference.timeout_s, 0.5);
   EXPECT_DOUBLE_EQ(reference.max_age_s, 0.5);
+  YAML::Node negative = YAML::Clone(root);
+  negative["inputs"]["sample_max_age_s"] = -1.0;
+  negative["inputs"]["command_max_age_s"] = 0.01;
+  const std::string named =
+      test::refusal([&] { inputWatchdogParamsFromYaml(negative, InputKind::kCommand, "c.yaml"); });
+  EXPECT_NE(named.find("inputs.sample_max_age_s (must be finite and > 0"), std::string::npos) << named;
+  negative["inputs"]["sample_max_age_s"] = 0.05;
+  const std::string cross = test::refusal([&] { inputWatchdogParamsFromYaml(negative, InputKind::kSample, "c.yaml"); });
+  EXPECT_NE(cross.find("inputs.command_max_age_s (must be >= inputs.sample_max_age_s"), std::string::npos) << cross;
   YAML::Node broken = YAML::Clone(root);
   broken["inputs"]["max_future_s"] = "soon";
   const std::string refused = test::refusal([&] { inputWatchdogParamsFromYaml(broken, InputKind::kSample, "c.yaml"); });

@@ -22,17 +22,29 @@ void InputWatchdogParams::validate() const {
 
 InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKind kind, const std::string& source) {
   YamlReader y(root, "controller config", source);
+  // Each value is checked under its key in the file (validate() would name the struct's fields).
+  auto seconds = [&y](const std::string& key) {
+    const double value = y.number(key);
+    if (y.has(key) && !(std::isfinite(value) && value > 0.0)) y.fail(key, "must be finite and > 0 [s]");
+    return value;
+  };
   InputWatchdogParams p;
-  p.max_future_s = y.number("inputs.max_future_s");
-  p.clock_reset_s = y.number("inputs.clock_reset_s");
+  p.max_future_s = seconds("inputs.max_future_s");
+  p.clock_reset_s = seconds("inputs.clock_reset_s");
   if (kind == InputKind::kSample || kind == InputKind::kCommand) {
-    p.max_age_s = y.number(kind == InputKind::kSample ? "inputs.sample_max_age_s" : "inputs.command_max_age_s");
-    p.period_s = y.number("inputs.sample_period_s");
-    p.timeout_s = y.number("failsafe.odometry_timeout_s");
+    const double sample_max_age_s = seconds("inputs.sample_max_age_s");
+    const double command_max_age_s = seconds("inputs.command_max_age_s");
+    if (command_max_age_s < sample_max_age_s)
+      y.fail("inputs.command_max_age_s",
+             "must be >= inputs.sample_max_age_s (the allocator must not drop "
+             "what the controller accepted)");
+    p.max_age_s = kind == InputKind::kSample ? sample_max_age_s : command_max_age_s;
+    p.period_s = seconds("inputs.sample_period_s");
+    p.timeout_s = seconds("failsafe.odometry_timeout_s");
   } else {
-    p.timeout_s = y.number("inputs.reference_timeout_s");
+    p.timeout_s = seconds("inputs.reference_timeout_s");
     p.max_age_s = p.timeout_s;
-    p.period_s = y.number("inputs.reference_period_s");
+    p.period_s = seconds("inputs.reference_period_s");
   }
   return y.checked(p);
 }
