@@ -38,11 +38,11 @@ failsafe:                                    # stale state estimate (Section "Ti
 inputs:                                      # InputWatchdog of every stamped input: a sample is acted on only if
                                              # fresh (newer than the last, not ahead of the clock by more than
                                              # max_future_s, not behind it by more than its max age)
-  max_future_s: 0.05                         # [s] assumption: clocks of one computer; a sample from another
-                                             # process may overtake /clock by several periods on a loaded
-                                             # machine (10 ms was too tight for the fault suite). A stamp up
-                                             # to this far ahead is accepted and shadows later samples for at
-                                             # most as long (12 samples, inside the 0.1 s failsafe timeout)
+  max_future_s: 0.25                         # [s] assumption: /clock reaches a nodelet manager through its
+                                             # main thread; messages from another process (a bag, a test
+                                             # harness) overtook it by > 50 ms on a loaded 2-core machine. A
+                                             # stamp up to this far ahead is accepted and shadows later
+                                             # samples as long: beyond 0.1 s the failsafe engages meanwhile
   clock_reset_s: 0.01                        # [s] the clock going back by more than this (a bag loop, a sim
                                              # restart) starts a new timeline: every nodelet restarts
   sample_max_age_s: 0.05                     # [s] odometry, estimate, wrench_applied, command/wrench: older

@@ -5,6 +5,7 @@
        Configuration files: vehicle.yaml (what the stack believes about the vehicle), controller.yaml (gains,
        failsafe, allocator), impedance_presets.yaml (Table III). -->
   <arg name="manager" default="omav_manager"/>
+  <arg name="standalone" default="false"/>   <!-- true: every nodelet in its own process (debugging), no manager -->
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
   <arg name="presets_config" default="$(find omav_inspection)/config/impedance_presets.yaml"/>
@@ -14,16 +15,19 @@
                                                   reference arrives; empty: the first odometry pose -->
   <arg name="hold_yaw_deg" default="0.0"/>   <!-- [deg] yaw of that hold pose (level) -->
 
-  <node pkg="nodelet" type="nodelet" name="frame_publisher" args="load omav_inspection/FramePublisher $(arg manager)">
+  <arg name="load" value="$(eval 'standalone' if arg('standalone') else 'load')"/>
+  <arg name="into" value="$(eval '' if arg('standalone') else arg('manager'))"/>
+
+  <node pkg="nodelet" type="nodelet" name="frame_publisher" args="$(arg load) omav_inspection/FramePublisher $(arg into)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="load omav_inspection/WrenchEstimator $(arg manager)">
+  <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="$(arg load) omav_inspection/WrenchEstimator $(arg into)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="impedance_controller" args="load omav_inspection/ImpedanceController $(arg manager)">
+  <node pkg="nodelet" type="nodelet" name="impedance_controller" args="$(arg load) omav_inspection/ImpedanceController $(arg into)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(arg presets_config)"/>
@@ -33,7 +37,7 @@
       initial_hold: {position_m: $(arg hold_position_m), yaw_deg: $(arg hold_yaw_deg)}
     </rosparam>
   </node>
-  <node pkg="nodelet" type="nodelet" name="allocator" args="load omav_inspection/Allocator $(arg manager)">
+  <node pkg="nodelet" type="nodelet" name="allocator" args="$(arg load) omav_inspection/Allocator $(arg into)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>

@@ -121,4 +121,6 @@ foreach(FAULT ${FAULT_NAMES})
   configure_file(fault_injection.test.in ${FAULT_DIR}/fault_${FAULT}.test @ONLY)
   add_rostest(${FAULT_DIR}/fault_${FAULT}.test DEPENDENCIES fault_injection)
 endforeach()
+# launch/vehicle.launch with remapped driver topics, driven by the same node (its odometry_dropout case).
+add_rostest(rostest_vehicle_launch.test DEPENDENCIES fault_injection)
 # --- fault-injection suite (end) ---

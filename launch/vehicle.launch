@@ -1,0 +1,43 @@
+<launch>
+  <!-- The onboard stack on the vehicle computer: a nodelet manager and stack.launch, no plant. The inputs and
+       outputs are remapped to the real drivers:
+         odometry           nav_msgs/Odometry world -> base_link, twist in base_link (VI estimator or motion
+                            capture; 250 Hz)
+         command/actuators  omav_inspection/Actuators to the flight-controller bridge
+         tof/points         the ToF driver's cloud (for the surface estimator, once it exists)
+       roslaunch omav_inspection vehicle.launch odometry_topic:=/vio/odometry actuators_topic:=/fc/actuators
+       Wall time by default (use_sim_time:=true for a bag or a simulator that publishes /clock). -->
+  <arg name="manager" default="omav_manager"/>
+  <arg name="standalone" default="false"/>          <!-- true: every nodelet in its own process, no manager -->
+  <arg name="num_worker_threads" default="4"/>
+  <arg name="arm_pitch_deg" default=""/>            <!-- [deg] phi_t of the mounted arm; empty: vehicle.yaml -->
+  <arg name="preset" default="rope_pull_5"/>        <!-- Table III row -->
+  <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
+  <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
+  <arg name="odometry_topic" default="odometry"/>
+  <arg name="actuators_topic" default="command/actuators"/>
+  <arg name="tof_topic" default="tof/points"/>
+  <arg name="use_sim_time" default="false"/>
+  <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
+  <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <remap from="odometry" to="$(arg odometry_topic)"/>
+  <remap from="command/actuators" to="$(arg actuators_topic)"/>
+  <remap from="tof/points" to="$(arg tof_topic)"/>
+
+  <node unless="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
+        output="screen" required="true">
+    <param name="num_worker_threads" value="$(arg num_worker_threads)"/>
+  </node>
+  <include file="$(find omav_inspection)/launch/stack.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="standalone" value="$(arg standalone)"/>
+    <arg name="vehicle_config" value="$(arg vehicle_config)"/>
+    <arg name="controller_config" value="$(arg controller_config)"/>
+    <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
+    <arg name="preset" value="$(arg preset)"/>
+    <arg name="hold_position_m" value="$(arg hold_position_m)"/>
+    <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
+  </include>
+</launch>
