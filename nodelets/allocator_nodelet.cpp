@@ -5,7 +5,6 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
-#include <array>
 #include <memory>
 #include <mutex>
 
@@ -17,6 +16,7 @@
 #include "omav_inspection/common/yaml_reader.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
+#include "stamped_ring.h"
 
 namespace omav_inspection {
 
@@ -77,7 +77,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
     idle.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
     predictor_->reset(idle);
     last_stamp_ = ros::Time(0);
-    attitudes_.fill(Attitude{});
+    attitudes_.clear();
   }
 
   // The attitude only, for the desaturation's weight direction: world z in base_link, by stamp.
@@ -86,17 +86,14 @@ class AllocatorNodelet : public nodelet::Nodelet {
     OdometryState odometry;
     if (!fromMsg(*msg, &odometry)) return;  // the estimator and the controller count bad odometry
     std::lock_guard<std::mutex> lock(mutex_);
-    attitudes_[attitude_head_] = {msg->header.stamp, odometry.q_WB.conjugate() * Vector3::UnitZ()};
-    attitude_head_ = (attitude_head_ + 1) % attitudes_.size();
+    attitudes_.push(msg->header.stamp, odometry.q_WB.conjugate() * Vector3::UnitZ());
   }
 
   // The attitude of the sample stamped `stamp`, else the newest older one (a failsafe command), else level.
   Vector3 upFor(const ros::Time& stamp) {
-    const Attitude* best = nullptr;
-    for (const Attitude& a : attitudes_)
-      if (!a.stamp.isZero() && a.stamp <= stamp && (best == nullptr || a.stamp > best->stamp)) best = &a;
+    const auto* best = attitudes_.newestUpTo(stamp, /*strict=*/false);
     if (best == nullptr || best->stamp != stamp) ++attitude_unmatched_;
-    return best == nullptr ? Vector3::UnitZ() : best->up_B;
+    return best == nullptr ? Vector3::UnitZ() : best->value;
   }
 
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
@@ -193,12 +190,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   Allocator::Params params_;
   std::unique_ptr<InputWatchdog> watchdog_;  // command/wrench
   ros::Time last_stamp_;
-  struct Attitude {
-    ros::Time stamp;
-    Vector3 up_B = Vector3::UnitZ();  // world z in base_link
-  };
-  std::array<Attitude, 16> attitudes_{};
-  std::size_t attitude_head_ = 0;
+  StampedRing<Vector3, 16> attitudes_;  // world z in base_link, by odometry stamp
   std::mutex mutex_;
   unsigned long allocated_ = 0, saturated_ = 0, limited_ = 0, time_resets_ = 0, attitude_unmatched_ = 0;
   double last_weight_scale_ = 1.0, last_force_scale_ = 1.0, last_torque_scale_ = 1.0;

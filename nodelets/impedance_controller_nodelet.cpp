@@ -9,7 +9,6 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
-#include <array>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,15 +27,14 @@
 #include "param_loader.h"
 #include "reference_conversions.h"
 #include "ros_conversions.h"
+#include "stamped_ring.h"
 
 namespace omav_inspection {
 
 class ImpedanceControllerNodelet : public nodelet::Nodelet {
  private:
-  struct Sample {
-    ros::Time stamp;
-    ControlState state;
-  };
+  using OdometryRing = StampedRing<ControlState, 8>;
+  using Sample = OdometryRing::Entry;  // stamp, value: the state
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -130,7 +128,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       controller_->reset();
       policy_->reset();
       estimate_watchdog_->reset();
-      odometry_.fill(Sample{});
+      odometry_.clear();
       pending_estimate_.reset();
       ++time_resets_;
     }
@@ -147,8 +145,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     s.q_WB = o.q_WB;
     s.v_B = o.v_B.head<3>();
     s.omega_B = o.v_B.tail<3>();
-    odometry_[odometry_head_] = {msg->header.stamp, s};
-    odometry_head_ = (odometry_head_ + 1) % odometry_.size();
+    odometry_.push(msg->header.stamp, s);
     last_state_ = s;
     if (!have_reference_) {  // no reference yet: hold where we are, level, at the current yaw
       const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
@@ -164,7 +161,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       // and to this nodelet in either order): answer it now.
       const Pending pending = *pending_estimate_;
       pending_estimate_.reset();
-      answer(odometry_[(odometry_head_ + odometry_.size() - 1) % odometry_.size()], pending.tau_hat_B);
+      answer(odometry_.last(), pending.tau_hat_B);
     } else if (policy_->failsafeFor(msg->header.stamp.toSec(), previousStamp(msg->header.stamp))) {
       publishFailsafe(msg->header.stamp);  // engaged: every odometry sample gets the failsafe command
     }
@@ -184,9 +181,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                             estimate_watchdog_->refused(), kBodyFrame);
       return;
     }
-    const Sample* sample = nullptr;
-    for (const Sample& o : odometry_)
-      if (!o.stamp.isZero() && o.stamp == msg->header.stamp) sample = &o;
+    const Sample* sample = odometry_.at(msg->header.stamp);
     if (sample == nullptr) {
       if (pending_estimate_) ++unmatched_estimate_;  // replaced: its odometry never came
       pending_estimate_ = Pending{msg->header.stamp, tau_hat_B};
@@ -198,7 +193,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   // One matched sample: the impedance law, then what FailsafePolicy allows (normal, failsafe or nothing).
   void answer(const Sample& sample, const Wrench& tau_hat_B) {
     Wrench wrench_B;
-    if (!controller_->compute(sample.state, reference_, tau_hat_B, wrench_B)) {
+    if (!controller_->compute(sample.value, reference_, tau_hat_B, wrench_B)) {
       ++refused_implausible_;  // the controller's own check (inputs are checked above): no command from it
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: state, reference or estimate outside the envelope (%lu)",
                             refused_implausible_);
@@ -224,10 +219,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
 
   // [s] The stamp of the fresh odometry sample before `stamp` in the ring (0 if none).
   double previousStamp(const ros::Time& stamp) const {
-    ros::Time previous;
-    for (const Sample& o : odometry_)
-      if (!o.stamp.isZero() && o.stamp < stamp && o.stamp > previous) previous = o.stamp;
-    return previous.toSec();
+    const Sample* previous = odometry_.newestUpTo(stamp, /*strict=*/true);
+    return previous == nullptr ? 0.0 : previous->stamp.toSec();
   }
 
   // thrust_fraction m g along the last known world z, no torque.
@@ -444,8 +437,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   ros::Publisher wrench_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_;
   ros::ServiceServer preset_srv_;
-  std::array<Sample, 8> odometry_{};
-  std::size_t odometry_head_ = 0;
+  OdometryRing odometry_;
   ControlState last_state_;
   ControlReference reference_;
   bool have_reference_ = false;

@@ -5,7 +5,6 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
 
-#include <array>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -18,6 +17,7 @@
 #include "omav_inspection/estimation/wrench_estimator.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
+#include "stamped_ring.h"
 
 namespace omav_inspection {
 
@@ -66,7 +66,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
     const bool admitted = admit(*applied_watchdog_, check, msg->header.stamp, &new_timeline);
-    if (new_timeline) applied_.fill(Applied{});
+    if (new_timeline) applied_.clear();
     if (!admitted) {
       NODELET_WARN_THROTTLE(1.0,
                             "wrench_estimator: dropped a wrench_applied (%lu so far): non-finite, not in %s, "
@@ -74,8 +74,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
                             applied_watchdog_->refused(), kBodyFrame);
       return;
     }
-    applied_[applied_head_] = {msg->header.stamp, w};
-    applied_head_ = (applied_head_ + 1) % applied_.size();
+    applied_.push(msg->header.stamp, w);
     if (held_ && msg->header.stamp == last_stamp_) {  // the wrench the held sample was waiting for
       const Held held = *held_;
       held_.reset();
@@ -85,12 +84,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
 
   // The actuator wrench of the interval that ends at `stamp`: the one stamped with the previous odometry sample.
   bool appliedFor(const ros::Time& previous, Wrench* w) const {
-    for (const auto& entry : applied_)
-      if (entry.stamp == previous && !previous.isZero()) {
-        *w = entry.wrench;
-        return true;
-      }
-    return false;
+    const auto* entry = applied_.at(previous);
+    if (entry != nullptr) *w = entry->value;
+    return entry != nullptr;
   }
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
@@ -190,10 +186,6 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     stat.add("restarts", estimator_->restartCount());
   }
 
-  struct Applied {
-    ros::Time stamp;
-    Wrench wrench = Wrench::Zero();
-  };
   bool initialized_ = false;
   bool refused_ = false;  // parameters refused at load: inert
   std::unique_ptr<WrenchEstimator> estimator_;
@@ -207,9 +199,8 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     ros::Time stamp;
     OdometryState odometry;
   };
-  std::optional<Held> held_;  // an odometry sample waiting for the previous sample's wrench_applied
-  std::array<Applied, 8> applied_{};
-  std::size_t applied_head_ = 0;
+  std::optional<Held> held_;        // an odometry sample waiting for the previous sample's wrench_applied
+  StampedRing<Wrench, 8> applied_;  // wrench_applied by stamp
   ros::Time last_stamp_;
   std::mutex mutex_;
   unsigned long missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;

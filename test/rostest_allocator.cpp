@@ -6,10 +6,10 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
-#include <rosgraph_msgs/Clock.h>
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 
@@ -24,8 +24,7 @@ namespace {
 class AllocatorWiring : public ::testing::Test {
  protected:
   void SetUp() override {
-    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10, true);
-    setClock(ros::Time(1000.0));
+    clock_ = std::make_unique<test::SimClock>(nh_, ros::Time(1000.0).toNSec());
     wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("command/wrench", 10);
     actuators_sub_ = nh_.subscribe("command/actuators", 10, &AllocatorWiring::onActuators, this);
     applied_sub_ = nh_.subscribe("wrench_applied", 10, &AllocatorWiring::onApplied, this);
@@ -45,30 +44,16 @@ class AllocatorWiring : public ::testing::Test {
     return test::waitFor(pred, timeout_s);
   }
 
-  // The clock never goes back (that would be a new timeline, a bag loop).
-  void setClock(ros::Time t) {
-    if (t < clock_) t = clock_;
-    rosgraph_msgs::Clock c;
-    c.clock = t;
-    clock_pub_.publish(c);
-    clock_ = t;
-  }
-
-  // The allocator reports on ROS time (diagnostic_period 1 ms here): move the clock on by 0.5 ms steps while
-  // waiting for a report; the wrench stamps stay within inputs.sample_max_age_s (0.05 s) of it.
+  // The allocator reports on ROS time (diagnostic_period 1 ms here): move the clock on while waiting for a
+  // report; the wrench stamps stay within inputs.command_max_age_s of it.
   template <typename Pred>
   bool waitForReport(Pred pred, double timeout_s) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      if (waitFor(pred, 0.005)) return true;
-      setClock(clock_ + ros::Duration(0.0005));
-    }
-    return pred();
+    return clock_->advanceUntil(pred, timeout_s);
   }
 
   // The clock first (a wrench stamped ahead of the allocator's clock by > inputs.max_future_s is refused).
   void publish(const Wrench& w, const ros::Time& stamp, const std::string& frame = "base_link") {
-    setClock(stamp);
+    clock_->set(static_cast<std::int64_t>(stamp.toNSec()));
     ros::WallDuration(0.05).sleep();
     geometry_msgs::WrenchStamped m;
     m.header.stamp = stamp;
@@ -96,8 +81,8 @@ class AllocatorWiring : public ::testing::Test {
   }
 
   ros::NodeHandle nh_;
-  ros::Publisher wrench_pub_, clock_pub_;
-  ros::Time clock_;
+  ros::Publisher wrench_pub_;
+  std::unique_ptr<test::SimClock> clock_;
   ros::Subscriber actuators_sub_, applied_sub_, diag_sub_;
   std::optional<Actuators> actuators_;
   std::optional<geometry_msgs::WrenchStamped> applied_;

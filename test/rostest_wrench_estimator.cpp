@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <rosgraph_msgs/Clock.h>
 #include <std_srvs/Trigger.h>
 #include <yaml-cpp/yaml.h>
 
@@ -64,8 +63,7 @@ class EstimatorHarness {
         vehicle_, wrenchEstimatorParamsFromYaml(YAML::LoadFile(controller_path), controller_path));
     hover_ << 0.0, 0.0, vehicle_.mass_kg * vehicle_.gravity_m_s2, 0.0, 0.0, 0.0;
     applied_now_ = hover_;
-    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10, true);
-    setClock(kStart_ns);
+    clock_ = std::make_unique<test::SimClock>(nh_, kStart_ns);
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
     applied_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 10);
     estimate_sub_ = nh_.subscribe("wrench_estimate", 100, &EstimatorHarness::onEstimate, this);
@@ -94,7 +92,7 @@ class EstimatorHarness {
   std::optional<geometry_msgs::WrenchStamped> step(const Twist& v = Twist::Zero(),
                                                    const Quaternion& q = Quaternion::Identity()) {
     const std::int64_t t_ns = next_ns_;
-    setClock(t_ns);
+    clock_->set(t_ns);  // the estimator checks stamps against its clock: it moves with the samples
     publishApplied(t_ns, applied_now_);
     const auto prev = applied_sent_.find(last_ns_);
     core_->update(stampOf(t_ns).toSec(), q, v, prev != applied_sent_.end() ? prev->second : Wrench::Zero());
@@ -105,18 +103,6 @@ class EstimatorHarness {
     next_ns_ = t_ns + kSample_ns;
     if (!waitFor([&] { return estimates_.count(t_ns) > 0; }, 3.0)) return std::nullopt;
     return estimates_.at(t_ns);
-  }
-
-  // The estimator checks stamps against its clock (inputs.max_future_s = 0.05 s): the clock moves with the
-  // samples; after a jump it is given time to arrive before the sample does.
-  // The clock never goes back (that is a new timeline, a bag loop) unless `back` says so.
-  void setClock(std::int64_t t_ns, bool back = false) {
-    if (!back) t_ns = std::max(t_ns, clock_ns_);
-    rosgraph_msgs::Clock c;
-    c.clock = stampOf(t_ns);
-    clock_pub_.publish(c);
-    if (std::abs(t_ns - clock_ns_) > 10'000'000) ros::WallDuration(0.2).sleep();
-    clock_ns_ = t_ns;
   }
 
   // The next sample comes dt_ns after the last one (negative: time goes backwards).
@@ -153,11 +139,7 @@ class EstimatorHarness {
   // few ms ahead of the samples, which stay fresh (inputs.sample_max_age_s = 0.05 s).
   long freshDiagnostic(const std::string& key) {
     const int count = diag_count_;
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(3.0);
-    while (diag_count_ < count + 2 && ros::ok() && ros::WallTime::now() < end) {
-      setClock(clock_ns_ + 500'000);
-      waitFor([&] { return diag_count_ >= count + 2; }, 0.005);
-    }
+    clock_->advanceUntil([&] { return diag_count_ >= count + 2; }, 3.0);
     const auto it = diag_.find(key);
     return it == diag_.end() ? -1 : it->second;
   }
@@ -180,8 +162,8 @@ class EstimatorHarness {
   std::unique_ptr<WrenchEstimator> core_;  // the answer: the same core fed the same samples
   Wrench hover_ = Wrench::Zero();          // [0 0 m g 0 0 0]: cancels the estimator's gravity term at rest
   Wrench applied_now_ = Wrench::Zero();    // what the "allocator" reports for the coming samples
-  ros::Publisher odometry_pub_, applied_pub_, clock_pub_;
-  std::int64_t clock_ns_ = 0;
+  ros::Publisher odometry_pub_, applied_pub_;
+  std::unique_ptr<test::SimClock> clock_;
   ros::Subscriber estimate_sub_, diag_sub_;
   std::map<std::int64_t, Wrench> applied_sent_;
   std::map<std::int64_t, geometry_msgs::WrenchStamped> estimates_;
@@ -302,7 +284,7 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
 
   g_h->jump(-1'000'000'000);  // a bag loop: the next stamp and the clock 1 s before the last ones
   const std::int64_t t_ns = g_h->next_ns_;
-  g_h->setClock(t_ns, /*back=*/true);
+  g_h->clock_->set(t_ns, /*back=*/true);
   e = g_h->step();
   expectEstimate(e, Wrench::Zero(), 1e-12, "first sample after time went backwards");
   ASSERT_TRUE(e.has_value());

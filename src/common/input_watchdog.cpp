@@ -49,22 +49,6 @@ InputWatchdogParams inputWatchdogParamsFromYaml(const YAML::Node& root, InputKin
   return y.checked(p);
 }
 
-const char* verdictName(InputWatchdog::Verdict v) {
-  switch (v) {
-    case InputWatchdog::Verdict::kFresh:
-      return "fresh";
-    case InputWatchdog::Verdict::kRepeated:
-      return "repeated";
-    case InputWatchdog::Verdict::kOld:
-      return "old";
-    case InputWatchdog::Verdict::kFuture:
-      return "future";
-    case InputWatchdog::Verdict::kLate:
-      return "late";
-  }
-  return "?";
-}
-
 InputWatchdog::InputWatchdog(std::string name, const InputWatchdogParams& params)
     : name_(std::move(name)), params_(params) {
   params_.validate();

@@ -48,7 +48,6 @@ class InputWatchdog {
 
   bool received() const { return received_; }
   bool stale(double now_s) const;
-  double lastFreshStamp() const { return last_stamp_s_; }
   // Forget the timeline (keeps the counters).
   void reset();
 
@@ -89,8 +88,6 @@ class InputWatchdog {
   unsigned long fresh_ = 0, invalid_ = 0, frame_ = 0, repeated_ = 0, old_ = 0, future_ = 0, late_ = 0, missed_ = 0,
                 timeline_resets_ = 0;
 };
-
-const char* verdictName(InputWatchdog::Verdict v);
 
 // Reads the `inputs` section of a controller config (config/controller.yaml):
 //   inputs:
