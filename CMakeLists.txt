@@ -45,7 +45,8 @@ add_library(omav_core
   src/allocation/actuator_predictor.cpp
   src/estimation/wrench_estimator.cpp
   src/control/impedance_presets.cpp
-  src/control/impedance_controller.cpp)
+  src/control/impedance_controller.cpp
+  src/control/setpoint_shaper.cpp)
 target_include_directories(omav_core PUBLIC include)
 target_include_directories(omav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(omav_core PUBLIC yaml-cpp)

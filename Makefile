@@ -33,17 +33,19 @@ bench: build
 	@echo "JSON results in $(BUILD)/bench/"
 
 ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5
+LAW_CHECKS := law_body_translation law_body_rotation law_tool_frame
 RESULTS ?= $(CURDIR)/results
 
-# The five rope-pull experiments of Section VI-B, headless, then one table (results/*.yaml, *.csv, *.log).
+# The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors) and the law
+# checks (clean pulls, every axis, body and tool frame), headless, then the tables (results/*.yaml, *.csv, *.log).
 demo: build
 	@mkdir -p $(RESULTS)
-	@$(SETUP) && for e in $(ROPE_PULLS); do \
+	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS); do \
 	  echo "demo: running $$e"; \
 	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) > $(RESULTS)/$$e.log 2>&1 \
 	    || { echo "demo: $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
-	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments $(ROPE_PULLS)
+	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS)
 
 # Formats every tracked C++ file in place (`make test` fails on an unformatted one).
 format:

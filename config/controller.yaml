@@ -28,6 +28,13 @@ impedance_controller:                        # normalised gains of Eq. (6), D~ =
   max_position_error_m: 1.0                         # [m] assumption: clamp on the position error norm; the
                                                     # attitude error is bounded by pi (rotation vector)
 
+setpoint_shaping:                            # SetpointShaper: a set point (the take-off to the first hold pose, a
+                                             # command/pose jump) is flown to on a minimum-jerk segment within:
+  max_speed_m_s: 0.5                         # [m/s] assumption: a careful approach near a structure
+  max_acceleration_m_s2: 0.5                 # [m/s^2] assumption: ~5 % of g, well inside the thrust margin
+  max_rotation_rate_rad_s: 0.5               # [rad/s] assumption: the yaw/tilt of a set point
+                                             # (all three 0: a set point is a step; a trajectory bypasses this)
+
 failsafe:                                    # stale state estimate (Section "Time and determinism" of the contract)
   odometry_timeout_s: 0.1                    # [s] assumption: 25 missed samples at 250 Hz; then the controller
                                              # commands a slow level descent and reports ERROR

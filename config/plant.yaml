@@ -4,7 +4,7 @@
 
 physics:
   dt_s: 0.0005                     # [s] MuJoCo timestep (<= 0.001 for the stiff tool contact)
-  seed: 1                          # [-] odometry and ToF noise seed
+  seed: 1                          # [-] odometry noise, ToF noise and rotor thrust spread seed
   contact_time_constant_s: 0.005   # [s] MuJoCo solref[0]: stiff, still >= 2 dt (assumption)
   contact_damping_ratio: 1.0       # [-] MuJoCo solref[1]: critically damped contact
 
@@ -15,10 +15,24 @@ model_errors:                      # plant minus what vehicle.yaml says (all ass
   inertia_error: 0.10              # [-] +10 % (inertia is the least known value)
   thrust_coefficient_error: -0.03  # [-] -3 % (propeller wear, battery sag)
 
-actuators:                         # null = the vehicle's value; the plant refuses values beyond the realism floors
-  rotor_time_constant_s: null      # [s] >= 0.020
-  tilt_rate_max_rad_s: null        # [rad/s] <= pi
-  command_delay_s: null            # [s] >= 0.004, rounded to whole physics steps
+actuators:                         # the plant's actuators differ from the stack's model (vehicle.yaml) like real hardware.
+                                   # null = the vehicle's value; the plant refuses values beyond the realism floors
+  rotor_time_constant_s: 0.035     # [s] >= 0.020; assumption: the real rotors are slower than the stack's 0.030 s model
+  tilt_rate_max_rad_s: null        # [rad/s] <= pi (null: vehicle.yaml 3.0)
+  command_delay_s: 0.006           # [s] >= 0.004, rounded to whole physics steps; assumption: ESC/servo bus latency on
+                                   # top of the stack's 0.004 s model
+  thrust_spread_rel: 0.02          # [-] 1 sigma per-rotor k_f spread, clamped to +/- 3 sigma, drawn from physics.seed;
+                                   # assumption: production spread of propellers and motors
+  coaxial_lower_thrust_ratio: 0.8  # [-] thrust of the downstream rotor (rotor 1, in rotor 0's wake) / upstream at the
+                                   # same speed; assumption: a coaxial pair gives roughly 1.6-1.8x a single rotor at
+                                   # equal speed, i.e. the lower rotor 0.6-0.8 of the upper. vehicle.yaml's k_f is read
+                                   # as the pair's mean, so the group keeps 20 N at w_max (Table I):
+                                   # k_up = 2 k_f / 1.8 = 1.11 k_f, k_down = 0.89 k_f
+  tilt_bandwidth_hz: 6.0           # [Hz] natural frequency of the servo position loop (null or 0: pure rate limit);
+                                   # assumption: a loaded Dynamixel-class servo
+  tilt_damping_ratio: 0.8          # [-] position loop damping; assumption (slight overshoot)
+  tilt_deadband_deg: 0.2           # [deg] half-width of the servo deadband; assumption (about 2 encoder ticks of a
+                                   # 4096-count servo, 0.088 deg each)
 
 aerodynamics:                      # body drag on the air-relative velocity of O_b: F = -(c1 + c2 |v|) v
   drag_linear_n_s_m: 0.5           # [N/(m/s)] assumption (rotor-induced drag of a 0.83 m hexarotor)
@@ -31,11 +45,14 @@ odometry:
   rate_hz: 250                     # [Hz] Section VI-A: IMU-rate state estimate
   mode: external                   # external (Vicon + IMU) | onboard (Rovio VI estimator)
   external:                        # white noise only (assumption: mocap + IMU fusion)
+    latency_s: 0.010               # [s] assumption: mocap frame + fusion + radio link to the vehicle; a sample
+                                   # keeps its measurement stamp and reaches the stack this much later
     position_std_m: 0.0005         # [m] per axis
     attitude_std_rad: 0.0015       # [rad] per axis, small body-frame rotation
     velocity_std_m_s: 0.005        # [m/s] per axis
     omega_std_rad_s: 0.01          # [rad/s] per axis (gyro)
   onboard:                         # tuned to Table IV: RMSE x 12.3, y 10.6, z 9.3 mm; roll 0.058, pitch 0.049, yaw 0.013 rad
+    latency_s: 0.005               # [s] assumption: VI filter update on the vehicle computer (no radio link)
     position_drift_std_m: [0.01226, 0.01055, 0.00925]  # [m] world; sqrt(RMSE^2 - white^2)
     position_drift_time_constant_s: 1.5   # [s] second-order Gauss-Markov drift (a 300 s run samples it well)
     position_white_std_m: 0.001    # [m] per axis

@@ -33,6 +33,8 @@
   <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/preset" type="str" command="$(arg resolve) text preset"/>
+  <!-- start: hover (the predictor starts at the hover command) or ground (landed, idle, shaped take-off) -->
+  <param name="allocator/start_in_flight" type="bool" command="$(arg resolve) is start hover hover"/>
   <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) numbers reference.position_m"/>
   <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) number reference.yaw_deg"/>
 

@@ -7,6 +7,8 @@
   <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
   <arg name="hold_position_m" default=""/>           <!-- [m] "[x, y, z]": pose held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>           <!-- [deg] -->
+  <arg name="start" default="hover"/>                <!-- hover: at the scene's start, rotors at hover speed |
+                                                          ground: landed below it, rotors at idle, then take-off -->
   <arg name="mode" default="lockstep"/>              <!-- lockstep (deterministic, as fast as the stack) | realtime -->
   <arg name="estimation" default=""/>                <!-- external | onboard; empty: plant.yaml / experiment -->
   <arg name="seed" default="1"/>                     <!-- odometry and ToF noise seed -->
@@ -32,6 +34,7 @@
     <arg name="preset" value="$(arg preset)"/>
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
+    <arg name="start_in_flight" value="$(eval arg('start') == 'hover')"/>
   </include>
 
   <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager)" output="screen">
@@ -39,6 +42,7 @@
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <param name="plant_config" value="$(arg plant_config)"/>
     <param name="scene" value="$(arg scene)"/>
+    <param name="start" value="$(arg start)"/>
     <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
     <param name="mode" value="$(arg mode)"/>
     <param name="estimation" value="$(arg estimation)"/>

@@ -14,6 +14,11 @@
   <arg name="hold_position_m" default=""/>   <!-- [m] "[x, y, z]" in world, held from the first sample until a
                                                   reference arrives; empty: the first odometry pose -->
   <arg name="hold_yaw_deg" default="0.0"/>   <!-- [deg] yaw of that hold pose (level) -->
+  <arg name="shape_setpoints" default="true"/>  <!-- true: set points are flown to on smooth segments within
+                                                  controller.yaml's setpoint_shaping limits; false: steps -->
+  <arg name="start_in_flight" default="false"/>  <!-- false: the vehicle starts landed, rotors at idle; true: the
+                                                  stack is engaged in hover (a pilot placed it): the actuator
+                                                  predictor starts from the hover command -->
 
   <arg name="load" value="$(eval 'standalone' if arg('standalone') else 'load')"/>
   <arg name="into" value="$(eval '' if arg('standalone') else arg('manager'))"/>
@@ -32,6 +37,7 @@
     <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(arg presets_config)"/>
     <param if="$(eval arg('preset') != '')" name="preset" value="$(arg preset)"/>
+    <param name="shape_setpoints" value="$(arg shape_setpoints)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <rosparam if="$(eval arg('hold_position_m') != '')" subst_value="true">
       initial_hold: {position_m: $(arg hold_position_m), yaw_deg: $(arg hold_yaw_deg)}
@@ -39,6 +45,7 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="allocator" args="$(arg load) omav_inspection/Allocator $(arg into)">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
+    <param name="start_in_flight" value="$(arg start_in_flight)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>

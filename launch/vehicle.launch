@@ -14,6 +14,7 @@
   <arg name="preset" default="rope_pull_5"/>        <!-- Table III row -->
   <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
+  <arg name="start_in_flight" default="false"/>      <!-- true: engaged in hover by a pilot (predictor at hover) -->
   <arg name="odometry_topic" default="odometry"/>
   <arg name="actuators_topic" default="command/actuators"/>
   <arg name="tof_topic" default="tof/points"/>
@@ -39,5 +40,6 @@
     <arg name="preset" value="$(arg preset)"/>
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
+    <arg name="start_in_flight" value="$(arg start_in_flight)"/>
   </include>
 </launch>

@@ -5,6 +5,8 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <mutex>
 
@@ -53,13 +55,17 @@ class AllocatorNodelet : public nodelet::Nodelet {
                  vehicle_.tool_pitch_rad * 180.0 / M_PI, vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
   }
 
-  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section).
+  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section), ~start_in_flight
+  // (optional, default false: the vehicle starts on the ground with its rotors at idle; true: the stack is
+  // engaged with the vehicle already hovering, as a pilot placed it, so the actuator predictor starts from the
+  // model's hover command instead of idle and reports no phantom wrench while the real rotors are at speed).
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
     for (const char* key : {"hold_force_n", "nominal_dt_s", "max_dt_s"})
       params.moved(key, std::string("it is allocator.") + key + " of controller_config");
     params.moved("frame_id", "commands are in base_link");
+    start_in_flight_ = params.optional("start_in_flight", false);
     vehicle_ = loadVehicle(params);
     const YAML::Node config_yaml = loadYamlFile(config, "controller config");
     params_ = allocatorParamsFromYaml(config_yaml, config);
@@ -73,9 +79,13 @@ class AllocatorNodelet : public nodelet::Nodelet {
 
   void resetState() {
     allocator_->reset();
-    ActuatorState idle;
-    idle.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
-    predictor_->reset(idle);
+    ActuatorState start;  // idle, tilts at 0
+    start.rotor_speed_rad_s.setConstant(vehicle_.rotor_speed_min_rad_s);
+    if (start_in_flight_)  // the model's open-loop hover: every rotor at sqrt(m g / (12 k_f)), tilts 0
+      start.rotor_speed_rad_s.setConstant(std::clamp(
+          std::sqrt(vehicle_.mass_kg * vehicle_.gravity_m_s2 / (kNumRotors * vehicle_.thrust_coefficient_n_s2)),
+          vehicle_.rotor_speed_min_rad_s, vehicle_.rotor_speed_max_rad_s));
+    predictor_->reset(start);
     last_stamp_ = ros::Time(0);
     attitudes_.clear();
   }
@@ -182,6 +192,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   VehicleModel vehicle_;
   std::unique_ptr<Allocator> allocator_;
   std::unique_ptr<ActuatorPredictor> predictor_;
+  bool start_in_flight_ = false;
   std::unique_ptr<ForwardModel> forward_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;

@@ -60,6 +60,9 @@ class ExperimentRecording {
     ref.pose.orientation.z = reference_q_.z();
     pose_pub_.publish(ref);
     external_sub_ = nh.subscribe("ground_truth/external_wrench", 100000, &ExperimentRecording::onExternal, this);
+    disturbance_sub_ = nh.subscribe("ground_truth/disturbance", 100000, &ExperimentRecording::onDisturbance, this);
+    model_error_sub_ =
+        nh.subscribe("ground_truth/model_error_wrench", 100000, &ExperimentRecording::onModelError, this);
     estimate_sub_ = nh.subscribe("wrench_estimate", 100000, &ExperimentRecording::onEstimate, this);
     actuators_sub_ = nh.subscribe("command/actuators", 100000, &ExperimentRecording::onActuators, this);
     diag_sub_ = nh.subscribe("/diagnostics", 1000, &ExperimentRecording::onDiagnostics, this);
@@ -79,7 +82,13 @@ class ExperimentRecording {
     nav_msgs::Odometry odometry;
     Wrench external = Wrench::Zero();
     Wrench estimate = Wrench::Zero();
+    Wrench disturbance = Wrench::Zero();
+    Wrench model_error = Wrench::Zero();
     bool have_odometry = false, have_external = false, have_estimate = false;
+    bool have_disturbance = false, have_model_error = false;
+    bool complete() const {
+      return have_odometry && have_external && have_estimate && have_disturbance && have_model_error;
+    }
   };
 
   // The three streams arrive on separate connections in any order: keep them by stamp, join at the end.
@@ -91,6 +100,16 @@ class ExperimentRecording {
     if (done_) return;
     samples_[m->header.stamp].external = toWrench(m->wrench);
     samples_[m->header.stamp].have_external = true;
+  }
+  void onDisturbance(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].disturbance = toWrench(m->wrench);
+    samples_[m->header.stamp].have_disturbance = true;
+  }
+  void onModelError(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].model_error = toWrench(m->wrench);
+    samples_[m->header.stamp].have_model_error = true;
   }
   void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
     if (done_) return;
@@ -121,10 +140,10 @@ class ExperimentRecording {
   void record() {
     for (const auto& [stamp, j] : samples_) {
       if (stamp.toSec() > spec_.duration_s) break;  // the plant runs on while the recording catches up
-      if (!(j.have_odometry && j.have_external && j.have_estimate)) {
+      if (!j.complete()) {
         ++unmatched_;
         missing_odometry_ += !j.have_odometry;
-        missing_external_ += !j.have_external;
+        missing_external_ += !(j.have_external && j.have_disturbance && j.have_model_error);
         missing_estimate_ += !j.have_estimate;
         continue;
       }
@@ -137,29 +156,33 @@ class ExperimentRecording {
       s.reference_q_WB = reference_q_;
       s.estimate_B = j.estimate;
       s.external_truth_B = j.external;
+      s.disturbance_B = j.disturbance;
+      s.model_error_B = j.model_error;
       recorder_->add(s);
     }
   }
 
   // Steady state of Eq. (4) once the estimate has converged: K~ x = M~^-1 tau_e (per axis, base_link), from
-  // the preset's and the gains' numbers (impedance_law.h), not from the controller under test.
-  Vector6 lawDisplacement(const PullSpec& pull) const {
-    Wrench tau_e = Wrench::Zero();
-    tau_e.head<3>() = pull.force_B_n;
-    tau_e.tail<3>() = vehicle_.toolTip_B().cross(pull.force_B_n);
-    return impedanceLawDisplacement_B(preset_, stiffness_B_, vehicle_.R_BT(), tau_e);
+  // the preset's and the gains' numbers (impedance_law.h), not from the controller under test. tau_e is what the
+  // estimator should see at the end of the hold: the applied pull (ground truth, so a rope's turned direction
+  // counts) plus the wrench of the plant's model errors, which the controller cannot tell from an external one.
+  Vector6 lawDisplacement(const PullMetrics& p) const {
+    return impedanceLawDisplacement_B(preset_, stiffness_B_, vehicle_.R_BT(), p.end_hold_expected_estimate_B);
   }
+
+  static std::vector<double> list(const Vector6& v) { return std::vector<double>(v.data(), v.data() + 6); }
 
   void finish() {
     done_ = true;
     record();
     ROS_INFO("experiment %s: %zu stamps, missing odometry %ld, external %ld, estimate %ld", spec_.name.c_str(),
              samples_.size(), missing_odometry_, missing_external_, missing_estimate_);
-    const ExperimentMetrics metrics = recorder_->compute();
+    const ExperimentMetrics metrics = recorder_->compute(spec_.measure_from_s > 0.0 ? spec_.measure_from_s : 5.0);
     YAML::Emitter out;
     out << YAML::BeginMap << YAML::Key << "experiment" << YAML::Value << spec_.name;
     out << YAML::Key << "preset" << YAML::Value << spec_.preset;
     out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
+    out << YAML::Key << "measure_from_s" << YAML::Value << spec_.measure_from_s;
     out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
     out << YAML::Key << "longest_actuator_limit_s" << YAML::Value << longest_limit_s_;
     out << YAML::Key << "max_position_error_m" << YAML::Value << metrics.max_position_error_m;
@@ -171,8 +194,9 @@ class ExperimentRecording {
     out << YAML::Key << "pulls" << YAML::Value << YAML::BeginSeq;
     for (std::size_t i = 0; i < metrics.pulls.size(); ++i) {
       const PullMetrics& p = metrics.pulls[i];
-      const Vector6 law = lawDisplacement(spec_.pulls[i]);
-      const Vector3 dir_B = p.force_B_n.normalized();
+      const Vector6 law = lawDisplacement(p);
+      const Vector3 applied_B = p.end_hold_disturbance_B.head<3>();
+      const Vector3 dir_B = applied_B.norm() > 1e-9 ? applied_B.normalized() : p.force_B_n.normalized();
       out << YAML::BeginMap;
       out << YAML::Key << "force_n" << YAML::Value << YAML::Flow
           << std::vector<double>{p.force_B_n.x(), p.force_B_n.y(), p.force_B_n.z()};
@@ -188,8 +212,12 @@ class ExperimentRecording {
       out << YAML::Key << "end_hold_attitude_rad" << YAML::Value << p.end_hold_attitude_rad;
       out << YAML::Key << "end_hold_estimate" << YAML::Value << YAML::Flow
           << std::vector<double>(p.end_hold_estimate_B.data(), p.end_hold_estimate_B.data() + 6);
-      out << YAML::Key << "end_hold_truth" << YAML::Value << YAML::Flow
-          << std::vector<double>(p.end_hold_truth_B.data(), p.end_hold_truth_B.data() + 6);
+      out << YAML::Key << "end_hold_truth" << YAML::Value << YAML::Flow << list(p.end_hold_truth_B);
+      out << YAML::Key << "end_hold_expected_estimate" << YAML::Value << YAML::Flow
+          << list(p.end_hold_expected_estimate_B);
+      out << YAML::Key << "end_hold_disturbance" << YAML::Value << YAML::Flow << list(p.end_hold_disturbance_B);
+      out << YAML::Key << "end_hold_displacement" << YAML::Value << YAML::Flow << list(p.end_hold_displacement_B);
+      out << YAML::Key << "law_end_hold_displacement" << YAML::Value << YAML::Flow << list(law);
       out << YAML::EndMap;
     }
     out << YAML::EndSeq << YAML::EndMap;
@@ -210,7 +238,8 @@ class ExperimentRecording {
   Quaternion reference_q_;
   std::string results_dir_;
   ros::Publisher pose_pub_;
-  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_;
+  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
+      model_error_sub_;
   std::map<ros::Time, Joined> samples_;
   ros::WallTime finish_wall_;
   long unmatched_ = 0, missing_odometry_ = 0, missing_external_ = 0, missing_estimate_ = 0;

@@ -24,6 +24,7 @@
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/control/setpoint_shaper.h"
 #include "param_loader.h"
 #include "reference_conversions.h"
 #include "ros_conversions.h"
@@ -71,9 +72,12 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                  frameName(controller_->preset().frame));
   }
 
-  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (sections impedance_controller, failsafe),
-  // ~presets_config, ~preset (a Table III row), ~initial_hold/{position_m [m] world, yaw_deg [deg]} (optional:
-  // the pose held from the first sample until a reference arrives; without it, the first odometry pose).
+  // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (sections impedance_controller, failsafe,
+  // setpoint_shaping), ~presets_config, ~preset (a Table III row), ~initial_hold/{position_m [m] world, yaw_deg
+  // [deg]} (optional: the set point from the first sample until a reference arrives, flown to from the first
+  // odometry pose — the take-off; without it, the first odometry pose is held), ~shape_setpoints (optional,
+  // default true: set points are flown to along SetpointShaper segments; false: a set point is a step, as the
+  // law's own tests want it).
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
@@ -87,6 +91,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       else if (p.size() == 3)
         holdInitially(Vector3(p[0], p[1], p[2]), yaw_deg * (M_PI / 180.0));
     }
+    const bool shape = params.optional("shape_setpoints", true);
     params.moved("odometry_timeout_s", "it is failsafe.odometry_timeout_s of controller_config");
     params.moved("failsafe_thrust_fraction", "it is failsafe.thrust_fraction of controller_config");
     vehicle_ = loadVehicle(params);  // throws the parameter problems collected so far
@@ -103,13 +108,37 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
         std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
                                               selectPreset(presets_, preset, vehicle_.tool_pitch_rad));
     controller_->setEnvelope(envelope);
+    shaper_ = std::make_unique<SetpointShaper>(shape ? setpointShaperParamsFromYaml(config_yaml, config)
+                                                     : SetpointShaperParams{0.0, 0.0, 0.0});
   }
 
-  // Holds (p_W, level at yaw) from the first sample on: deterministic, no race with a first command/pose.
+  // The set point from the first sample on (level at yaw), flown to from where the vehicle is: deterministic,
+  // no race with a first command/pose.
   void holdInitially(const Vector3& p_W, double yaw_rad) {
-    reference_ = ControlReference();
-    reference_.p_W = p_W;
-    reference_.q_WB = Quaternion(Eigen::AngleAxisd(yaw_rad, Vector3::UnitZ()));
+    setpoint_p_W_ = p_W;
+    setpoint_q_WB_ = Quaternion(Eigen::AngleAxisd(yaw_rad, Vector3::UnitZ()));
+    setpoint_pending_ = true;
+  }
+
+  // At each odometry sample: the shaper starts at the first pose (level, its yaw), takes a new set point at
+  // the first sample after it arrived, and gives the reference at this stamp (a trajectory bypasses it).
+  void updateShapedReference(const ControlState& s, double t_s) {
+    if (reference_from_trajectory_) return;
+    if (!shaper_->initialized()) {
+      const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
+      shaper_->reset(s.p_W, Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ())), t_s);
+      if (!setpoint_pending_)
+        NODELET_INFO("impedance_controller: no set point yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(),
+                     s.p_W.z());
+    }
+    if (setpoint_pending_) {
+      shaper_->setTarget(setpoint_p_W_, setpoint_q_WB_, t_s);
+      setpoint_pending_ = false;
+      if (shaper_->segmentEnd_s() > t_s)
+        NODELET_INFO("impedance_controller: flying to (%.2f, %.2f, %.2f) in %.2f s", setpoint_p_W_.x(),
+                     setpoint_p_W_.y(), setpoint_p_W_.z(), shaper_->segmentEnd_s() - t_s);
+    }
+    reference_ = shaper_->sample(t_s);
     have_reference_ = true;
   }
 
@@ -126,6 +155,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     // A new timeline is started even if this sample is refused (the last of the old one, late).
     if (new_timeline) {  // the clock went back (a bag loop): start over
       controller_->reset();
+      if (shaper_->initialized())  // at rest at its set point, on the new timeline
+        shaper_->reset(shaper_->target_p_W(), shaper_->target_q_WB(), msg->header.stamp.toSec());
       policy_->reset();
       estimate_watchdog_->reset();
       odometry_.clear();
@@ -147,15 +178,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     s.omega_B = o.v_B.tail<3>();
     odometry_.push(msg->header.stamp, s);
     last_state_ = s;
-    if (!have_reference_) {  // no reference yet: hold where we are, level, at the current yaw
-      const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
-      reference_ = ControlReference();
-      reference_.p_W = s.p_W;
-      reference_.q_WB = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
-      have_reference_ = true;
-      NODELET_INFO("impedance_controller: no reference yet, holding (%.2f, %.2f, %.2f)", s.p_W.x(), s.p_W.y(),
-                   s.p_W.z());
-    }
+    last_odometry_s_ = msg->header.stamp.toSec();
+    updateShapedReference(s, last_odometry_s_);
     if (pending_estimate_ && pending_estimate_->stamp == msg->header.stamp) {
       // Its estimate came first (the manager's threads deliver the shared odometry message to the estimator
       // and to this nodelet in either order): answer it now.
@@ -193,7 +217,9 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   // One matched sample: the impedance law, then what FailsafePolicy allows (normal, failsafe or nothing).
   void answer(const Sample& sample, const Wrench& tau_hat_B) {
     Wrench wrench_B;
-    if (!controller_->compute(sample.value, reference_, tau_hat_B, wrench_B)) {
+    // the shaped reference at this sample's own stamp (a later odometry sample may already have arrived)
+    const ControlReference reference = reference_from_trajectory_ ? reference_ : shaper_->sample(sample.stamp.toSec());
+    if (!controller_->compute(sample.value, reference, tau_hat_B, wrench_B)) {
       ++refused_implausible_;  // the controller's own check (inputs are checked above): no command from it
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: state, reference or estimate outside the envelope (%lu)",
                             refused_implausible_);
@@ -303,9 +329,18 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                             reference_watchdog_->refused(), kWorldFrame);
       return;
     }
-    reference_ = r;
-    have_reference_ = true;
-    reference_from_trajectory_ = trajectory_stamp != nullptr;
+    if (trajectory_stamp != nullptr) {
+      reference_ = r;
+      have_reference_ = true;
+      reference_from_trajectory_ = true;
+    } else {  // a set point: flown to from the current reference, from the next odometry sample on
+      if (reference_from_trajectory_ && have_reference_ && shaper_->initialized())
+        shaper_->reset(reference_.p_W, reference_.q_WB, last_odometry_s_);
+      reference_from_trajectory_ = false;
+      setpoint_p_W_ = r.p_W;
+      setpoint_q_WB_ = r.q_WB;
+      setpoint_pending_ = true;
+    }
     reference_held_ = false;
   }
 
@@ -441,6 +476,11 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   ControlState last_state_;
   ControlReference reference_;
   bool have_reference_ = false;
+  std::unique_ptr<SetpointShaper> shaper_;  // set points (initial hold, command/pose) become smooth segments
+  Vector3 setpoint_p_W_ = Vector3::Zero();
+  Quaternion setpoint_q_WB_ = Quaternion::Identity();
+  bool setpoint_pending_ = false;           // a set point waiting for the next odometry sample
+  double last_odometry_s_ = 0.0;            // [s] stamp of the last admitted odometry sample
   bool reference_from_trajectory_ = false;  // the reference is a trajectory point (it can go stale)
   bool reference_held_ = false;             // ... and went stale: held still
   std::unique_ptr<InputWatchdog> odometry_watchdog_, estimate_watchdog_, reference_watchdog_;

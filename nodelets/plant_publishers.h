@@ -14,6 +14,26 @@
 
 namespace omav_inspection {
 
+// Everything the plant measures at one odometry sample, taken at the measurement time and published once the
+// odometry latency has passed, stamped with the measurement time (the stack's estimator and the lockstep key
+// on it).
+struct PlantSnapshot {
+  ros::Time stamp;  // measurement time
+  OdometrySample truth, measured;
+  Wrench external_B = Wrench::Zero(), contact_T = Wrench::Zero(), disturbance_B = Wrench::Zero(),
+         model_error_B = Wrench::Zero();
+
+  void take(PlantSim& sim) {
+    stamp = ros::Time(sim.time());
+    truth = sim.groundTruth();
+    measured = sim.measureOdometry();  // advances the estimator noise by one sample
+    external_B = sim.externalWrench_B();
+    contact_T = sim.contactWrench_T();
+    disturbance_B = sim.disturbanceWrench_B();
+    model_error_B = sim.modelErrorWrench_B();
+  }
+};
+
 class PlantPublishers {
  public:
   explicit PlantPublishers(ros::NodeHandle& nh) {
@@ -22,20 +42,18 @@ class PlantPublishers {
     truth_external_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/external_wrench", 100);
     truth_contact_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/contact_wrench", 100);
     truth_disturbance_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/disturbance", 100);
+    truth_model_error_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/model_error_wrench", 100);
     tof_pub_ = nh.advertise<sensor_msgs::PointCloud2>("tof/points", 2);
   }
 
   // Ground truth first, then the measured odometry: a recorder keyed on odometry finds the truth already there.
-  // A repeated stamp (the start-up re-publishes its first sample) repeats the same measurement: measuring
-  // again would advance the noise by a timing-dependent number of draws and break run-to-run determinism.
-  void publishState(PlantSim& sim, const ros::Time& stamp) {
-    truth_odometry_pub_.publish(toOdometry(sim.groundTruth(), stamp));
-    truth_external_pub_.publish(wrench(sim.externalWrench_B(), stamp, kBodyFrame));
-    truth_contact_pub_.publish(wrench(sim.contactWrench_T(), stamp, kToolFrame));
-    truth_disturbance_pub_.publish(wrench(sim.disturbanceWrench_B(), stamp, kBodyFrame));
-    if (!last_odometry_ || last_odometry_->header.stamp != stamp)
-      last_odometry_ = toOdometry(sim.measureOdometry(), stamp);
-    odometry_pub_.publish(last_odometry_);
+  void publish(const PlantSnapshot& snap) {
+    truth_odometry_pub_.publish(toOdometry(snap.truth, snap.stamp));
+    truth_external_pub_.publish(wrench(snap.external_B, snap.stamp, kBodyFrame));
+    truth_contact_pub_.publish(wrench(snap.contact_T, snap.stamp, kToolFrame));
+    truth_disturbance_pub_.publish(wrench(snap.disturbance_B, snap.stamp, kBodyFrame));
+    truth_model_error_pub_.publish(wrench(snap.model_error_B, snap.stamp, kBodyFrame));
+    odometry_pub_.publish(toOdometry(snap.measured, snap.stamp));
   }
 
   int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
@@ -80,9 +98,8 @@ class PlantPublishers {
     return m;
   }
 
-  nav_msgs::Odometry::ConstPtr last_odometry_;
   ros::Publisher odometry_pub_, truth_odometry_pub_, truth_external_pub_, truth_contact_pub_, truth_disturbance_pub_,
-      tof_pub_;
+      truth_model_error_pub_, tof_pub_;
 };
 
 }  // namespace omav_inspection

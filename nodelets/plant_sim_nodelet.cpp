@@ -7,16 +7,21 @@
 #include <rosgraph_msgs/Clock.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "omav_inspection/ApplyDisturbance.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/sim/mjcf_builder.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/scene.h"
 #include "omav_inspection/sim/tof_raycaster.h"
@@ -57,8 +62,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
     running_ = true;
     thread_ = std::thread(&PlantSimNodelet::run, this);
-    NODELET_INFO("plant_sim: scene '%s', %s mode, %.0f Hz odometry, physics dt %.4f s", scene_name_.c_str(),
-                 lockstep_ ? "lockstep" : "realtime", sim_->params().odometry_rate_hz, sim_->physicsDt());
+    NODELET_INFO("plant_sim: scene '%s', %s start, %s mode, %.0f Hz odometry %.1f ms late, physics dt %.4f s",
+                 scene_name_.c_str(), start_.c_str(), lockstep_ ? "lockstep" : "realtime",
+                 sim_->params().odometry_rate_hz, 1e3 * static_cast<double>(latency_steps_) * sim_->physicsDt(),
+                 sim_->physicsDt());
   }
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~plant_config, ~scene and ~scenes_dir, ~experiment and
@@ -73,6 +80,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     const std::string experiment = params.optional<std::string>("experiment", "");
     const std::string experiments_dir = params.optional<std::string>("experiments_dir", ".");
     const std::string mode = params.optional<std::string>("mode", "lockstep");
+    std::string start = params.optional<std::string>("start", "hover");  // an experiment's own `start` wins
     std::string estimation = params.optional<std::string>("estimation", "");
     lockstep_timeout_s_ = params.optional("lockstep_timeout_s", 5.0);
     publish_tof_ = params.optional("publish_tof", true);
@@ -82,6 +90,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     const bool seed_given = params.has("seed");
     const int seed = params.optional("seed", 0);
     if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
+    if (start != "hover" && start != "ground") params.refuse("start", "= '" + start + "' (hover|ground)");
     if (!(lockstep_timeout_s_ > 0.0)) params.refuse("lockstep_timeout_s", "must be > 0");
     const VehicleModel vehicle =
         loadVehicle(params, /*reads_experiment=*/true);  // throws the parameter problems collected so far
@@ -91,6 +100,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
       spec = std::make_unique<ExperimentSpec>(loadExperiment(experiment, experiments_dir, vehicle.tool_length_m));
       checkArmPitch(*spec, vehicle);
       scene = spec->scene;
+      start = spec->start == ExperimentSpec::Start::kGround ? "ground" : "hover";
     }
     if (scene.empty()) throw std::invalid_argument("parameter ~scene is missing (and no ~experiment names one)");
 
@@ -107,13 +117,41 @@ class PlantSimNodelet : public nodelet::Nodelet {
     const Scene scene_spec = loadScene(resolveConfigPath(scene, scenes_dir));
     scene_name_ = scene_spec.name;
     sim_ = std::make_unique<PlantSim>(vehicle, plant, scene_spec);
+    if (start == "ground") {  // landed below the scene's start, rotors at idle, tilts 0
+      if (!scene_spec.ground)
+        throw std::invalid_argument("start = ground, but scene '" + scene_spec.name + "' has none");
+      if (vehicle.toolTip_B().z() < -kLandingGearHeight_m)
+        throw std::invalid_argument("start = ground: at this arm pitch the tool tip hangs below the landing gear");
+      ActuatorState idle;
+      idle.rotor_speed_rad_s.setConstant(vehicle.rotor_speed_min_rad_s);
+      sim_->reset(Vector3(scene_spec.start_position_W_m.x(), scene_spec.start_position_W_m.y(), kLandingGearHeight_m),
+                  scene_spec.start_yaw_rad, idle);
+    }
+    start_ = start;
     tof_ = std::make_unique<TofRaycaster>(plant.tof, plant.seed + 17);
+    const double period_steps = 1.0 / (plant.odometry_rate_hz * sim_->physicsDt());
+    period_steps_ = std::lround(period_steps);
+    if (std::abs(period_steps - static_cast<double>(period_steps_)) > 1e-6 || period_steps_ < 1)
+      throw std::invalid_argument("odometry.rate_hz = " + std::to_string(plant.odometry_rate_hz) +
+                                  " is not a whole number of physics steps of " + std::to_string(sim_->physicsDt()) +
+                                  " s");
+    latency_steps_ = std::lround(plant.odometry_noise.latency_s() / sim_->physicsDt());
+    in_flight_.reserve(static_cast<std::size_t>(latency_steps_ / period_steps_ + 2));
     if (spec) {
-      for (const PullSpec& p : spec->pulls) {
+      for (std::size_t i = 0; i < spec->pulls.size(); ++i) {
+        const PullSpec& p = spec->pulls[i];
         Disturbance d;
-        d.force = p.force_B_n;
         d.at_tool_tip = true;
-        d.frame = Disturbance::kBody;
+        if (p.rope) {  // a person with a rope, standing where the pull points at the reference pose
+          d.frame = Disturbance::kRope;
+          d.anchor_W = ropeAnchor_W(*spec, p, vehicle);
+          d.tension_n = p.force_B_n.norm();
+          d.tremor_rms_n = p.tremor_rms_n;
+          d.tremor_seed = plant.seed * 1000 + i;  // one hand per pull, reproducible per run seed
+        } else {                                  // the law checks: noise-free, fixed in base_link
+          d.force = p.force_B_n;
+          d.frame = Disturbance::kBody;
+        }
         d.start_s = p.start_s;
         d.ramp_s = p.ramp_s;
         d.hold_s = p.hold_s;
@@ -214,42 +252,64 @@ class PlantSimNodelet : public nodelet::Nodelet {
     return false;
   }
 
-  // One odometry sample: publish everything for time t, then get the command for it, then step.
+  // Steps the plant to physics step `step` (>= the current one).
+  void advanceTo(long step) {
+    if (step > sim_->stepCount()) sim_->step(static_cast<double>(step - sim_->stepCount()) * sim_->physicsDt());
+  }
+
+  // The sample loop on whole physics steps. Odometry is measured every period (at step k P) and reaches the
+  // stack the odometry latency later (at k P + L), stamped with its measurement time: at that moment the clock
+  // shows k P + L, the plant publishes the sample, and (lockstep) waits for the actuators carrying the sample's
+  // stamp before it steps on. Samples measured in between wait in a ring; with L = 0 each is published at once.
   void run() {
-    const double sample_s = 1.0 / sim_->params().odometry_rate_hz;
-    sim_->step(sample_s);             // first sample at t = one period: ROS treats time 0 as "unset"
+    const long period = period_steps_, latency = latency_steps_;
+    advanceTo(period);  // first sample at t = one period: ROS treats time 0 as "unset"
+    in_flight_.take(*sim_);
+    long next_measure = 2 * period;
     if (!waitForListeners()) return;  // realtime too: never fly uncommanded while the stack loads
-    const ros::WallTime wall_start = ros::WallTime::now();
-    const double t_start = sim_->time();
-    double next_tof_s = 0.0;
+    wall_start_ = ros::WallTime::now();
+    t_start_s_ = sim_->time();
     while (running_ && ros::ok()) {
-      const ros::Time stamp(sim_->time());
-      rosgraph_msgs::Clock clock;
-      clock.clock = stamp;
-      clock_pub_.publish(clock);
-      waitForClock(stamp);
-      addRequestedDisturbances();
-      publishers_->publishState(*sim_, stamp);
-      if (publish_tof_ && sim_->time() >= next_tof_s) {
-        Vector3 p_WC;
-        Matrix3 R_WC;
-        sim_->tofPose_W(p_WC, R_WC);
-        tof_->cast(sim_->model(), sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC);
-        publishers_->publishTof(*tof_, stamp);
-        next_tof_s = sim_->time() + 1.0 / sim_->params().tof.rate_hz;
+      const long publish_at = in_flight_.empty() ? next_measure + latency : in_flight_.front().step + latency;
+      advanceTo(std::min(next_measure, publish_at));
+      if (sim_->stepCount() == next_measure) {
+        in_flight_.take(*sim_);
+        next_measure += period;
       }
-      if (lockstep_) {
-        waitForCommand(stamp);
-      } else {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (have_pending_) sim_->setCommand(pending_);
-        have_pending_ = false;
-        ros::WallTime::sleepUntil(wall_start + ros::WallDuration(sim_->time() - t_start));
+      if (!in_flight_.empty() && sim_->stepCount() == in_flight_.front().step + latency) {
+        publishSample(in_flight_.front().snapshot);
+        in_flight_.pop();
       }
-      sim_->step(sample_s);
-      sim_time_s_ = sim_->time();
-      ++samples_;
     }
+  }
+
+  // The clock shows now; the sample measured L ago goes out, then the command for it comes back.
+  void publishSample(const PlantSnapshot& snap) {
+    const ros::Time now(sim_->time());
+    rosgraph_msgs::Clock clock;
+    clock.clock = now;
+    clock_pub_.publish(clock);
+    waitForClock(now);
+    addRequestedDisturbances();
+    publishers_->publish(snap);
+    if (publish_tof_ && sim_->time() >= next_tof_s_) {
+      Vector3 p_WC;
+      Matrix3 R_WC;
+      sim_->tofPose_W(p_WC, R_WC);
+      tof_->cast(sim_->model(), sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC);
+      publishers_->publishTof(*tof_, now);
+      next_tof_s_ = std::max(next_tof_s_ + 1.0 / sim_->params().tof.rate_hz, sim_->time());  // 45 Hz on average
+    }
+    if (lockstep_) {
+      waitForCommand(snap.stamp);
+    } else {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (have_pending_) sim_->setCommand(pending_);
+      have_pending_ = false;
+      ros::WallTime::sleepUntil(wall_start_ + ros::WallDuration(sim_->time() - t_start_s_));
+    }
+    sim_time_s_ = sim_->time();
+    ++samples_;
   }
 
   // Lockstep: the actuators stamped `stamp`. A timeout is a missed step: the previous command stays.
@@ -293,9 +353,34 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("samples", samples_.load());
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
     stat.add("clock_lags", clock_lags_);
+    stat.add("odometry_latency_s", static_cast<double>(latency_steps_) * sim_->physicsDt());
   }
 
   std::atomic<bool> refused_{false};  // parameters refused at load: inert
+  // Snapshots measured but not yet delivered (the odometry latency), oldest first; preallocated.
+  class InFlight {
+   public:
+    struct Entry {
+      long step = 0;  // physics step of the measurement
+      PlantSnapshot snapshot;
+    };
+    void reserve(std::size_t n) { ring_.resize(n); }
+    bool empty() const { return size_ == 0; }
+    const Entry& front() const { return ring_[head_]; }
+    void pop() { head_ = (head_ + 1) % ring_.size(), --size_; }
+    void take(PlantSim& sim) {
+      if (size_ == ring_.size()) throw std::logic_error("plant_sim: odometry ring overflow");
+      Entry& e = ring_[(head_ + size_) % ring_.size()];
+      e.step = sim.stepCount();
+      e.snapshot.take(sim);
+      ++size_;
+    }
+
+   private:
+    std::vector<Entry> ring_;
+    std::size_t head_ = 0, size_ = 0;
+  };
+
   std::unique_ptr<PlantSim> sim_;
   std::unique_ptr<TofRaycaster> tof_;
   std::unique_ptr<PlantPublishers> publishers_;
@@ -305,6 +390,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   ros::Subscriber actuators_sub_;
   ros::ServiceServer disturbance_srv_;
   std::string scene_name_;
+  std::string start_ = "hover";
   bool lockstep_ = true;
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
@@ -312,6 +398,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
   int min_odometry_subscribers_ = 0;
   std::vector<std::string> lockstep_waits_for_;
   unsigned long clock_lags_ = 0;  // samples published before the process clock showed their time
+  long period_steps_ = 8;         // [physics steps] odometry period
+  long latency_steps_ = 0;        // [physics steps] odometry latency
+  InFlight in_flight_;
+  double next_tof_s_ = 0.0;  // [s] sim time of the next ToF frame
+  ros::WallTime wall_start_;
+  double t_start_s_ = 0.0;
   std::vector<Disturbance> scripted_, requested_;
   std::thread thread_;
   std::atomic<bool> running_{false};

@@ -1,53 +1,116 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""Prints the rope-pull table of `make demo`: experiment, the paper's statement, the law's prediction, ours.
+"""Prints the tables of `make demo`.
 
-Usage: demo_table.py <results_dir> <experiments_dir> name [name ...]
+Rope pulls (realistic runs: a rope from a world point, a hand's tremor, the plant's lags and model errors): the
+paper's statement, the law's prediction and ours. Law checks (clean body-fixed pulls): every axis of every pull
+against the independent law K~^-1 M~^-1 tau_e, with its deviation.
+
+Usage: demo_table.py <results_dir> <experiments_dir> --rope name [name ...] --law name [name ...]
 """
 import sys
 
 import yaml
 
-
-def row(name, experiment, result):
-    pulls = result["pulls"]
-    law, ours = [], []
-    for p in pulls:
-        if p["yaw_torque_nm"]:
-            law.append("yaw %.3f rad" % p["law_end_hold_yaw_rad"])
-            ours.append("yaw %.3f (peak %.3f) rad, transl. peak %.3f m"
-                        % (p["end_hold_yaw_rad"], p["peak_yaw_rad"], p["peak_translation_m"]))
-        else:
-            f = max(abs(v) for v in p["force_n"])
-            law.append("%.0f N: %.3f m" % (f, p["law_end_hold_along_pull_m"]))
-            ours.append("%.0f N: %.3f (peak %.3f) m" % (f, p["end_hold_along_pull_m"], p["peak_translation_m"]))
-    # One line per distinct pull kind (repeated pulls of the same kind are shown once, worst peak).
-    seen = {}
-    for l_, o_ in zip(law, ours):
-        seen.setdefault(l_, o_)
-    return [(name if i == 0 else "", experiment.get("paper", "") if i == 0 else "", l_, o_)
-            for i, (l_, o_) in enumerate(seen.items())]
+AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
-def main():
-    results_dir, experiments_dir, names = sys.argv[1], sys.argv[2], sys.argv[3:]
-    lines = [("experiment", "paper", "law (end of hold)", "ours (end of hold, peak)")]
-    notes = []
-    for name in names:
-        experiment = yaml.safe_load(open("%s/%s.yaml" % (experiments_dir, name)))
-        result = yaml.safe_load(open("%s/%s.yaml" % (results_dir, name)))
-        lines += row(name, experiment, result)
-        notes.append("%s: %d missed lockstep steps, estimate RMSE fx %.2f fy %.2f N, tz %.2f N m"
-                     % (name, result["missed_lockstep_steps"], result["estimate_rmse"][0],
-                        result["estimate_rmse"][1], result["estimate_rmse"][5]))
-    widths = [max(len(str(l[i])) for l in lines) for i in range(4)]
+def table(lines):
+    widths = [max(len(str(l[i])) for l in lines) for i in range(len(lines[0]))]
     for k, l in enumerate(lines):
         print("  ".join(str(c).ljust(w) for c, w in zip(l, widths)).rstrip())
         if k == 0:
             print("  ".join("-" * w for w in widths))
-    print()
-    for n in notes:
-        print(n)
+
+
+def rope_rows(name, experiment, result):
+    rows = []
+    seen = set()
+    for p in result["pulls"]:
+        if p["yaw_torque_nm"]:
+            kind = "%.0f N m yaw" % p["yaw_torque_nm"]
+            law = "yaw %.3f rad" % p["law_end_hold_yaw_rad"]
+            ours = "yaw %.3f (peak %.3f) rad, transl. peak %.3f m" % (
+                p["end_hold_yaw_rad"], p["peak_yaw_rad"], p["peak_translation_m"])
+        else:
+            f = max(abs(v) for v in p["force_n"])
+            kind = "%.0f N" % f
+            law = "%.3f m" % p["law_end_hold_along_pull_m"]
+            ours = "%.3f (peak %.3f) m" % (p["end_hold_along_pull_m"], p["peak_translation_m"])
+        if kind in seen:  # repeated pulls of one kind: the first is shown
+            continue
+        seen.add(kind)
+        rows.append((name if not rows else "", experiment.get("paper", "") if not rows else "", kind, law, ours))
+    return rows
+
+
+def worst_deviation(experiment, result):
+    """Largest |ours - law| / (rel_tol |law| + abs_tol) over the file's displacement checks: <= 1 passes."""
+    worst = 0.0
+    for c in experiment.get("checks", []):
+        q = c.get("quantity")
+        if not isinstance(q, str) or not q.startswith("pulls[*].end_hold_displacement["):
+            continue
+        axis = int(q.split("[")[-1].rstrip("]"))
+        for p in result["pulls"]:
+            ours, law = p["end_hold_displacement"][axis], p["law_end_hold_displacement"][axis]
+            bound = c.get("rel_tol", 0.0) * abs(law) + c.get("abs_tol", 0.0)
+            worst = max(worst, abs(ours - law) / bound)
+    return worst
+
+
+def law_rows(name, result):
+    rows = []
+    for i, p in enumerate(result["pulls"]):
+        law, ours = p["law_end_hold_displacement"], p["end_hold_displacement"]
+        cells = []
+        for a in range(6):
+            unit = "m" if a < 3 else "rad"
+            cells.append("%s %+.3f/%+.3f %s" % (AXES[a], ours[a], law[a], unit))
+        force = "[" + ", ".join("%.1f" % v for v in p["force_n"]) + "] N"
+        rows.append((name if i == 0 else "", force, "  ".join(cells[:3]), "  ".join(cells[3:])))
+    return rows
+
+
+def main():
+    args = sys.argv[1:]
+    results_dir, experiments_dir = args[0], args[1]
+    rope = args[args.index("--rope") + 1:args.index("--law")] if "--rope" in args else []
+    law = args[args.index("--law") + 1:] if "--law" in args else []
+
+    def load(name):
+        return (yaml.safe_load(open("%s/%s.yaml" % (experiments_dir, name))),
+                yaml.safe_load(open("%s/%s.yaml" % (results_dir, name))))
+
+    notes = []
+    if rope:
+        print("Rope pulls (Section VI-B), realistic: rope from a world point, tremor, plant lags and model errors")
+        lines = [("experiment", "paper", "pull", "law (end of hold)", "ours (end of hold, peak)")]
+        for name in rope:
+            experiment, result = load(name)
+            lines += rope_rows(name, experiment, result)
+            notes.append((name, result))
+        table(lines)
+        print()
+    if law:
+        print("Law checks: every axis, ours/law at the end of the hold (law = K~^-1 M~^-1 (pull + model error))")
+        lines = [("experiment", "pull at the tip", "translation ours/law", "rotation ours/law")]
+        summary = []
+        for name in law:
+            experiment, result = load(name)
+            lines += law_rows(name, result)
+            summary.append("%s: worst axis at %.0f %% of its tolerance (15 %% of the law + noise floor)"
+                           % (name, 100.0 * worst_deviation(experiment, result)))
+            notes.append((name, result))
+        table(lines)
+        for s in summary:
+            print(s)
+        print()
+    for name, result in notes:
+        rmse = result["estimate_rmse"]
+        print("%s: %d missed lockstep steps, estimate RMSE (from t = %.1f s, vs truth + model error) "
+              "f %.2f %.2f %.2f N, tau %.3f %.3f %.3f N m"
+              % (name, result["missed_lockstep_steps"], result.get("measure_from_s", 0.0), *rmse))
 
 
 if __name__ == "__main__":

@@ -4,9 +4,12 @@
 (`<param command=...>`, as robot_description is made by a command): the stack itself reads no experiment file.
 
 Usage: experiment_param.py <name or path> <experiments_dir> number|numbers|text <dotted key>
+       experiment_param.py <name or path> <experiments_dir> is <dotted key> <value> [<default>]
   number   one decimal number          e.g. arm_pitch_deg       -> 90.0
   numbers  a list of decimal numbers   e.g. reference.position_m -> [0.0, 0.0, 1.0]
   text     a plain string              e.g. preset               -> rope_pull_3
+  is       true if the string equals <value>, else false; <default> stands for a missing key
+                                       e.g. is start hover hover -> true
 Scalars are read as their raw text (PyYAML's BaseLoader) and converted here with Python's float(), so a number
 means what it means to the stack's own YAML reader (yaml-cpp, YAML 1.2): no YAML 1.1 octal (0110) or
 sexagesimal (1:30) readings. A missing file, a missing key or a value of another kind is an error (exit 1),
@@ -34,9 +37,10 @@ def number(text, where):
 
 
 def main():
-    if len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text"):
+    is_form = len(sys.argv) in (6, 7) and sys.argv[3] == "is"
+    if not is_form and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
         sys.exit(__doc__)
-    name, directory, kind, key = sys.argv[1:]
+    name, directory, kind, key = sys.argv[1:5]
     path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
     try:
         with open(path) as f:
@@ -45,10 +49,17 @@ def main():
         fail("cannot read experiment '%s': %s" % (path, e))
     for part in key.split("."):
         if not isinstance(value, dict) or part not in value:
+            if is_form and len(sys.argv) == 7:
+                value = sys.argv[6]
+                break
             fail("%s has no key '%s'" % (path, key))
         value = value[part]
     where = "%s: %s" % (path, key)
-    if kind == "number":
+    if kind == "is":
+        if not isinstance(value, str) or not value:
+            fail("%s is not a plain string" % where)
+        sys.stdout.write("true" if value == sys.argv[5] else "false")
+    elif kind == "number":
         sys.stdout.write(repr(number(value, where)))
     elif kind == "numbers":
         if not isinstance(value, list):

@@ -37,6 +37,8 @@ namespace {
 
 constexpr double kSample_s = 0.004;      // [s] 250 Hz odometry
 constexpr double kStampTol_s = 1e-6;     // [s]
+constexpr double kLatency_s = 0.010;     // [s] config/plant.yaml odometry.external.latency_s: a sample stamped t
+                                         // goes out when /clock shows t + 10 ms
 constexpr double kSimLimit_s = 15.0;     // [s] the controller stops answering after this
 constexpr double kWallTimeout_s = 60.0;  // [s] per wait; the whole test has 120 s
 
@@ -293,7 +295,11 @@ TEST(PlantClosedLoop, ClockAdvancesInLockstep) {
       worst_s = std::max(worst_s, error_s);
     }
     EXPECT_EQ(bad_steps, 0) << "odometry stamps not one period apart; worst error " << worst_s << " s";
-    EXPECT_LE(g_loop->max_clock_lead_s_, kSample_s + kStampTol_s) << "/clock ran ahead of the last answered sample";
+    // Lockstep with the odometry latency: the clock of the next sample's delivery is at most one period plus the
+    // latency past the last answered stamp, and the latency is really there (at least L).
+    EXPECT_LE(g_loop->max_clock_lead_s_, kSample_s + kLatency_s + kStampTol_s)
+        << "/clock ran ahead of the last answered sample";
+    EXPECT_GE(g_loop->max_clock_lead_s_, kLatency_s - kStampTol_s) << "odometry arrived without its latency";
     EXPECT_EQ(g_loop->clock_backwards_, 0);
     EXPECT_GT(g_loop->clock_count_, static_cast<int>(0.9 * kCheckUntil_s / kSample_s));
     samples_at_check = std::lround((stamps.back() - stamps.front()) / kSample_s);

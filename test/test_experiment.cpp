@@ -19,6 +19,8 @@ using omav_inspection::experimentFromYaml;
 using omav_inspection::experimentPlantOverrides;
 using omav_inspection::ExperimentSpec;
 using omav_inspection::loadExperiment;
+using omav_inspection::loadVehicleModel;
+using omav_inspection::ropeAnchor_W;
 using omav_inspection::Vector3;
 using omav_inspection::test::near;
 using omav_inspection::test::refusal;
@@ -40,19 +42,19 @@ struct Expected {
   std::vector<double> torques;  // [N m] yaw_torque_nm as written
 };
 
-// rope pulls 1-3: 4; 4 + 0.5 + 5 + 0.5 + 5 = 15. Pulls 4, 5 add 15 + 11 = 26.
+// rope pulls 1-3: 8 (after the take-off); 8 + 0.5 + 5 + 0.5 + 5 = 19. Pulls 4, 5 add 19 + 11 = 30.
 const std::vector<Expected> kFiles = {
-    {"estimator_step", "rope_pull_5", 12.0, {4.0}, 0.0, 6.0, {Vector3(-10, 0, 0)}, {0.0}},
-    {"robust_com_mass", "rope_pull_5", 30.0, {}, 0.0, 0.0, {}, {}},
+    {"estimator_step", "rope_pull_5", 16.0, {8.0}, 0.0, 6.0, {Vector3(-10, 0, 0)}, {0.0}},
+    {"robust_com_mass", "rope_pull_5", 33.0, {}, 0.0, 0.0, {}, {}},
     {"robust_delay_mass", "rope_pull_5", 30.0, {10.0}, 0.5, 5.0, {Vector3(-25, 0, 0)}, {0.0}},
-    {"rope_pull_1", "rope_pull_1", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-5, 0, 0), Vector3(-5, 0, 0)}, {0, 0}},
-    {"rope_pull_2", "rope_pull_2", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-3, 0, 0), Vector3(-3, 0, 0)}, {0, 0}},
-    {"rope_pull_3", "rope_pull_3", 27.0, {4.0, 15.0}, 0.5, 5.0, {Vector3(-25, 0, 0), Vector3(-25, 0, 0)}, {0, 0}},
+    {"rope_pull_1", "rope_pull_1", 31.0, {8.0, 19.0}, 0.5, 5.0, {Vector3(5, 0, 0), Vector3(5, 0, 0)}, {0, 0}},
+    {"rope_pull_2", "rope_pull_2", 31.0, {8.0, 19.0}, 0.5, 5.0, {Vector3(3, 0, 0), Vector3(3, 0, 0)}, {0, 0}},
+    {"rope_pull_3", "rope_pull_3", 31.0, {8.0, 19.0}, 0.5, 5.0, {Vector3(25, 0, 0), Vector3(25, 0, 0)}, {0, 0}},
     // 1 N m / 0.55 m = 1.818182 N along +y_b
     {"rope_pull_4",
      "rope_pull_4",
-     38.0,
-     {4.0, 15.0, 26.0},
+     42.0,
+     {8.0, 19.0, 30.0},
      0.5,
      5.0,
      {Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0), Vector3(0, 1.818182, 0)},
@@ -60,11 +62,11 @@ const std::vector<Expected> kFiles = {
     // 3 N m / 0.55 m = 5.454545 N along +y_b
     {"rope_pull_5",
      "rope_pull_5",
-     38.0,
-     {4.0, 15.0, 26.0},
+     42.0,
+     {8.0, 19.0, 30.0},
      0.5,
      5.0,
-     {Vector3(0, 5.454545, 0), Vector3(0, 5.454545, 0), Vector3(-8, 0, 0)},
+     {Vector3(0, 5.454545, 0), Vector3(0, 5.454545, 0), Vector3(8, 0, 0)},
      {3, 3, 0}},
 };
 
@@ -157,11 +159,14 @@ TEST(Experiment, EveryFileInTheDirectoryLoads) {
 TEST(Experiment, PullTimesAndChecksOfOneFile) {
   const ExperimentSpec e = loadExperiment(sourcePath("config/experiments/rope_pull_3.yaml"), "", kToolLength);
   ASSERT_EQ(e.pulls.size(), 2u);
-  // 4 + 0.5 + 5 = 9.5 end of hold, + 0.5 = 10 end; + 5 rest = 15; then 20.5 and 21.
-  EXPECT_DOUBLE_EQ(e.pulls[0].holdEnd_s(), 9.5);
-  EXPECT_DOUBLE_EQ(e.pulls[0].end_s(), 10.0);
-  EXPECT_DOUBLE_EQ(e.pulls[1].holdEnd_s(), 20.5);
-  EXPECT_DOUBLE_EQ(e.pulls[1].end_s(), 21.0);
+  // 8 + 0.5 + 5 = 13.5 end of hold, + 0.5 = 14 end; + 5 rest = 19; then 24.5 and 25.
+  EXPECT_DOUBLE_EQ(e.pulls[0].holdEnd_s(), 13.5);
+  EXPECT_DOUBLE_EQ(e.pulls[0].end_s(), 14.0);
+  EXPECT_DOUBLE_EQ(e.pulls[1].holdEnd_s(), 24.5);
+  EXPECT_DOUBLE_EQ(e.pulls[1].end_s(), 25.0);
+  EXPECT_EQ(e.start, ExperimentSpec::Start::kGround);
+  EXPECT_DOUBLE_EQ(e.measure_from_s, 6.0);
+  EXPECT_EQ(loadExperiment("law_tool_frame", kDir, kToolLength).start, ExperimentSpec::Start::kHover);
   ASSERT_EQ(e.checks.size(), 3u);
   EXPECT_EQ(e.checks[0].quantity.path, "pulls[*].end_hold_along_pull_m");
   EXPECT_EQ(e.checks[0].relation, Check::Relation::kNear);
@@ -176,7 +181,7 @@ TEST(Experiment, PullTimesAndChecksOfOneFile) {
   ASSERT_EQ(step.checks.size(), 2u);
   EXPECT_EQ(step.checks[0].quantity.column, "est_fx");
   EXPECT_EQ(step.checks[0].quantity.divided_by, "gt_fx");
-  EXPECT_DOUBLE_EQ(step.checks[0].quantity.at_s, 5.0);
+  EXPECT_DOUBLE_EQ(step.checks[0].quantity.at_s, 9.0);
   EXPECT_DOUBLE_EQ(*step.checks[0].number, 0.6321206);
 }
 
@@ -196,6 +201,39 @@ TEST(Experiment, ReferenceYawInRadiansAndTorqueOverToolLength) {
   EXPECT_TRUE(near(yaw.pulls[1].force_B_n, Vector3(0, -2.5, 0), 1e-12));
   EXPECT_DOUBLE_EQ(yaw.pulls[1].yaw_torque_nm, -1.0);
   EXPECT_DOUBLE_EQ(yaw.pulls[1].start_s, 15.0);  // 4 + 0.5 + 5 + 0.5 + 5
+}
+
+// The realistic rope pulls: a rope from a world point 3 m beyond the tip along the pull, at the reference pose.
+TEST(Experiment, RopePullsAndTheirAnchor) {
+  for (int n = 1; n <= 5; ++n) {
+    const ExperimentSpec e = loadExperiment("rope_pull_" + std::to_string(n), kDir, kToolLength);
+    for (const auto& p : e.pulls) {
+      EXPECT_TRUE(p.rope) << n;
+      EXPECT_DOUBLE_EQ(p.rope_length_m, 3.0);
+      EXPECT_DOUBLE_EQ(p.tremor_rms_n, 0.3);
+    }
+  }
+  for (const char* law : {"law_body_translation", "law_body_rotation", "law_tool_frame"})
+    for (const auto& p : loadExperiment(law, kDir, kToolLength).pulls) EXPECT_FALSE(p.rope) << law;
+  // by hand: reference (0.5, -1, 2) at yaw 90 deg, tip 0.55 x_b -> (0.5, -0.45, 2); -x_b -> -y_W, 2 m of rope
+  YAML::Node root = YAML::Load(kValid);
+  root["pulls"]["rope"] = YAML::Load("{length_m: 2.0, tremor_rms_n: 0.5}");
+  root["measure_from_s"] = 3.0;
+  const ExperimentSpec e = experimentFromYaml(root, "rope.yaml", kToolLength);
+  ASSERT_EQ(e.pulls.size(), 1u);
+  EXPECT_DOUBLE_EQ(e.measure_from_s, 3.0);
+  EXPECT_DOUBLE_EQ(e.pulls[0].tremor_rms_n, 0.5);
+  const auto vehicle = loadVehicleModel(sourcePath("config/vehicle.yaml"));
+  EXPECT_TRUE(near(ropeAnchor_W(e, e.pulls[0], vehicle), Vector3(0.5, -0.45 - 2.0, 2.0), 1e-12));
+  // refusals: a short rope, an absurd tremor, measuring after the first pull started
+  root["pulls"]["rope"] = YAML::Load("{length_m: 0.1, tremor_rms_n: 50.0}");
+  const std::string msg = refusal([&] { experimentFromYaml(root, "rope.yaml", kToolLength); });
+  EXPECT_NE(msg.find("rope.length_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rope.tremor_rms_n"), std::string::npos) << msg;
+  root["pulls"]["rope"] = YAML::Load("{length_m: 2.0, tremor_rms_n: 0.5}");
+  root["measure_from_s"] = 5.0;
+  EXPECT_NE(refusal([&] { experimentFromYaml(root, "rope.yaml", kToolLength); }).find("measure_from_s"),
+            std::string::npos);
 }
 
 TEST(Experiment, ReportsEveryProblemAtOnceNamingTheFile) {

@@ -110,9 +110,18 @@ TEST(ExperimentMetrics, PullMetricsByHand) {
   EXPECT_TRUE(near(p.force_B_n, Vector3(-5, 0, 0), 0.0));
   EXPECT_EQ(p.yaw_torque_nm, 0.0);
   EXPECT_NEAR(p.peak_translation_m, 1.0, 1e-12);  // 2.0 m at 4.5 s is after the pull
-  // mean offset (0, -0.3, 0.1): |.| = sqrt(0.1) = 0.316228; along the pull (0, -1, 0) in the world: 0.3.
+  // mean offset (0, -0.3, 0.1): |.| = sqrt(0.1) = 0.316228. No applied force was recorded, so "along the pull" is
+  // along the file's -x_b turned by the ACTUAL attitudes Rz(90 deg + dev): (sin dev, -cos dev, 0), averaged over
+  // dev = 0.3, -0.1, 0.4 and normalised; the reference's (0, -1, 0) would give exactly 0.3.
   EXPECT_NEAR(p.end_hold_translation_m, 0.3162278, 1e-6);
-  EXPECT_NEAR(p.end_hold_along_pull_m, 0.3, 1e-12);
+  const double sx = std::sin(0.3) + std::sin(-0.1) + std::sin(0.4), cy = std::cos(0.3) + std::cos(0.1) + std::cos(0.4);
+  EXPECT_NEAR(p.end_hold_along_pull_m, 0.3 * cy / std::hypot(sx, cy), 1e-12);
+  EXPECT_GT(std::abs(p.end_hold_along_pull_m - 0.3), 1e-3);
+  // per body axis: R^T (0.1, -0.2, 0) etc. with R = Rz(90 deg + dev); rotation vector (0, 0, dev)
+  Vector3 disp = Vector3::Zero();
+  for (int i = 0; i < 3; ++i) disp += yaw(ref + devs[i]).conjugate() * offsets[i];
+  EXPECT_TRUE(near(p.end_hold_displacement_B.head<3>(), disp / 3.0, 1e-12));
+  EXPECT_TRUE(near(p.end_hold_displacement_B.tail<3>(), Vector3(0, 0, 0.2), 1e-12));
   EXPECT_NEAR(p.peak_yaw_rad, 0.5, 1e-12);                 // 1.0 rad at 0 s is before the pull
   EXPECT_NEAR(p.end_hold_yaw_rad, 0.2, 1e-12);             // (0.3 - 0.1 + 0.4) / 3, signed
   EXPECT_NEAR(p.peak_attitude_rad, 0.7, 1e-12);            // 1.2 rad at 4.5 s is after the pull
@@ -173,6 +182,46 @@ TEST(ExperimentMetrics, SettledErrorsAndRmseWithoutPulls) {
   EXPECT_TRUE(near(ExperimentRecorder(ExperimentSpec{}).compute().estimate_rmse, Wrench::Zero(), 0.0));
 }
 
+// A rope turns the pull: "along the pull" follows the force as applied (ground_truth/disturbance, base_link,
+// turned into the world by the actual attitude), and the estimate is expected to see truth + model error.
+TEST(ExperimentMetrics, AlongTheAppliedForceAndTheExpectedEstimate) {
+  ExperimentSpec spec;
+  spec.measure_from_s = 2.0;
+  spec.pulls.push_back(pull(Vector3(-5, 0, 0), 0.0, 2.0, 0.5, 2.0));  // last second of the hold: [3.5, 4.5]
+  ExperimentRecorder rec(spec);
+  // before the measured window: a huge estimate error that must not reach the RMSE
+  ExperimentSample early = sample(1.0, Vector3::Zero(), 0.0, 0.0, 0.0, wrench(100, 0, 0, 0, 0, 0));
+  rec.add(early);
+  for (int i = 0; i < 3; ++i) {
+    // applied 3 N along -x_b and 4 N along +y_b with the body yawed by 0.5 rad: world direction Rz(0.5) (-3, 4, 0) / 5
+    ExperimentSample s = sample(3.5 + 0.5 * i, Vector3(-0.6, 0.8, 0.0), 0.5, 0.0);
+    s.disturbance_B = wrench(-3, 4, 0, 0, 0, 2);
+    s.external_truth_B = wrench(-3, 4, 0, 0, 0, 2.2);  // + drag on tz, say
+    s.model_error_B = wrench(0, 0, -2.8, 0.1, 0, 0);
+    s.estimate_B = s.external_truth_B + s.model_error_B + wrench(i - 1.0, 0, 0, 0, 0, 0);  // error -1, 0, 1 on fx
+    rec.add(s);
+  }
+  const ExperimentMetrics m = rec.compute();
+  const PullMetrics& p = m.pulls[0];
+  const Vector3 dir_W = yaw(0.5) * Vector3(-0.6, 0.8, 0.0);
+  EXPECT_NEAR(p.end_hold_along_pull_m, Vector3(-0.6, 0.8, 0.0).dot(dir_W), 1e-12);
+  EXPECT_TRUE(near(p.end_hold_expected_estimate_B, wrench(-3, 4, -2.8, 0.1, 0, 2.2), 1e-12));
+  EXPECT_TRUE(near(p.end_hold_disturbance_B, wrench(-3, 4, 0, 0, 0, 2), 1e-12));
+  // RMSE over t >= 2 s against truth + model error: fx sqrt(2/3), the rest 0
+  EXPECT_TRUE(near(m.estimate_rmse, wrench(std::sqrt(2.0 / 3.0), 0, 0, 0, 0, 0), 1e-12));
+}
+
+TEST(ExperimentMetrics, RotationVectorOfTheAttitudeError) {
+  using omav_inspection::rotationVector_B;
+  const Quaternion ref = yaw(0.7);
+  const Quaternion q = ref * Quaternion(Eigen::AngleAxisd(0.4, Vector3(0, 0.6, 0.8)));
+  EXPECT_TRUE(near(rotationVector_B(q, ref), 0.4 * Vector3(0, 0.6, 0.8), 1e-12));
+  // -q is the same attitude; beyond pi the shorter way round
+  EXPECT_TRUE(
+      near(rotationVector_B(Quaternion(-q.w(), -q.x(), -q.y(), -q.z()), ref), 0.4 * Vector3(0, 0.6, 0.8), 1e-12));
+  EXPECT_TRUE(near(rotationVector_B(ref * roll(1.5 * M_PI), ref), Vector3(-0.5 * M_PI, 0, 0), 1e-9));
+}
+
 TEST(ExperimentMetrics, RefusesAPullWithoutSamplesInTheLastSecondOfItsHold) {
   ExperimentSpec spec;
   spec.pulls.push_back(pull(Vector3(-5, 0, 0), 0.0, 1.0, 0.5, 2.0));  // last second of the hold: [2.5, 3.5]
@@ -197,6 +246,8 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
   s.reference_q_WB = Quaternion(0.1, 0.7, 0.5, -0.5);
   s.estimate_B = wrench(0.5, 1, 1.5, 2, 2.5, 3);
   s.external_truth_B = wrench(-7, -8, -9, -10, -11, -12);
+  s.model_error_B = wrench(0.1, 0.2, 0.3, 0.4, 0.5, 0.6);
+  s.disturbance_B = wrench(-1, -2, -3, -4, -5, -6);
   rec.add(s);
   s.t = 1.5;
   rec.add(s);
@@ -213,20 +264,23 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
   std::filesystem::remove_all(dir);
   ASSERT_EQ(lines.size(), 3u);  // header and two samples
   // The columns of config/experiments/README.md.
-  const std::vector<std::string> header = {"t",      "x",      "y",      "z",      "qw",     "qx",     "qy",
-                                           "qz",     "x_ref",  "y_ref",  "z_ref",  "qw_ref", "qx_ref", "qy_ref",
-                                           "qz_ref", "est_fx", "est_fy", "est_fz", "est_tx", "est_ty", "est_tz",
-                                           "gt_fx",  "gt_fy",  "gt_fz",  "gt_tx",  "gt_ty",  "gt_tz"};
+  const std::vector<std::string> header = {
+      "t",      "x",      "y",      "z",       "qw",      "qx",      "qy",      "qz",      "x_ref",  "y_ref",
+      "z_ref",  "qw_ref", "qx_ref", "qy_ref",  "qz_ref",  "est_fx",  "est_fy",  "est_fz",  "est_tx", "est_ty",
+      "est_tz", "gt_fx",  "gt_fy",  "gt_fz",   "gt_tx",   "gt_ty",   "gt_tz",   "me_fx",   "me_fy",  "me_fz",
+      "me_tx",  "me_ty",  "me_tz",  "pull_fx", "pull_fy", "pull_fz", "pull_tx", "pull_ty", "pull_tz"};
   ASSERT_EQ(lines[0], header);
   ASSERT_EQ(lines[1].size(), header.size());
   std::map<std::string, double> row;
   for (std::size_t i = 0; i < header.size(); ++i) row[header[i]] = std::stod(lines[1][i]);
   const std::map<std::string, double> expected = {
-      {"t", 1.25},     {"x", 1.5},      {"y", -2},        {"z", 3},        {"qw", 0.7},   {"qx", 0.1},
-      {"qy", -0.5},    {"qz", 0.5},     {"x_ref", 0.25},  {"y_ref", 0.5},  {"z_ref", 1},  {"qw_ref", 0.1},
-      {"qx_ref", 0.7}, {"qy_ref", 0.5}, {"qz_ref", -0.5}, {"est_fx", 0.5}, {"est_fy", 1}, {"est_fz", 1.5},
-      {"est_tx", 2},   {"est_ty", 2.5}, {"est_tz", 3},    {"gt_fx", -7},   {"gt_fy", -8}, {"gt_fz", -9},
-      {"gt_tx", -10},  {"gt_ty", -11},  {"gt_tz", -12}};
+      {"t", 1.25},     {"x", 1.5},      {"y", -2},        {"z", 3},        {"qw", 0.7},     {"qx", 0.1},
+      {"qy", -0.5},    {"qz", 0.5},     {"x_ref", 0.25},  {"y_ref", 0.5},  {"z_ref", 1},    {"qw_ref", 0.1},
+      {"qx_ref", 0.7}, {"qy_ref", 0.5}, {"qz_ref", -0.5}, {"est_fx", 0.5}, {"est_fy", 1},   {"est_fz", 1.5},
+      {"est_tx", 2},   {"est_ty", 2.5}, {"est_tz", 3},    {"gt_fx", -7},   {"gt_fy", -8},   {"gt_fz", -9},
+      {"gt_tx", -10},  {"gt_ty", -11},  {"gt_tz", -12},   {"me_fx", 0.1},  {"me_fy", 0.2},  {"me_fz", 0.3},
+      {"me_tx", 0.4},  {"me_ty", 0.5},  {"me_tz", 0.6},   {"pull_fx", -1}, {"pull_fy", -2}, {"pull_fz", -3},
+      {"pull_tx", -4}, {"pull_ty", -5}, {"pull_tz", -6}};
   for (const auto& [column, value] : expected) EXPECT_NEAR(row.at(column), value, 1e-9) << column;
   EXPECT_NEAR(std::stod(lines[2][0]), 1.5, 1e-12);
   EXPECT_THROW(rec.writeCsv("/nonexistent_dir_omav/run.csv"), std::runtime_error);

@@ -95,6 +95,30 @@ TEST(MjcfBuilder, NumbersSurviveWithFullPrecision) {
   EXPECT_TRUE(near(vec(m->body_inertia + 3 * b), Vector3(0.10, 0.10, 0.18), 0.0));
 }
 
+// Dropped from 2 cm above its standing height with no thrust, the vehicle comes to rest on its three legs with
+// O_b kLandingGearHeight_m above the ground (minus the soft contact's few millimetres), level, and no rotor
+// group or the arm touches the ground.
+TEST(MjcfBuilder, TheVehicleStandsOnItsLandingGear) {
+  ModelPtr m = build(vehicle(), plant(), scene("free_flight"));
+  ASSERT_TRUE(m);
+  std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
+  const int b = mj_name2id(m.get(), mjOBJ_BODY, kVehicleBodyName);
+  const int a = m->jnt_qposadr[m->body_jntadr[b]];
+  d->qpos[a + 2] = kLandingGearHeight_m + 0.02;
+  for (int i = 0; i < 4000; ++i) mj_step(m.get(), d.get());  // 2 s
+  EXPECT_NEAR(d->qpos[a + 2], kLandingGearHeight_m, 0.005);
+  EXPECT_LT(std::abs(d->qpos[a + 4]) + std::abs(d->qpos[a + 5]), 1e-3);  // level: tiny x, y of the quaternion
+  EXPECT_LT(vec(d->qvel + m->jnt_dofadr[m->body_jntadr[b]]).norm(), 1e-3);
+  int legs = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const int g = m->geom_bodyid[d->contact[i].geom1] == b ? d->contact[i].geom1 : d->contact[i].geom2;
+    const std::string name = mj_id2name(m.get(), mjOBJ_GEOM, g);
+    EXPECT_EQ(name.rfind("leg_", 0), 0u) << name << " touches the ground";
+    legs += name.rfind("leg_", 0) == 0;
+  }
+  EXPECT_GE(legs, 3);
+}
+
 TEST(MjcfBuilder, ToolTipSphereSitsAtTheToolTip) {
   VehicleModel v = vehicle();
   ModelPtr m = build(v, plant(), scene("free_flight"));
@@ -138,8 +162,8 @@ TEST(MjcfBuilder, WhiteboardIsAStaticBoxWithItsFriction) {
   const int tip = geomId(m.get(), kToolTipGeomName);
   EXPECT_LT(m->geom_priority[tip], m->geom_priority[board]);
   EXPECT_NE(m->geom_friction[3 * tip], 0.3);
-  // 9 vehicle geoms (hull, six rotor groups, arm, tip) + ground + board
-  EXPECT_EQ(m->ngeom, 11);
+  // 12 vehicle geoms (hull, six rotor groups, three legs, arm, tip) + ground + board
+  EXPECT_EQ(m->ngeom, 14);
 }
 
 TEST(MjcfBuilder, ConcreteBlockAndVaultSurfaces) {
@@ -156,7 +180,7 @@ TEST(MjcfBuilder, ConcreteBlockAndVaultSurfaces) {
   EXPECT_TRUE(near(vec(m->geom_size + 3 * pedestal), Vector3(0.15, 0.25, 0.45), 1e-12));
   EXPECT_NEAR(m->geom_friction[3 * block], 0.8, 1e-15);
   EXPECT_NEAR(m->geom_friction[3 * pedestal], 0.8, 1e-15);
-  EXPECT_EQ(m->ngeom, 12);
+  EXPECT_EQ(m->ngeom, 15);
 
   m = build(vehicle(), plant(), scene("ceiling_vault"));
   ASSERT_TRUE(m);

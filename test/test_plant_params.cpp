@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -44,9 +47,14 @@ TEST(PlantParams, ConfigFileReadsBack) {
   EXPECT_EQ(p.mass_error, 0.03);
   EXPECT_EQ(p.inertia_error, 0.10);
   EXPECT_EQ(p.thrust_coefficient_error, -0.03);
-  EXPECT_EQ(p.rotor_time_constant_s, std::nullopt);
+  EXPECT_EQ(p.rotor_time_constant_s, std::optional<double>(0.035));  // slower than vehicle.yaml's 0.030 s
   EXPECT_EQ(p.tilt_rate_max_rad_s, std::nullopt);
-  EXPECT_EQ(p.command_delay_s, std::nullopt);
+  EXPECT_EQ(p.command_delay_s, std::optional<double>(0.006));  // later than vehicle.yaml's 0.004 s
+  EXPECT_EQ(p.thrust_spread_rel, 0.02);
+  EXPECT_EQ(p.coaxial_lower_thrust_ratio, 0.8);
+  EXPECT_EQ(p.tilt_bandwidth_hz, 6.0);
+  EXPECT_EQ(p.tilt_damping_ratio, 0.8);
+  EXPECT_EQ(p.tilt_deadband_deg, 0.2);
   EXPECT_EQ(p.drag_linear_n_s_m, 0.5);
   EXPECT_EQ(p.drag_quadratic_n_s2_m2, 0.3);
   EXPECT_TRUE(near(p.wind_mean_W_m_s, Vector3::Zero(), 0.0));
@@ -86,10 +94,14 @@ TEST(PlantParams, ConfigFileReadsBackSensors) {
 
 TEST(PlantParams, NullActuatorKeysTakeTheVehiclesValue) {
   const VehicleModel v = vehicle();
-  const PlantParams file = loadPlantParams(sourcePath(kPlantYaml));
+  YAML::Node nulls = plantYaml();
+  for (const char* key : {"rotor_time_constant_s", "tilt_rate_max_rad_s", "command_delay_s", "tilt_bandwidth_hz"})
+    nulls["actuators"][key] = YAML::Node(YAML::NodeType::Null);
+  const PlantParams file = plantParamsFromYaml(nulls);
   EXPECT_EQ(file.rotorTimeConstant_s(v), 0.03);  // vehicle.yaml rotor_groups.rotor_time_constant_s
   EXPECT_EQ(file.tiltRateMax_rad_s(v), 3.0);     // vehicle.yaml tilt.rate_max_rad_s
   EXPECT_EQ(file.commandDelay_s(v), 0.004);      // vehicle.yaml rotor_groups.command_delay_s
+  EXPECT_EQ(file.tilt_bandwidth_hz, 0.0);        // null: the pure rate limit
   YAML::Node root = plantYaml();
   root["actuators"]["rotor_time_constant_s"] = 0.05;
   root["actuators"]["tilt_rate_max_rad_s"] = 2.0;
@@ -111,13 +123,103 @@ TEST(PlantParams, OtherValuesShowTheLoaderReadsThem) {
   root["aerodynamics"]["wind_mean_m_s"] = YAML::Load("[1.0, -2.0, 0.5]");
   root["aerodynamics"]["wind_gust_frequency_hz"] = 0.2;
   root["odometry"]["rate_hz"] = 100;
+  root["actuators"]["thrust_spread_rel"] = 0.05;
+  root["actuators"]["coaxial_lower_thrust_ratio"] = 0.7;
+  root["actuators"]["tilt_bandwidth_hz"] = 0;  // 0 like null: the pure rate limit
+  root["actuators"]["tilt_damping_ratio"] = 0.6;
+  root["actuators"]["tilt_deadband_deg"] = 0.5;
   const PlantParams p = plantParamsFromYaml(root);
+  EXPECT_EQ(p.thrust_spread_rel, 0.05);
+  EXPECT_EQ(p.coaxial_lower_thrust_ratio, 0.7);
+  EXPECT_EQ(p.tilt_bandwidth_hz, 0.0);
+  EXPECT_EQ(p.tilt_damping_ratio, 0.6);
+  EXPECT_EQ(p.tilt_deadband_deg, 0.5);
   EXPECT_EQ(p.seed, 42u);
   EXPECT_EQ(p.odometry_noise.mode, EstimationMode::kOnboard);
   EXPECT_EQ(p.drag_linear_n_s_m, 0.7);
   EXPECT_TRUE(near(p.wind_mean_W_m_s, Vector3(1.0, -2.0, 0.5), 0.0));
   EXPECT_EQ(p.wind_gust_frequency_hz, 0.2);
   EXPECT_EQ(p.odometry_rate_hz, 100.0);
+}
+
+// Rotor r of group g is downstream when it lies on the side its partner blows to: a rotor pushes air along -d_g
+// (opposite to its thrust), so the rotor further along -d_g sits in the other's wake. From the geometry only.
+int downstreamRotor(const VehicleModel& v, int g, double tilt_rad) {
+  const Vector3 d = v.thrustAxis_B(g, tilt_rad);
+  return d.dot(v.rotorPosition_B(g, 0, tilt_rad)) < d.dot(v.rotorPosition_B(g, 1, tilt_rad)) ? 0 : 1;
+}
+
+TEST(PlantParams, IdealRotorsHaveTheVehiclesThrustCoefficient) {
+  const VehicleModel v = vehicle();
+  PlantParams p;
+  p.seed = 99;  // the ideal plant draws nothing, whatever the seed
+  for (const double k : p.rotorThrustCoefficients(v)) EXPECT_EQ(k, v.thrust_coefficient_n_s2);
+  p.thrust_coefficient_error = -0.03;
+  for (const double k : p.rotorThrustCoefficients(v)) EXPECT_DOUBLE_EQ(k, 0.97e-5);
+}
+
+TEST(PlantParams, CoaxialLossKeepsTheGroupsMaximumThrust) {
+  const VehicleModel v = vehicle();
+  PlantParams p;
+  p.coaxial_lower_thrust_ratio = 0.8;
+  const auto k = p.rotorThrustCoefficients(v);
+  const double w_max2 = v.rotor_speed_max_rad_s * v.rotor_speed_max_rad_s;
+  for (int g = 0; g < kNumGroups; ++g) {
+    for (const double tilt : {0.0, 1.2, -2.5}) {  // the wake side follows the axis: the same rotor at every tilt
+      const int down = downstreamRotor(v, g, tilt), up = 1 - down;
+      EXPECT_EQ(down, 1) << "group " << g << " tilt " << tilt;
+      EXPECT_NEAR(k[2 * g + down] / k[2 * g + up], 0.8, 1e-15);
+    }
+    EXPECT_NEAR((k[2 * g] + k[2 * g + 1]) * w_max2, 20.0, 1e-12);  // Table I max_group_thrust, both rotors at w_max
+    EXPECT_NEAR(k[2 * g], 2.0e-5 / 1.8, 1e-20);                    // hand: 2 k_f / (1 + 0.8)
+  }
+}
+
+TEST(PlantParams, ThrustSpreadIsSeededGaussianAndClamped) {
+  const VehicleModel v = vehicle();
+  PlantParams p = loadPlantParams(sourcePath(kPlantYaml));
+  p.coaxial_lower_thrust_ratio = 1.0;  // isolate the spread: e_i = k_i / (k_f (1 + error)) - 1
+  const double sigma = p.thrust_spread_rel;
+  ASSERT_EQ(sigma, 0.02);
+  auto spread = [&](std::uint64_t seed) {
+    PlantParams q = p;
+    q.seed = seed;
+    std::array<double, kNumRotors> e{};
+    const auto k = q.rotorThrustCoefficients(v);
+    for (int i = 0; i < kNumRotors; ++i)
+      e[i] = k[i] / (v.thrust_coefficient_n_s2 * (1.0 + q.thrust_coefficient_error)) - 1.0;
+    return e;
+  };
+  EXPECT_EQ(spread(1), spread(1));  // deterministic
+  EXPECT_NE(spread(1), spread(2));
+  // one airframe: 12 rotors, all different, within 3 sigma, sample std plausible (chi, 11 dof: > 99 % in the band)
+  const auto one = spread(1);
+  double sum2 = 0.0;
+  for (int i = 0; i < kNumRotors; ++i) {
+    EXPECT_LE(std::abs(one[i]), 3.0 * sigma + 1e-15);
+    for (int j = 0; j < i; ++j) EXPECT_NE(one[i], one[j]);
+    sum2 += one[i] * one[i];
+  }
+  const double std_one = std::sqrt(sum2 / kNumRotors);
+  EXPECT_GT(std_one, 0.45 * sigma);
+  EXPECT_LT(std_one, 1.55 * sigma);
+  // many airframes: N(0, sigma) clamped at 3 sigma (std 0.9975 sigma), 68.3 % within 1 sigma (a uniform: 57.7 %)
+  const int airframes = 1000;
+  double sum = 0.0, squares = 0.0, largest = 0.0;
+  int within_1sigma = 0;
+  for (int a = 0; a < airframes; ++a) {
+    for (const double e : spread(static_cast<std::uint64_t>(1000 + a))) {
+      sum += e;
+      squares += e * e;
+      largest = std::max(largest, std::abs(e));
+      within_1sigma += std::abs(e) <= sigma ? 1 : 0;
+    }
+  }
+  const double n = airframes * kNumRotors;
+  EXPECT_NEAR(sum / n, 0.0, 0.05 * sigma);  // 5.5 standard errors
+  EXPECT_NEAR(std::sqrt(squares / n), 0.9975 * sigma, 0.03 * sigma);
+  EXPECT_NEAR(within_1sigma / n, 0.683, 0.02);
+  EXPECT_NEAR(largest, 3.0 * sigma, 1e-15);  // ~32 of 12000 draws beyond 3 sigma: clamped there
 }
 
 TEST(PlantParams, ValidateRefusesNamingFieldAndValue) {
@@ -139,6 +241,19 @@ TEST(PlantParams, ValidateRefusesNamingFieldAndValue) {
       {[](PlantParams& p) { p.tilt_rate_max_rad_s = 0.0; }, "actuators.tilt_rate_max_rad_s = 0 "},
       {[](PlantParams& p) { p.command_delay_s = 0.003; }, "actuators.command_delay_s = 0.003"},
       {[](PlantParams& p) { p.command_delay_s = 0.2; }, "actuators.command_delay_s = 0.2"},
+      {[](PlantParams& p) { p.thrust_spread_rel = -0.01; }, "actuators.thrust_spread_rel = -0.01"},
+      {[](PlantParams& p) { p.thrust_spread_rel = 0.2; }, "actuators.thrust_spread_rel = 0.2 "},
+      {[](PlantParams& p) { p.thrust_spread_rel = NAN; }, "actuators.thrust_spread_rel = nan"},
+      {[](PlantParams& p) { p.coaxial_lower_thrust_ratio = 1.1; }, "actuators.coaxial_lower_thrust_ratio = 1.1"},
+      {[](PlantParams& p) { p.coaxial_lower_thrust_ratio = 0.4; }, "actuators.coaxial_lower_thrust_ratio = 0.4"},
+      {[](PlantParams& p) { p.tilt_bandwidth_hz = 0.3; }, "actuators.tilt_bandwidth_hz = 0.3"},
+      {[](PlantParams& p) { p.tilt_bandwidth_hz = 60.0; }, "actuators.tilt_bandwidth_hz = 60 "},
+      {[](PlantParams& p) { p.tilt_bandwidth_hz = -1.0; }, "actuators.tilt_bandwidth_hz = -1 "},
+      {[](PlantParams& p) { p.tilt_bandwidth_hz = INFINITY; }, "actuators.tilt_bandwidth_hz = inf"},
+      {[](PlantParams& p) { p.tilt_damping_ratio = 0.05; }, "actuators.tilt_damping_ratio = 0.05"},
+      {[](PlantParams& p) { p.tilt_damping_ratio = NAN; }, "actuators.tilt_damping_ratio = nan"},
+      {[](PlantParams& p) { p.tilt_deadband_deg = -0.1; }, "actuators.tilt_deadband_deg = -0.1"},
+      {[](PlantParams& p) { p.tilt_deadband_deg = 6.0; }, "actuators.tilt_deadband_deg = 6 "},
       {[](PlantParams& p) { p.drag_linear_n_s_m = -0.1; }, "aerodynamics.drag_linear_n_s_m = -0.1"},
       {[](PlantParams& p) { p.drag_quadratic_n_s2_m2 = -0.1; }, "aerodynamics.drag_quadratic_n_s2_m2 = -0.1"},
       {[](PlantParams& p) { p.wind_mean_W_m_s.z() = NAN; }, "aerodynamics.wind_mean_m_s[2] = nan"},
@@ -183,6 +298,17 @@ TEST(PlantParams, ValidateAcceptsTheBoundaries) {
               p.command_delay_s = 0.004;
               p.mass_error = -0.5;
               p.com_offset_m = Vector3(0.1, -0.1, 0.1);
+              p.thrust_spread_rel = 0.1;
+              p.coaxial_lower_thrust_ratio = 0.5;
+              p.tilt_bandwidth_hz = 0.5;
+              p.tilt_damping_ratio = 0.1;
+              p.tilt_deadband_deg = 5.0;
+            }),
+            "");
+  EXPECT_EQ(refusalOf([](PlantParams& p) {
+              p.tilt_bandwidth_hz = 50.0;
+              p.tilt_damping_ratio = 5.0;
+              p.coaxial_lower_thrust_ratio = 1.0;
             }),
             "");
   EXPECT_EQ(refusalOf([](PlantParams& p) { p.command_delay_s = 0.1; }), "");
@@ -235,6 +361,21 @@ TEST(PlantParams, LoaderReportsEveryProblemAtOnceWithTheSource) {
   YAML::Node negative = plantYaml();
   negative["physics"]["seed"] = -3;
   EXPECT_TRUE(contains(refusal([&] { plantParamsFromYaml(negative); }), "physics.seed (must be a non-negative"));
+}
+
+TEST(PlantParams, LoaderRequiresTheActuatorRealismKeys) {
+  YAML::Node root = plantYaml();
+  root["actuators"].remove("thrust_spread_rel");
+  root["actuators"].remove("tilt_bandwidth_hz");  // absent is not null
+  root["actuators"]["tilt_deadband_deg"] = "small";
+  const std::string what = refusal([&] { plantParamsFromYaml(root, kPlantYaml); });
+  EXPECT_TRUE(contains(what, "actuators.thrust_spread_rel (missing or not a number)")) << what;
+  EXPECT_TRUE(contains(what, "actuators.tilt_bandwidth_hz (missing or not a number)")) << what;
+  EXPECT_TRUE(contains(what, "actuators.tilt_deadband_deg (not a number: 'small')")) << what;
+  root = plantYaml();
+  root["actuators"]["coaxial_lower_thrust_ratio"] = 1.2;
+  EXPECT_TRUE(contains(refusal([&] { plantParamsFromYaml(root, kPlantYaml); }),
+                       "plant params (config/plant.yaml): actuators.coaxial_lower_thrust_ratio = 1.2 is invalid"));
 }
 
 TEST(PlantParams, LoaderValidatesNamingTheSource) {

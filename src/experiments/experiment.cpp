@@ -31,8 +31,26 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
   e.duration_s = y.number("duration_s");
   e.reference_position_W = y.vector3("reference.position_m");
   e.reference_yaw_rad = y.number("reference.yaw_deg") * kDeg;
+  if (y.has("measure_from_s")) e.measure_from_s = y.number("measure_from_s");
+  if (y.has("start")) {
+    const std::string start = y.text("start");
+    if (start == "ground")
+      e.start = ExperimentSpec::Start::kGround;
+    else if (start != "hover")
+      y.fail("start", "'" + start + "' is neither ground nor hover");
+  }
   if (y.has("pulls")) {
     YamlReader pulls = y.at("pulls");
+    bool rope = false;
+    double rope_length = 0.0, tremor = 0.0;
+    if (pulls.has("rope")) {
+      rope = true;
+      rope_length = pulls.number("rope.length_m");
+      tremor = pulls.number("rope.tremor_rms_n");
+      if (!(rope_length >= 0.5)) pulls.fail("rope.length_m", "= " + std::to_string(rope_length) + " must be >= 0.5 m");
+      if (!(tremor >= 0.0 && tremor <= 5.0))
+        pulls.fail("rope.tremor_rms_n", "= " + std::to_string(tremor) + " must be in [0, 5] N");
+    }
     const double ramp = pulls.number("ramp_s");
     const double hold = pulls.number("hold_s");
     const double rest = pulls.number("rest_s");
@@ -63,6 +81,10 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
       } else {
         pull.fail("force_n", "a pull needs force_n or yaw_torque_nm");
       }
+      p.rope = rope;
+      p.rope_length_m = rope_length;
+      p.tremor_rms_n = tremor;
+      if (rope && !(p.force_B_n.norm() > 0.0)) pull.fail("force_n", "a rope pull needs a non-zero force");
       p.start_s = start;
       p.ramp_s = ramp;
       p.hold_s = hold;
@@ -73,6 +95,10 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
   if (y.has("checks")) e.checks = checksFromYaml(y);
   y.throwIfProblems();
   if (!(e.duration_s > 0.0)) throw std::invalid_argument(y.context() + ": duration_s must be > 0");
+  if (!(e.measure_from_s >= 0.0 && e.measure_from_s < e.duration_s))
+    throw std::invalid_argument(y.context() + ": measure_from_s must be in [0, duration_s)");
+  if (!e.pulls.empty() && e.pulls.front().start_s < e.measure_from_s)
+    throw std::invalid_argument(y.context() + ": the first pull starts before measure_from_s");
   if (!e.pulls.empty() && e.pulls.back().end_s() > e.duration_s)
     throw std::invalid_argument(y.context() + ": the last pull ends after duration_s");
   return e;
@@ -82,6 +108,11 @@ ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string
                               double tool_length_m) {
   const std::string path = resolveConfigPath(name_or_path, experiments_dir);
   return experimentFromYaml(loadYamlFile(path, "experiment"), path, tool_length_m);
+}
+
+Vector3 ropeAnchor_W(const ExperimentSpec& spec, const PullSpec& pull, const VehicleModel& vehicle) {
+  const Matrix3 R_WB = Eigen::AngleAxisd(spec.reference_yaw_rad, Vector3::UnitZ()).toRotationMatrix();
+  return spec.reference_position_W + R_WB * (vehicle.toolTip_B() + pull.rope_length_m * pull.force_B_n.normalized());
 }
 
 void checkArmPitch(const ExperimentSpec& spec, const VehicleModel& vehicle) {

@@ -22,6 +22,13 @@ double yawDeviation(const Quaternion& q, const Quaternion& q_ref) {
 
 double attitudeDeviation(const Quaternion& q, const Quaternion& q_ref) { return q_ref.angularDistance(q); }
 
+Vector3 rotationVector_B(const Quaternion& q, const Quaternion& q_ref) {
+  Quaternion e = q_ref.conjugate() * q;
+  if (e.w() < 0.0) e.coeffs() = -e.coeffs();  // the shorter way round
+  const Eigen::AngleAxisd aa(e.normalized());
+  return aa.angle() * aa.axis();
+}
+
 ExperimentRecorder::ExperimentRecorder(const ExperimentSpec& spec, std::size_t expected_samples) : spec_(spec) {
   samples_.reserve(expected_samples);
 }
@@ -35,9 +42,11 @@ PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
   const double sign_yaw = pull.yaw_torque_nm >= 0.0 ? 1.0 : -1.0;
   Vector3 mean_offset = Vector3::Zero();
   double mean_yaw = 0.0, mean_att = 0.0;
-  Wrench mean_est = Wrench::Zero(), mean_truth = Wrench::Zero();
+  Wrench mean_est = Wrench::Zero(), mean_truth = Wrench::Zero(), mean_expected = Wrench::Zero();
+  Wrench mean_dist = Wrench::Zero();
+  Vector6 mean_disp = Vector6::Zero();
   int n = 0;
-  Vector3 pull_dir_W = Vector3::Zero();
+  Vector3 applied_W = Vector3::Zero(), file_dir_W = Vector3::Zero();
   for (const auto& s : samples_) {
     if (s.t < pull.start_s || s.t > pull.end_s()) continue;
     const Vector3 offset = s.position_W - s.reference_position_W;
@@ -52,7 +61,12 @@ PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
       mean_att += att;
       mean_est += s.estimate_B;
       mean_truth += s.external_truth_B;
-      pull_dir_W = s.reference_q_WB * pull.force_B_n.normalized();
+      mean_expected += s.expectedEstimate_B();
+      mean_dist += s.disturbance_B;
+      mean_disp.head<3>() += s.q_WB.conjugate() * offset;
+      mean_disp.tail<3>() += rotationVector_B(s.q_WB, s.reference_q_WB);
+      applied_W += s.q_WB * s.disturbance_B.head<3>();
+      file_dir_W += s.q_WB * pull.force_B_n.normalized();
       ++n;
     }
   }
@@ -62,8 +76,12 @@ PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
                                 " samples up to t = " + std::to_string(samples_.empty() ? 0.0 : samples_.back().t) +
                                 " s)");
   mean_offset /= n;
+  const Vector3 pull_dir_W = applied_W.norm() > 1e-9 ? applied_W.normalized() : file_dir_W.normalized();
   m.end_hold_translation_m = mean_offset.norm();
   m.end_hold_along_pull_m = mean_offset.dot(pull_dir_W);
+  m.end_hold_displacement_B = mean_disp / n;
+  m.end_hold_expected_estimate_B = mean_expected / n;
+  m.end_hold_disturbance_B = mean_dist / n;
   m.end_hold_yaw_rad = mean_yaw / n;
   m.end_hold_attitude_rad = mean_att / n;
   m.end_hold_estimate_B = mean_est / n;
@@ -77,7 +95,9 @@ ExperimentMetrics ExperimentRecorder::compute(double settle_s) const {
   for (const auto& pull : spec_.pulls) out.pulls.push_back(pullMetrics(pull));
   const double quiet_from = spec_.pulls.empty() ? settle_s : 1e300;
   Wrench sq = Wrench::Zero();
+  int measured = 0;
   for (const auto& s : samples_) {
+    if (s.t < spec_.measure_from_s) continue;  // the take-off: the hold pose is not the reference yet
     const double pos = (s.position_W - s.reference_position_W).norm();
     const double att = attitudeDeviation(s.q_WB, s.reference_q_WB);
     out.max_position_error_m = std::max(out.max_position_error_m, pos);
@@ -86,9 +106,10 @@ ExperimentMetrics ExperimentRecorder::compute(double settle_s) const {
       out.settled_position_error_m = std::max(out.settled_position_error_m, pos);
       out.settled_attitude_error_rad = std::max(out.settled_attitude_error_rad, att);
     }
-    sq += (s.estimate_B - s.external_truth_B).cwiseAbs2();
+    sq += (s.estimate_B - s.expectedEstimate_B()).cwiseAbs2();
+    ++measured;
   }
-  if (!samples_.empty()) out.estimate_rmse = (sq / static_cast<double>(samples_.size())).cwiseSqrt();
+  if (measured > 0) out.estimate_rmse = (sq / static_cast<double>(measured)).cwiseSqrt();
   return out;
 }
 
@@ -96,7 +117,8 @@ void ExperimentRecorder::writeCsv(const std::string& path) const {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write " + path);
   f << "t,x,y,z,qw,qx,qy,qz,x_ref,y_ref,z_ref,qw_ref,qx_ref,qy_ref,qz_ref,"
-       "est_fx,est_fy,est_fz,est_tx,est_ty,est_tz,gt_fx,gt_fy,gt_fz,gt_tx,gt_ty,gt_tz\n";
+       "est_fx,est_fy,est_fz,est_tx,est_ty,est_tz,gt_fx,gt_fy,gt_fz,gt_tx,gt_ty,gt_tz,"
+       "me_fx,me_fy,me_fz,me_tx,me_ty,me_tz,pull_fx,pull_fy,pull_fz,pull_tx,pull_ty,pull_tz\n";
   f << std::setprecision(9);
   for (const auto& s : samples_) {
     f << s.t << ',' << s.position_W.x() << ',' << s.position_W.y() << ',' << s.position_W.z() << ',' << s.q_WB.w()
@@ -105,6 +127,8 @@ void ExperimentRecorder::writeCsv(const std::string& path) const {
       << s.reference_q_WB.x() << ',' << s.reference_q_WB.y() << ',' << s.reference_q_WB.z();
     for (int i = 0; i < 6; ++i) f << ',' << s.estimate_B[i];
     for (int i = 0; i < 6; ++i) f << ',' << s.external_truth_B[i];
+    for (int i = 0; i < 6; ++i) f << ',' << s.model_error_B[i];
+    for (int i = 0; i < 6; ++i) f << ',' << s.disturbance_B[i];
     f << '\n';
   }
 }

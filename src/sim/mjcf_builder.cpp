@@ -12,6 +12,8 @@ namespace {
 constexpr double kHullRadius_m = 0.12;      // [m] assumption: central hull (electronics, batteries)
 constexpr double kHullHalfHeight_m = 0.05;  // [m] assumption
 constexpr double kArmRadius_m = 0.012;      // [m] assumption: carbon tube of the tool arm
+constexpr double kLegRadius_m = 0.01;       // [m] assumption: landing-gear tube
+constexpr double kFootRadius_m = 0.2;       // [m] assumption: feet on a circle of this radius about z_b
 constexpr double kVehicleFriction = 0.1;    // [-] unused in practice: the scene geoms have priority
 
 // Full-precision number formatting for MJCF attributes.
@@ -83,6 +85,17 @@ void writeVehicle(Xml& x, const VehicleModel& v, const PlantParams& p) {
     x << "      <geom name=\"rotor_group_" << g << "\" type=\"sphere\" size=\"" << rotor_sphere << "\" pos=\""
       << v.groupPosition_B(g) << fr << kVehicleFriction << " 0.005 0.0001\" rgba=\"0.2 0.4 0.8 0.3\"/>\n";
     x << "      <site name=\"group_" << g << "\" pos=\"" << v.groupPosition_B(g) << "\" size=\"0.01\"/>\n";
+  }
+  // Landing gear: three legs from the hull's underside to feet between the rotor groups (azimuths 0, 120, 240
+  // deg put a foot under the tool arm's root, clear of the groups at 30, 90, ...); a capsule's lowest point is
+  // its end minus its radius, so the feet stand kLandingGearHeight_m below O_b.
+  for (int leg = 0; leg < 3; ++leg) {
+    const double azimuth = leg * 2.0 * M_PI / 3.0;
+    const Vector3 dir(std::cos(azimuth), std::sin(azimuth), 0.0);
+    const Vector3 top = 0.5 * kHullRadius_m * dir - Vector3(0, 0, kHullHalfHeight_m);
+    const Vector3 foot = kFootRadius_m * dir - Vector3(0, 0, kLandingGearHeight_m - kLegRadius_m);
+    x << "      <geom name=\"leg_" << leg << "\" type=\"capsule\" size=\"" << kLegRadius_m << "\" fromto=\"" << top
+      << ' ' << foot << fr << kVehicleFriction << " 0.005 0.0001\" rgba=\"0.3 0.3 0.3 1\"/>\n";
   }
   // Arm: from O_b to just before the tip sphere.
   const Vector3 z_t = v.R_BT().col(2);

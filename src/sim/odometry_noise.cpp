@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "omav_inspection/common/refusals.h"
 
@@ -29,6 +30,11 @@ Quaternion expQ(const Vector3& v) {
 
 void OdometryNoiseParams::validate() const {
   Refusals r("odometry noise");
+  for (const auto& [field, latency] :
+       {std::pair<const char*, double>{"odometry.external.latency_s", external_latency_s},
+        std::pair<const char*, double>{"odometry.onboard.latency_s", onboard_latency_s}})
+    if (!std::isfinite(latency) || latency < 0.0 || latency > 0.1)
+      r.refuse(field, latency, "must be in [0, 0.1] s (a sample older than 0.1 s is stale for the stack)");
   requireStd(r, "odometry.external.position_std_m", external_position_std_m);
   requireStd(r, "odometry.external.attitude_std_rad", external_attitude_std_rad);
   requireStd(r, "odometry.external.velocity_std_m_s", external_velocity_std_m_s);

@@ -1,15 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/plant_params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
 #include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/sim/seeded_stream.h"
 
 namespace omav_inspection {
 namespace {
+
+constexpr std::uint64_t kThrustSpreadStream = 0x7468727573742121ull;  // SeededStream purpose: thrust spread
 
 void relativeError(Refusals& r, const std::string& field, double value) {
   if (!std::isfinite(value) || std::abs(value) > 0.5) r.refuse(field, value, "relative error must be in [-0.5, 0.5]");
@@ -26,6 +30,8 @@ void readOdometry(YamlReader& y, OdometryNoiseParams& o) {
   } else {
     y.fail("odometry.mode", "must be 'external' or 'onboard', got '" + mode + "'");
   }
+  o.external_latency_s = y.number("odometry.external.latency_s");
+  o.onboard_latency_s = y.number("odometry.onboard.latency_s");
   o.external_position_std_m = y.number("odometry.external.position_std_m");
   o.external_attitude_std_rad = y.number("odometry.external.attitude_std_rad");
   o.external_velocity_std_m_s = y.number("odometry.external.velocity_std_m_s");
@@ -77,6 +83,16 @@ void PlantParams::validate() const {
     r.refuse("actuators.tilt_rate_max_rad_s", *tilt_rate_max_rad_s, "must be in (0, pi] rad/s (realism ceiling)");
   if (command_delay_s && !(*command_delay_s >= kMinCommandDelay_s && *command_delay_s <= 0.1))
     r.refuse("actuators.command_delay_s", *command_delay_s, "must be in [0.004, 0.1] s (realism floor)");
+  if (!(thrust_spread_rel >= 0.0 && thrust_spread_rel <= 0.1))
+    r.refuse("actuators.thrust_spread_rel", thrust_spread_rel, "must be in [0, 0.1] (1 sigma, relative)");
+  if (!(coaxial_lower_thrust_ratio >= 0.5 && coaxial_lower_thrust_ratio <= 1.0))
+    r.refuse("actuators.coaxial_lower_thrust_ratio", coaxial_lower_thrust_ratio, "must be in [0.5, 1]");
+  if (!(tilt_bandwidth_hz == 0.0 || (tilt_bandwidth_hz >= 0.5 && tilt_bandwidth_hz <= 50.0)))
+    r.refuse("actuators.tilt_bandwidth_hz", tilt_bandwidth_hz, "must be 0 (pure rate limit) or in [0.5, 50] Hz");
+  if (!(tilt_damping_ratio >= 0.1 && tilt_damping_ratio <= 5.0))
+    r.refuse("actuators.tilt_damping_ratio", tilt_damping_ratio, "must be in [0.1, 5]");
+  if (!(tilt_deadband_deg >= 0.0 && tilt_deadband_deg <= 5.0))
+    r.refuse("actuators.tilt_deadband_deg", tilt_deadband_deg, "must be in [0, 5] deg");
   r.nonNegative("aerodynamics.drag_linear_n_s_m", drag_linear_n_s_m);
   r.nonNegative("aerodynamics.drag_quadratic_n_s2_m2", drag_quadratic_n_s2_m2);
   for (int i = 0; i < 3; ++i) {
@@ -110,6 +126,22 @@ void PlantParams::validateFor(const VehicleModel& vehicle) const {
   r.throwIfAny();
 }
 
+std::array<double, kNumRotors> PlantParams::rotorThrustCoefficients(const VehicleModel& v) const {
+  const double k_up = 2.0 * v.thrust_coefficient_n_s2 / (1.0 + coaxial_lower_thrust_ratio);  // rotor 0
+  const double k_down = coaxial_lower_thrust_ratio * k_up;                                   // rotor 1
+  std::array<double, kNumRotors> k{};
+  for (int i = 0; i < kNumRotors; ++i) {
+    double e = 0.0;  // the ideal plant draws nothing
+    if (thrust_spread_rel > 0.0) {
+      SeededStream stream(seed, kThrustSpreadStream, static_cast<std::uint64_t>(i));
+      e = std::clamp(thrust_spread_rel * stream.normal(), -3.0 * thrust_spread_rel, 3.0 * thrust_spread_rel);
+    }
+    k[static_cast<std::size_t>(i)] =
+        (i % kRotorsPerGroup == 0 ? k_up : k_down) * (1.0 + e) * (1.0 + thrust_coefficient_error);
+  }
+  return k;
+}
+
 PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& source) {
   YamlReader y(root, "plant params", source);
   PlantParams p;
@@ -124,6 +156,11 @@ PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& sourc
   p.rotor_time_constant_s = y.optionalNumber("actuators.rotor_time_constant_s");
   p.tilt_rate_max_rad_s = y.optionalNumber("actuators.tilt_rate_max_rad_s");
   p.command_delay_s = y.optionalNumber("actuators.command_delay_s");
+  p.thrust_spread_rel = y.number("actuators.thrust_spread_rel");
+  p.coaxial_lower_thrust_ratio = y.number("actuators.coaxial_lower_thrust_ratio");
+  p.tilt_bandwidth_hz = y.optionalNumber("actuators.tilt_bandwidth_hz").value_or(0.0);
+  p.tilt_damping_ratio = y.number("actuators.tilt_damping_ratio");
+  p.tilt_deadband_deg = y.number("actuators.tilt_deadband_deg");
   p.drag_linear_n_s_m = y.number("aerodynamics.drag_linear_n_s_m");
   p.drag_quadratic_n_s2_m2 = y.number("aerodynamics.drag_quadratic_n_s2_m2");
   p.wind_mean_W_m_s = y.vector3("aerodynamics.wind_mean_m_s");

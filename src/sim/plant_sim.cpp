@@ -8,12 +8,16 @@
 #include <string>
 
 #include "omav_inspection/sim/mjcf_builder.h"
+#include "omav_inspection/sim/seeded_stream.h"
 
 namespace omav_inspection {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 constexpr const char* kXmlName = "omav_plant.xml";
+constexpr std::uint64_t kRopeTremorStream = 0x726f706521212121ull;  // SeededStream purpose: rope tremor
+constexpr double kDeg = 3.14159265358979323846 / 180.0;             // [rad/deg]
+constexpr double kMinTremorSeparation = 0.125;  // [-] of the tremor band: closest two tremor frequencies
 
 // Compiles the MJCF string through MuJoCo's virtual file system (no temporary file).
 mjModel* compileXml(const std::string& xml) {
@@ -69,9 +73,17 @@ PlantSim::PlantSim(const VehicleModel& vehicle, const PlantParams& params, const
   tip_geom_id_ = mj_name2id(m_, mjOBJ_GEOM, kToolTipGeomName);
   if (body_id_ < 0 || tip_geom_id_ < 0 || m_->nv != 6) throw std::logic_error("plant sim: MJCF lacks the vehicle");
   dt_s_ = m_->opt.timestep;
-  k_f_ = vehicle_.thrust_coefficient_n_s2 * (1.0 + params_.thrust_coefficient_error);
+  thrust_coefficient_ = params_.rotorThrustCoefficients(vehicle_);
   rotor_alpha_ = 1.0 - std::exp(-dt_s_ / params_.rotorTimeConstant_s(vehicle_));
-  tilt_step_rad_ = params_.tiltRateMax_rad_s(vehicle_) * dt_s_;
+  TiltServoParams servo;
+  servo.dt_s = dt_s_;
+  servo.rate_max_rad_s = params_.tiltRateMax_rad_s(vehicle_);
+  servo.bandwidth_hz = params_.tilt_bandwidth_hz;
+  servo.damping_ratio = params_.tilt_damping_ratio;
+  servo.deadband_rad = params_.tilt_deadband_deg * kDeg;
+  servo.min_rad = vehicle_.tilt_min_rad;
+  servo.max_rad = vehicle_.tilt_max_rad;
+  servos_ = TiltServos(servo);
   delay_steps_ = std::max(1L, std::lround(params_.commandDelay_s(vehicle_) / dt_s_));
   queue_.resize(static_cast<std::size_t>(delay_steps_ + 2));
   reset(scene.start_position_W_m, scene.start_yaw_rad, nominalHoverCommand(vehicle_));
@@ -97,6 +109,7 @@ void PlantSim::reset(const Vector3& position_W, double yaw_rad, const ActuatorSt
   mj_forward(m_, d_);
   actual_ = clampCommand(actuators);
   active_ = actual_;
+  servos_.reset(actual_.tilt_rad);  // at rest
   queue_head_ = queue_len_ = 0;
   clearDisturbances();
   step_count_ = 0;
@@ -162,10 +175,8 @@ void PlantSim::activateDueCommands() {
 void PlantSim::updateActuators() {
   // exact discretisation of dw/dt = (w_cmd - w) / tau over one step
   actual_.rotor_speed_rad_s += rotor_alpha_ * (active_.rotor_speed_rad_s - actual_.rotor_speed_rad_s);
-  for (int g = 0; g < kNumGroups; ++g) {
-    const double diff = active_.tilt_rad[g] - actual_.tilt_rad[g];
-    actual_.tilt_rad[g] += std::clamp(diff, -tilt_step_rad_, tilt_step_rad_);
-  }
+  servos_.step(active_.tilt_rad);
+  actual_.tilt_rad = servos_.angle_rad();
 }
 
 void PlantSim::physicsStep() {
@@ -186,7 +197,7 @@ void PlantSim::computeRotorLoads(const Vector3& p_WB, const Matrix3& R_WB, Rotor
     for (int r = 0; r < kRotorsPerGroup; ++r) {
       const int i = kRotorsPerGroup * g + r;
       const double w2 = actual_.rotor_speed_rad_s[i] * actual_.rotor_speed_rad_s[i];
-      loads.force_W[i] = k_f_ * w2 * axis_W;
+      loads.force_W[i] = thrust_coefficient_[static_cast<std::size_t>(i)] * w2 * axis_W;
       // reaction torque of the spinning rotor on the body
       loads.torque_W[i] = -vehicle_.rotor_spin_direction[r] * vehicle_.drag_coefficient_nm_s2 * w2 * axis_W;
       loads.point_W[i] = p_WB + R_WB * vehicle_.rotorPosition_B(g, r, actual_.tilt_rad[g]);
@@ -212,13 +223,26 @@ void PlantSim::applyLoads(const Vector3& p_WB, const Matrix3& R_WB) {
   disturbance_W_.setZero();
   for (int k = 0; k < num_disturbances_; ++k) {
     const Disturbance& dist = disturbances_[k];
+    applied_force_W_[k].setZero();
     const double s = dist.scale(t);
     if (s == 0.0) continue;
-    const Matrix3 R = dist.frame == Disturbance::kBody ? R_WB : Matrix3::Identity();
-    const Vector3 f_W = s * (R * dist.force);
-    const Vector3 tau_W = s * (R * dist.torque);
-    const Vector3 point_W = p_WB + R_WB * (dist.at_tool_tip ? vehicle_.toolTip_B() : dist.point_B);
+    Vector3 f_W, tau_W, point_W;
+    if (dist.frame == Disturbance::kRope) {
+      point_W = p_WB + R_WB * vehicle_.toolTip_B();
+      const Vector3 rope_W = dist.anchor_W - point_W;  // tip to anchor
+      const double length_m = rope_W.norm();
+      const double tension_n = length_m > kRopeMinLength_m ? ropeTension_n(k, t) : 0.0;
+      if (tension_n == 0.0) continue;
+      f_W = (tension_n / length_m) * rope_W;
+      tau_W.setZero();
+    } else {
+      const Matrix3 R = dist.frame == Disturbance::kBody ? R_WB : Matrix3::Identity();
+      f_W = s * (R * dist.force);
+      tau_W = s * (R * dist.torque);
+      point_W = p_WB + R_WB * (dist.at_tool_tip ? vehicle_.toolTip_B() : dist.point_B);
+    }
     mj_applyFT(m_, d_, f_W.data(), tau_W.data(), point_W.data(), body_id_, d_->qfrc_applied);
+    applied_force_W_[k] = f_W;
     disturbance_W_.head<3>() += f_W;
     disturbance_W_.tail<3>() += tau_W + (point_W - p_WB).cross(f_W);
   }
@@ -247,16 +271,71 @@ OdometrySample PlantSim::groundTruth() const {
 
 OdometrySample PlantSim::measureOdometry() { return noise_.apply(groundTruth(), 1.0 / params_.odometry_rate_hz); }
 
+void PlantSim::drawTremor(const Disturbance& d, RopeTremor& tremor) {
+  // Frequencies uniform in the band, redrawn (bounded) until no two are closer than a kMinTremorSeparation of it:
+  // two nearly equal ones beat so slowly that the RMS over seconds departs from the long-run value.
+  SeededStream stream(d.tremor_seed, kRopeTremorStream);
+  const double width_hz = d.tremor_max_hz - d.tremor_min_hz;
+  std::array<double, kRopeTremorComponents> f_hz{};
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    for (double& f : f_hz) f = d.tremor_min_hz + width_hz * stream.uniform();
+    bool separated = true;
+    for (int i = 0; i < kRopeTremorComponents; ++i)
+      for (int j = 0; j < i; ++j)
+        separated = separated && std::abs(f_hz[i] - f_hz[j]) >= kMinTremorSeparation * width_hz;
+    if (separated) break;
+    if (attempt == 63)  // practically never ((3/4)^3 of the draws pass): evenly spread
+      for (int i = 0; i < kRopeTremorComponents; ++i)
+        f_hz[i] = d.tremor_min_hz + width_hz * (i + 0.5) / kRopeTremorComponents;
+  }
+  for (int c = 0; c < kRopeTremorComponents; ++c) {
+    tremor.omega_rad_s[c] = kTwoPi * f_hz[c];
+    tremor.phase_rad[c] = kTwoPi * stream.uniform();
+  }
+  // RMS of a sum of K unit-amplitude sinusoids of distinct frequencies: sqrt(K / 2)
+  tremor.amplitude_n = d.tremor_rms_n * std::sqrt(2.0 / kRopeTremorComponents);
+}
+
 int PlantSim::addDisturbance(const Disturbance& d) {
   if (!d.force.allFinite() || !d.torque.allFinite() || !d.point_B.allFinite() || !std::isfinite(d.start_s) ||
       !(d.ramp_s >= 0.0) || !(d.hold_s >= 0.0) || !std::isfinite(d.ramp_s + d.hold_s))
     throw std::invalid_argument("plant sim: disturbance needs finite force, torque, point and ramp_s, hold_s >= 0");
+  if (d.frame != Disturbance::kBody && d.frame != Disturbance::kWorld && d.frame != Disturbance::kRope)
+    throw std::invalid_argument("plant sim: disturbance frame " + std::to_string(static_cast<int>(d.frame)) +
+                                " is not kBody, kWorld or kRope");
+  if (!d.anchor_W.allFinite() || !(d.tension_n >= 0.0) || !std::isfinite(d.tension_n) || !(d.tremor_rms_n >= 0.0) ||
+      !std::isfinite(d.tremor_rms_n) || !(d.tremor_min_hz > 0.0) || !(d.tremor_max_hz >= d.tremor_min_hz) ||
+      !std::isfinite(d.tremor_max_hz))
+    throw std::invalid_argument(
+        "plant sim: rope disturbance needs a finite anchor_W, tension_n = " + std::to_string(d.tension_n) +
+        " >= 0, tremor_rms_n = " + std::to_string(d.tremor_rms_n) + " >= 0 and 0 < tremor_min_hz = " +
+        std::to_string(d.tremor_min_hz) + " <= tremor_max_hz = " + std::to_string(d.tremor_max_hz) + " (finite)");
   if (num_disturbances_ >= kMaxDisturbances) throw std::length_error("plant sim: too many disturbances");
-  disturbances_[static_cast<std::size_t>(num_disturbances_)] = d;
+  const auto k = static_cast<std::size_t>(num_disturbances_);
+  disturbances_[k] = d;
+  applied_force_W_[k].setZero();
+  RopeTremor& tremor = tremors_[k];
+  tremor = RopeTremor();
+  if (d.frame == Disturbance::kRope) drawTremor(d, tremor);
   return num_disturbances_++;
 }
 
 void PlantSim::clearDisturbances() { num_disturbances_ = 0; }
+
+Vector3 PlantSim::disturbanceForce_W(int id) const {
+  return id >= 0 && id < num_disturbances_ ? applied_force_W_[static_cast<std::size_t>(id)] : Vector3::Zero();
+}
+
+double PlantSim::ropeTension_n(int id, double t_s) const {
+  if (id < 0 || id >= num_disturbances_) return 0.0;
+  const Disturbance& d = disturbances_[static_cast<std::size_t>(id)];
+  if (d.frame != Disturbance::kRope) return 0.0;
+  const RopeTremor& tremor = tremors_[static_cast<std::size_t>(id)];
+  double tremor_n = 0.0;
+  for (int c = 0; c < kRopeTremorComponents; ++c)
+    tremor_n += tremor.amplitude_n * std::sin(tremor.omega_rad_s[c] * t_s + tremor.phase_rad[c]);
+  return d.scale(t_s) * std::max(0.0, d.tension_n + tremor_n);
+}
 
 Wrench PlantSim::disturbanceWrench_B() const {
   Wrench w;
@@ -319,6 +398,28 @@ Wrench PlantSim::actuatorWrench_B() const {
   Wrench w_B;
   w_B << R_WB.transpose() * force_W, R_WB.transpose() * torque_W;
   return w_B;
+}
+
+Wrench PlantSim::modelErrorWrench_B() const {
+  const Matrix3 R_WB = bodyRotation_W();
+  const Vector3 down_B = -(R_WB.transpose() * Vector3::UnitZ());     // unit gravity direction in base_link
+  const double weight_n = vehicle_.mass_kg * vehicle_.gravity_m_s2;  // the model's m g
+  Wrench w;
+  w.head<3>() = params_.mass_error * weight_n * down_B;
+  w.tail<3>() = params_.com_offset_m.cross((1.0 + params_.mass_error) * weight_n * down_B);
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double tilt = actual_.tilt_rad[g];
+    const Vector3 axis_B = vehicle_.thrustAxis_B(g, tilt);
+    for (int r = 0; r < kRotorsPerGroup; ++r) {
+      const int i = kRotorsPerGroup * g + r;
+      const double w2 = actual_.rotor_speed_rad_s[i] * actual_.rotor_speed_rad_s[i];
+      const Vector3 df_B =
+          (thrust_coefficient_[static_cast<std::size_t>(i)] - vehicle_.thrust_coefficient_n_s2) * w2 * axis_B;
+      w.head<3>() += df_B;
+      w.tail<3>() += vehicle_.rotorPosition_B(g, r, tilt).cross(df_B);
+    }
+  }
+  return w;
 }
 
 void PlantSim::tofPose_W(Vector3& p_WC, Matrix3& R_WC) const {

@@ -14,11 +14,18 @@ class Node;
 
 namespace omav_inspection {
 
-// One pinned pull of an experiment (the paper's rope pull): a force at the tool tip, its direction fixed in
-// base_link so a torque pull keeps its lever as the vehicle yaws. Trapezoid: ramp up, hold, ramp down.
+// One pinned pull of an experiment (the paper's rope pull): a force at the tool tip. Trapezoid: ramp up, hold,
+// ramp down. Two kinds:
+// - body-fixed (no `rope:` in the file): the direction stays fixed in base_link, noise-free — the law checks;
+// - a rope (`rope:`): a person pulling a rope tied at the tip from a point fixed in the world, rope_length_m
+//   from the tip along force_B_n at the reference pose; the direction follows the rope as the vehicle moves and
+//   yaws, the tension has a hand's tremor (tremor_rms_n at 1-4 Hz, seeded).
 struct PullSpec {
-  Vector3 force_B_n = Vector3::Zero();  // [N] at the tool tip, base_link
+  Vector3 force_B_n = Vector3::Zero();  // [N] at the tool tip, base_link (at the reference attitude for a rope)
   double yaw_torque_nm = 0.0;           // [N m] as written in the file (0 for force pulls); force = torque / arm
+  bool rope = false;                    // true: pulled through a rope from a world-fixed anchor
+  double rope_length_m = 0.0;           // [m] tip to the anchor at the reference pose
+  double tremor_rms_n = 0.0;            // [N] RMS of the hand's tremor on the rope tension
   double start_s = 0.0;                 // [s] sim time the ramp starts
   double ramp_s = 0.5;                  // [s]
   double hold_s = 5.0;                  // [s]
@@ -38,6 +45,12 @@ struct ExperimentSpec {
   double duration_s = 0.0;                         // [s] sim time of the run
   Vector3 reference_position_W = Vector3::Zero();  // [m] pose held by the controller
   double reference_yaw_rad = 0.0;                  // [rad]
+  // How the run starts: on the ground at the scene's start (x, y, yaw), rotors at idle, then the controller's
+  // shaped take-off to `reference`; or in hover at the scene's start, rotors at hover speed (phi_t = 30 deg: the
+  // tip hangs below the landing gear, so the paper's pilot placed the vehicle in the air).
+  enum class Start { kHover, kGround };
+  Start start = Start::kHover;
+  double measure_from_s = 0.0;  // [s] start of the measured window (after take-off has settled): estimate RMSE
   std::vector<PullSpec> pulls;
   std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
 };
@@ -49,6 +62,10 @@ struct ExperimentSpec {
 ExperimentSpec loadExperiment(const std::string& name_or_path, const std::string& experiments_dir,
                               double tool_length_m);
 ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& source, double tool_length_m);
+
+// The world point a rope pull is pulled from: rope_length_m beyond the tool tip along the pull's direction, both
+// taken at the experiment's reference pose (the person stands where the pull points when the vehicle holds it).
+Vector3 ropeAnchor_W(const ExperimentSpec& spec, const PullSpec& pull, const VehicleModel& vehicle);
 
 // Throws std::invalid_argument (naming both, in degrees) unless the experiment's arm_pitch_deg is the vehicle's
 // arm within 0.5 deg: the plant and the recorder must fly the arm the stack was given.

@@ -18,6 +18,11 @@ struct ExperimentSample {
   Quaternion reference_q_WB = Quaternion::Identity();
   Wrench estimate_B = Wrench::Zero();        // [N, N m] wrench_estimate
   Wrench external_truth_B = Wrench::Zero();  // [N, N m] ground_truth/external_wrench
+  Wrench disturbance_B = Wrench::Zero();     // [N, N m] ground_truth/disturbance: the pull as applied, at O_b
+  Wrench model_error_B = Wrench::Zero();     // [N, N m] ground_truth/model_error_wrench: what the stack's model
+                                             // lacks (mass, COM, thrust), which the estimator reports as external
+  // What the estimator should report: the external wrench plus the wrench of the plant's model errors.
+  Wrench expectedEstimate_B() const { return external_truth_B + model_error_B; }
 };
 
 // What one pull did.
@@ -26,20 +31,29 @@ struct PullMetrics {
   double yaw_torque_nm = 0.0;           // [N m] about z_b (tip lever), 0 for force pulls
   double peak_translation_m = 0.0;      // [m] max |p - p_ref| from ramp start to ramp end
   double end_hold_translation_m = 0.0;  // [m] |mean(p - p_ref)| over the last 1 s of the hold
-  double end_hold_along_pull_m = 0.0;   // [m] that mean along the pull direction (positive = yielding)
-  double peak_yaw_rad = 0.0;            // [rad] max |yaw - yaw_ref|
-  double end_hold_yaw_rad = 0.0;        // [rad] mean signed yaw deviation over the last 1 s (sign of the torque)
-  double peak_attitude_rad = 0.0;       // [rad] max angle of R_ref^T R
-  double end_hold_attitude_rad = 0.0;   // [rad] mean over the last 1 s
-  Wrench end_hold_estimate_B = Wrench::Zero();  // [N, N m] mean estimate over the last 1 s
-  Wrench end_hold_truth_B = Wrench::Zero();     // [N, N m] mean ground truth over the last 1 s
+  double end_hold_along_pull_m = 0.0;   // [m] that mean along the pull as applied (positive = yielding): the
+                                        // mean world direction of the applied force (the actual attitude times
+                                        // the file's body direction where no applied force was recorded)
+  // [m; rad] mean over the last 1 s of the hold, per axis of base_link: R_WB^T (p - p_ref) and the rotation
+  // vector of R_ref^T R — the x of Eq. (4), to compare axis by axis with the law
+  Vector6 end_hold_displacement_B = Vector6::Zero();
+  double peak_yaw_rad = 0.0;           // [rad] max |yaw - yaw_ref|
+  double end_hold_yaw_rad = 0.0;       // [rad] mean signed yaw deviation over the last 1 s (sign of the torque)
+  double peak_attitude_rad = 0.0;      // [rad] max angle of R_ref^T R
+  double end_hold_attitude_rad = 0.0;  // [rad] mean over the last 1 s
+  Wrench end_hold_estimate_B = Wrench::Zero();           // [N, N m] mean estimate over the last 1 s
+  Wrench end_hold_truth_B = Wrench::Zero();              // [N, N m] mean ground truth over the last 1 s
+  Wrench end_hold_expected_estimate_B = Wrench::Zero();  // [N, N m] mean of truth + model error over the last 1 s
+  Wrench end_hold_disturbance_B = Wrench::Zero();        // [N, N m] mean applied pull over the last 1 s, at O_b
 };
 
 struct ExperimentMetrics {
   std::vector<PullMetrics> pulls;
-  Wrench estimate_rmse = Wrench::Zero();  // [N, N m] per axis, estimate vs ground truth over the whole run
-  double max_position_error_m = 0.0;      // [m] over the whole run
-  double max_attitude_error_rad = 0.0;    // [rad] over the whole run
+  // [N, N m] per axis over the measured window (t >= measure_from_s): the estimate against what it should see,
+  // the external wrench plus the plant's model-error wrench
+  Wrench estimate_rmse = Wrench::Zero();
+  double max_position_error_m = 0.0;      // [m] over the measured window (t >= measure_from_s)
+  double max_attitude_error_rad = 0.0;    // [rad] over the measured window
   double settled_position_error_m = 0.0;  // [m] max |p - p_ref| after settle_s (no pulls in that window)
   double settled_attitude_error_rad = 0.0;
   int samples = 0;
@@ -62,6 +76,9 @@ class ExperimentRecorder {
   ExperimentSpec spec_;
   std::vector<ExperimentSample> samples_;
 };
+
+// Rotation vector [rad] of R_ref^T R in base_link (angle <= pi).
+Vector3 rotationVector_B(const Quaternion& q, const Quaternion& q_ref);
 
 // Signed yaw deviation of R from R_ref [rad] (wrapped to (-pi, pi]) and the full attitude error angle [rad].
 double yawDeviation(const Quaternion& q, const Quaternion& q_ref);

@@ -26,6 +26,10 @@ enum class EstimationMode { kExternal, kOnboard };
 //            Defaults reproduce Table IV (RMSE x 12.3, y 10.6, z 9.3 mm; roll 0.058, pitch 0.049, yaw 0.013 rad).
 struct OdometryNoiseParams {
   EstimationMode mode = EstimationMode::kExternal;
+  // latency: a sample keeps the stamp of its measurement time and reaches the stack this much later
+  double external_latency_s = 0.0;  // [s] mocap + fusion + radio link (config/plant.yaml: 0.010)
+  double onboard_latency_s = 0.0;   // [s] VI estimator on the vehicle computer (config/plant.yaml: 0.005)
+  double latency_s() const { return mode == EstimationMode::kExternal ? external_latency_s : onboard_latency_s; }
   // external
   double external_position_std_m = 0.0005;    // [m] per axis, mocap marker noise
   double external_attitude_std_rad = 0.0015;  // [rad] per axis, body-frame small rotation

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,7 +23,7 @@ namespace omav_inspection {
 struct PlantParams {
   // integration
   double physics_dt_s = 0.0005;  // [s] MuJoCo timestep; <= 0.001 for stiff contact
-  std::uint64_t seed = 1;        // [-] seeds odometry noise and ToF noise
+  std::uint64_t seed = 1;        // [-] seeds odometry noise, ToF noise and the rotors' thrust spread
   // sensors
   double odometry_rate_hz = 250.0;     // [Hz] Section VI-A: 250 Hz IMU-rate state estimate
   OdometryNoiseParams odometry_noise;  // estimation mode and noise levels
@@ -36,6 +37,17 @@ struct PlantParams {
   std::optional<double> rotor_time_constant_s;  // [s] first-order rotor speed response, >= 0.020
   std::optional<double> tilt_rate_max_rad_s;    // [rad/s] tilt servo rate, <= pi
   std::optional<double> command_delay_s;        // [s] command to actuator, >= 0.004 (rounded to whole steps)
+  // Per-rotor thrust coefficient spread: rotor i's k_f is multiplied by (1 + e_i), e_i ~ N(0, sigma) clamped to
+  // +/- 3 sigma, drawn from rotor i's own stream of `seed` (SeededStream). 0 = identical rotors.
+  double thrust_spread_rel = 0.0;  // [-] sigma, in [0, 0.1]
+  // Coaxial loss: the downstream rotor of a group (rotor 1, in the wake of rotor 0, see rotorThrustCoefficients)
+  // gives this fraction of the upstream rotor's thrust at the same speed; the pair's thrust at equal speeds stays
+  // 2 k_f w^2 (so max_group_thrust at w_max). 1 = no loss.
+  double coaxial_lower_thrust_ratio = 1.0;  // [-] in [0.5, 1]
+  // Tilt servo position loop (sim/tilt_servo.h) on top of the rate limit: theta'' = w_n^2 e_eff - 2 zeta w_n theta'.
+  double tilt_bandwidth_hz = 0.0;   // [Hz] natural frequency; 0 = pure rate limit (YAML null = 0); else [0.5, 50]
+  double tilt_damping_ratio = 1.0;  // [-] zeta, in [0.1, 5] (used when tilt_bandwidth_hz > 0)
+  double tilt_deadband_deg = 0.0;   // [deg] half-width of the error band that drives nothing, in [0, 5]
   // aerodynamics: body drag on the air-relative velocity of O_b, F = -(c1 + c2 |v|) v
   double drag_linear_n_s_m = 0.5;                       // [N/(m/s)]
   double drag_quadratic_n_s2_m2 = 0.3;                  // [N/(m/s)^2]
@@ -56,6 +68,13 @@ struct PlantParams {
   }
   double tiltRateMax_rad_s(const VehicleModel& v) const { return tilt_rate_max_rad_s.value_or(v.tilt_rate_max_rad_s); }
   double commandDelay_s(const VehicleModel& v) const { return command_delay_s.value_or(v.command_delay_s); }
+
+  // [N/(rad/s)^2] the plant's true thrust coefficient of each rotor (index 2 g + r):
+  //   k_up = 2 k_f / (1 + ratio), k_down = ratio k_up, each times (1 + e_i) (1 + thrust_coefficient_error).
+  // Which rotor is downstream: VehicleModel::rotorPosition_B puts rotor 0 at +rotor_axial_offset along the thrust
+  // axis d_g and rotor 1 at -offset; a rotor pushes its air along -d_g (opposite to its thrust), so rotor 0's
+  // wake flows onto rotor 1: rotor 0 is upstream, rotor 1 downstream, at any tilt. Deterministic in `seed`.
+  std::array<double, kNumRotors> rotorThrustCoefficients(const VehicleModel& v) const;
 };
 
 constexpr double kMinRotorTimeConstant_s = 0.020;              // [s] realism floor
@@ -64,7 +83,8 @@ constexpr double kMinCommandDelay_s = 0.004;                   // [s] realism fl
 constexpr double kMaxPhysicsDt_s = 0.001;                      // [s]
 
 // Reads PlantParams (schema: config/plant.yaml). Every missing or malformed key is reported in one
-// std::invalid_argument; the result is validated. The three actuator keys accept `null` (= vehicle's value).
+// std::invalid_argument; the result is validated. actuators.rotor_time_constant_s, tilt_rate_max_rad_s and
+// command_delay_s accept `null` (= the vehicle's value), actuators.tilt_bandwidth_hz `null` (= 0, pure rate limit).
 PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& source = "");
 PlantParams loadPlantParams(const std::string& path);
 

@@ -4,6 +4,7 @@
 #include <mujoco/mujoco.h>
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -12,36 +13,59 @@
 #include "omav_inspection/sim/odometry_noise.h"
 #include "omav_inspection/sim/plant_params.h"
 #include "omav_inspection/sim/scene.h"
+#include "omav_inspection/sim/tilt_servo.h"
 
 namespace omav_inspection {
 
 // An external push on the vehicle with a trapezoid profile: 0 before start_s, linear ramp to full over ramp_s,
 // hold for hold_s, linear ramp back to 0 over ramp_s. Applied at the tool tip or at point_B (base_link).
 // kBody: force/torque fixed in base_link (turns with the vehicle); kWorld: fixed in world.
+// kRope: a rope held by a person at anchor_W pulls the tool tip toward the anchor: the force acts at the tip
+// along (anchor_W - tip_W) / |anchor_W - tip_W|, so it turns as the vehicle moves and yaws; its magnitude is
+//   scale(t) * max(0, tension_n + tremor(t))   (a rope cannot push),
+// tremor(t) = a sum_k sin(2 pi f_k t + phi_k), k = 1..3, the hand's tremor: f_k uniform in
+// [tremor_min_hz, tremor_max_hz] (redrawn until no two are closer than 1/8 of the band, so they do not beat
+// slower than that), phi_k uniform in [0, 2 pi), both drawn from tremor_seed when the disturbance is added;
+// a = tremor_rms_n sqrt(2/3), so the RMS of the tremor is tremor_rms_n (over 10 s in a 1-4 Hz band: within ~9 %). Zero
+// while the tip is within kRopeMinLength_m of the anchor. force, torque, at_tool_tip and point_B are not used by a
+// rope.
 struct Disturbance {
-  enum Frame { kBody, kWorld };
+  enum Frame { kBody, kWorld, kRope };
   Vector3 force = Vector3::Zero();    // [N] full-scale force in `frame`
   Vector3 torque = Vector3::Zero();   // [N m] full-scale pure torque in `frame`
   bool at_tool_tip = false;           // true: applied at toolTip_B(), point_B ignored
   Vector3 point_B = Vector3::Zero();  // [m] application point in base_link
   Frame frame = kWorld;
-  double start_s = 0.0;            // [s] absolute sim time
-  double ramp_s = 0.0;             // [s] ramp up and ramp down duration each (0: step)
-  double hold_s = 0.0;             // [s] time at full scale
+  double start_s = 0.0;  // [s] absolute sim time
+  double ramp_s = 0.0;   // [s] ramp up and ramp down duration each (0: step)
+  double hold_s = 0.0;   // [s] time at full scale
+  // kRope only
+  Vector3 anchor_W = Vector3::Zero();  // [m] where the person holds the rope, world
+  double tension_n = 0.0;              // [N] steady rope tension at full scale, >= 0
+  double tremor_rms_n = 0.0;           // [N] RMS of the hand tremor on the tension, >= 0
+  double tremor_min_hz = 1.0;          // [Hz] tremor frequency band, 0 < min <= max
+  double tremor_max_hz = 4.0;          // [Hz]
+  std::uint64_t tremor_seed = 1;       // [-] draws the tremor's frequencies and phases
+
   double scale(double t_s) const;  // [-] profile value in [0, 1] at sim time t_s
 };
+
+constexpr double kRopeMinLength_m = 0.01;  // [m] tip closer to the anchor: no rope force
+constexpr int kRopeTremorComponents = 3;   // [-] sinusoids of the hand tremor
 
 // Tilts 0 and every rotor at sqrt(m g / (12 k_f)) with the vehicle's nominal values: the open-loop hover.
 ActuatorState nominalHoverCommand(const VehicleModel& vehicle);
 
 // MuJoCo plant of the hexarotor: stands in for the real vehicle, its drivers and sensors. MuJoCo integrates the
 // rigid-body dynamics of Eq. (1), M v' + C v + g = tau_a + tau_e, without the paper's simplifications: rotor
-// transients, tilt rate, command delay, COM offset and mass/inertia/thrust errors are all in the plant;
-// externalWrench_B() is the tau_e of Eq. (1).
+// transients, tilt servo dynamics, command delay, COM offset, mass/inertia/thrust errors, per-rotor thrust spread
+// and coaxial loss are all in the plant; externalWrench_B() is the tau_e of Eq. (1).
 // Per physics step (dt = physics_dt_s): the command queued command_delay_s ago becomes active; rotor speeds
-// follow it first order (exact discretisation exp(-dt/tau)), tilts move toward it at <= the tilt rate; each
-// rotor's thrust k_f (1 + thrust_coefficient_error) w^2 along its tilted axis d_g at rotorPosition_B and its
-// drag torque -s k_d w^2 d_g, body drag on the air-relative velocity, wind and the active disturbances are
+// follow it first order (exact discretisation exp(-dt/tau)); tilts follow it through the servo model of
+// sim/tilt_servo.h (second order of tilt_bandwidth_hz / tilt_damping_ratio with a deadband, rate limit, travel;
+// bandwidth 0: the pure rate limit); each rotor's thrust k_i w^2 (k_i: thrustCoefficients(), see
+// PlantParams::rotorThrustCoefficients) along its tilted axis d_g at rotorPosition_B and its drag torque
+// -s k_d w^2 d_g (the vehicle's k_d), body drag on the air-relative velocity, wind and the active disturbances are
 // applied with mj_applyFT; then MuJoCo integrates (mj_step1 / mj_step2, Euler).
 // Odometry reports base_link (O_b), which sits com_offset_m away from the true COM.
 // Not thread safe; no allocation, clock reads or logging in step()/measureOdometry()/queries.
@@ -73,11 +97,17 @@ class PlantSim {
   OdometrySample groundTruth() const;  // exact base_link pose and body twist at time()
   OdometrySample measureOdometry();    // groundTruth + estimator noise, advances noise by 1/odometry_rate
 
-  // Returns its id; throws std::invalid_argument on non-finite values or negative times, std::length_error
-  // beyond kMaxDisturbances. Cleared by reset().
+  // Returns its id; throws std::invalid_argument on non-finite values, negative times, an unknown frame or (any
+  // kind) negative rope values / an empty tremor band, std::length_error beyond kMaxDisturbances. A rope's tremor
+  // frequencies and phases are drawn here. Cleared by reset().
   int addDisturbance(const Disturbance& d);
   void clearDisturbances();
   Wrench disturbanceWrench_B() const;  // active disturbances at O_b in base_link, as applied in the last step
+  // [N] world force of disturbance `id` as applied in the last step (zero if inactive or no such id).
+  Vector3 disturbanceForce_W(int id) const;
+  // [N] rope `id`'s tension at sim time t_s: scale(t) max(0, tension_n + tremor(t)), before the kRopeMinLength_m
+  // cut-off (0 if `id` is not a rope).
+  double ropeTension_n(int id, double t_s) const;
 
   // Contact force [N] and torque [N m] on the tool tip geom, in the tool frame, about the tip sphere centre:
   // the paper's 6-axis force sensor. From the last step's contacts.
@@ -88,6 +118,21 @@ class PlantSim {
   // Rotor thrusts and drag torques at O_b in base_link, summed from the per-rotor world forces the plant applies
   // for the current actuator state and pose.
   Wrench actuatorWrench_B() const;
+  // What the stack's model (vehicle.yaml) does not know, at O_b in base_link, for the current pose and ACTUAL
+  // actuator state: the wrench a momentum observer built on that model reports as external in steady flight,
+  // on top of externalWrench_B():
+  //  gravity:   f = -mass_error m g R^T e_z, tau = com_offset x (-(1 + mass_error) m g R^T e_z)
+  //             (the plant's weight acts at its true COM, the model's m g at O_b);
+  //  actuators: sum_i (k_i - k_f) w_i^2 d_g, tau = sum_i p_i x (k_i - k_f) w_i^2 d_g (plant's per-rotor thrust
+  //             coefficients minus the vehicle's, same speeds and tilts; the drag coefficient is the vehicle's
+  //             in both, so drag torques cancel).
+  // Inertia errors (and the COM offset's effect on rotation) add no static wrench: they act only through the
+  // angular velocity and acceleration, so they are not in here. Neither are rotor lag, delay and servo dynamics
+  // (the actual state is used).
+  Wrench modelErrorWrench_B() const;
+  // [N/(rad/s)^2] the plant's true thrust coefficient per rotor (index 2 g + r), fixed at construction.
+  const std::array<double, kNumRotors>& thrustCoefficients() const { return thrust_coefficient_; }
+  const TiltAngles& tiltRates_rad_s() const { return servos_.rate_rad_s(); }  // [rad/s] actual servo rates
 
   ActuatorState actuatorState() const { return actual_; }  // real rotor speeds and tilts
   const ActuatorState& activeCommand() const { return active_; }
@@ -109,11 +154,16 @@ class PlantSim {
     std::array<Vector3, kNumRotors> torque_W;
     std::array<Vector3, kNumRotors> point_W;
   };
+  struct RopeTremor {  // drawn in addDisturbance
+    std::array<double, kRopeTremorComponents> omega_rad_s{}, phase_rad{};
+    double amplitude_n = 0.0;  // [N] of each sinusoid
+  };
   struct QueuedCommand {
     long activation_step = 0;
     ActuatorState command;
   };
 
+  static void drawTremor(const Disturbance& d, RopeTremor& tremor);
   void physicsStep();
   void activateDueCommands();
   void updateActuators();
@@ -131,9 +181,9 @@ class PlantSim {
   int body_id_ = -1;
   int tip_geom_id_ = -1;
   double dt_s_ = 0.0005;
-  double k_f_ = 0.0;            // [N/(rad/s)^2] the plant's true thrust coefficient
-  double rotor_alpha_ = 0.0;    // [-] 1 - exp(-dt/tau)
-  double tilt_step_rad_ = 0.0;  // [rad] max tilt change per physics step
+  std::array<double, kNumRotors> thrust_coefficient_{};  // [N/(rad/s)^2] the plant's true k_i per rotor
+  double rotor_alpha_ = 0.0;                             // [-] 1 - exp(-dt/tau)
+  TiltServos servos_;
   long delay_steps_ = 0;
   long step_count_ = 0;
   double target_time_s_ = 0.0;
@@ -141,6 +191,8 @@ class PlantSim {
   std::vector<QueuedCommand> queue_;  // ring buffer, capacity delay_steps_ + 2
   std::size_t queue_head_ = 0, queue_len_ = 0;
   std::array<Disturbance, kMaxDisturbances> disturbances_;
+  std::array<RopeTremor, kMaxDisturbances> tremors_;
+  std::array<Vector3, kMaxDisturbances> applied_force_W_;  // [N] last step's force of each disturbance
   int num_disturbances_ = 0;
   RotorLoads loads_;
   // last step's applied external loads about O_b, world frame, and the rotation they were applied with
