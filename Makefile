@@ -42,8 +42,11 @@ demo: build
 	@mkdir -p $(RESULTS)
 	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS); do \
 	  echo "demo: running $$e"; \
-	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) > $(RESULTS)/$$e.log 2>&1 \
-	    || { echo "demo: $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
+	  rm -f $(RESULTS)/$$e.status $(RESULTS)/$$e.yaml; \
+	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) \
+	    status_file:=$(RESULTS)/$$e.status > $(RESULTS)/$$e.log 2>&1; \
+	  grep -q '^ok ' $(RESULTS)/$$e.status 2>/dev/null && [ -f $(RESULTS)/$$e.yaml ] \
+	    || { echo "demo: $$e failed ($$(cat $(RESULTS)/$$e.status 2>/dev/null || echo 'no status: the run never started')), see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
 	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS)
 

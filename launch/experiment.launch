@@ -13,6 +13,9 @@
   <arg name="publish_tof" default="false"/>   <!-- the rope pulls do not use the ToF camera -->
   <arg name="experiments_dir" default="$(find omav_inspection)/config/experiments"/>
   <arg name="required" default="true"/>        <!-- the run ends with the runner (false in rostests) -->
+  <arg name="status_file" default=""/>         <!-- the runner writes "ok <results yaml>" or "failed: <reason>"
+                                                    here: roslaunch exits 0 even when a required node fails -->
+  <arg name="max_wall_s" default="600"/>       <!-- [s] wall time the run may take before the runner fails it -->
   <arg name="resolve" value="$(find omav_inspection)/scripts/experiment_param.py $(arg name) $(arg experiments_dir)"/>
 
   <include file="$(find omav_inspection)/launch/sim.launch">
@@ -47,5 +50,8 @@
     <param name="controller_config" value="$(find omav_inspection)/config/controller.yaml"/>
     <param name="presets_config" value="$(find omav_inspection)/config/impedance_presets.yaml"/>
   </node>
-  <node pkg="omav_inspection" type="experiment_runner" name="experiment_runner" output="screen" required="$(arg required)"/>
+  <node pkg="omav_inspection" type="experiment_runner" name="experiment_runner" output="screen" required="$(arg required)">
+    <param name="status_file" type="str" value="$(arg status_file)"/>
+    <param name="max_wall_s" type="double" value="$(arg max_wall_s)"/>
+  </node>
 </launch>

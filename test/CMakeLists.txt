@@ -125,3 +125,8 @@ endforeach()
 # launch/vehicle.launch with remapped driver topics, driven by the same node (its odometry_dropout case).
 add_rostest(rostest_vehicle_launch.test DEPENDENCIES fault_injection)
 # --- fault-injection suite (end) ---
+
+# A run that cannot run fails and says why (experiment_runner's ~status_file): a refused preset, the wall-time
+# bound, a normal run; its own master on a free port.
+add_test(NAME experiment_refusal COMMAND ${PROJECT_SOURCE_DIR}/test/experiment_refusal.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(experiment_refusal PROPERTIES TIMEOUT 900)

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -238,8 +240,16 @@ TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
     }
     previous = r.command.tilt_rad;
   }
-  // The thrust-reversal phase ends pointing the groups "down" in the body frame: |tilt| near pi.
-  for (int g = 0; g < kNumGroups; ++g) EXPECT_GT(std::abs(std::cos(previous[g]) + 1.0), -1e-9);
+  // The thrust-reversal phase ends pointing the groups "down" in the body frame, on target: the last request is
+  // F_x = 1 N, F_z = m g cos(pi 1999/2000) = -46.5974 N, so (PureLateralForceByHand scaled to 1 N) each group's
+  // vertical is F_z / 6 and its lateral -sin(gamma_g) / 3: cos(tilt) = -0.99977 or -0.99908, |tilt| near pi.
+  const double last_vertical = 46.5975 * std::cos(M_PI * 1999.0 / 2000.0) / 6.0;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const double lateral = -std::sin(v.groupAzimuth(g)) / 3.0;
+    const double magnitude = std::hypot(last_vertical, lateral);
+    EXPECT_NEAR(std::cos(previous[g]), last_vertical / magnitude, 1e-9) << "group " << g;
+    EXPECT_NEAR(std::sin(previous[g]), lateral / magnitude, 1e-9) << "group " << g;
+  }
   Wrench inverted = wrench(0, 0, -46.5975, 0, 0, 0);
   for (int k = 0; k < 500; ++k) alloc.allocate(inverted, dt);
   const AllocationResult r = alloc.allocate(inverted, dt);
@@ -324,4 +334,54 @@ TEST(Allocation, HugeLiftGivesFullThrust) {
   // The fraction of the request beyond the weight share that is kept: (120 - m g) of 1e160 - m g.
   EXPECT_NEAR(r.envelope_force_scale, (120.0 - 4.75 * 9.81) / 1e160, 1e-170);
   EXPECT_NEAR(r.force_scale, 1.0, 1e-12) << "what the envelope left fits";
+}
+
+// A continuous roll winds the tilts: the body rolls at a steady rate under a constant world wrench (the weight
+// plus a small lateral force), and four groups' force directions turn once per turn of roll. With 720 deg of
+// travel a 720 deg roll from level takes them to the limit. There the allocator made each of them swing a full
+// turn back while carrying its share — all four at once: 2 s of thrust pointing anywhere, the lift down to
+// 20 % of m g. Now each unwinds early, one at a time, with its share handed to the others.
+TEST(Allocation, ContinuousRollUnwindsWithoutLosingTheLift) {
+  const VehicleModel v;
+  Allocator alloc(v, Allocator::Params{});  // rate limited, as flown
+  const double weight = v.mass_kg * v.gravity_m_s2;
+  const double dt = 0.004;                  // [s] re-allocated every control sample
+  const double roll_rate = 0.4;             // [rad/s] steady
+  const Vector3 force_W(2.0, 2.0, weight);  // [N] weight + 2.8 N lateral, constant in world
+  const int samples = static_cast<int>(std::ceil(4.0 * M_PI / roll_rate / dt));  // 720 deg
+  // Bounds, from the independent forward model of what the actuators achieve:
+  //  - lift (world z) >= 0.9 m g at every sample: what the failsafe itself commands for a controlled descent;
+  //  - the force error |F_requested - F_achieved| integrated over the roll below one group's hover share (m g /
+  //    6) idling for one unwind swing (2 pi / tilt_rate_max): 16.3 N s. One unwind done without handing over the
+  //    share costs that much; the roll needs four.
+  const double min_lift_n = 0.9 * weight;
+  const double max_lost_impulse_n_s = (weight / kNumGroups) * (2.0 * M_PI / v.tilt_rate_max_rad_s);
+  TiltAngles actual = TiltAngles::Zero();  // the servos: follow the command at tilt_rate_max
+  double lowest_lift = 1e9, lost_impulse = 0.0, max_wound = 0.0;
+  int unwinding_samples = 0;
+  for (int k = 0; k <= samples; ++k) {
+    const Matrix3 R_WB = Eigen::AngleAxisd(roll_rate * dt * k, Vector3::UnitX()).toRotationMatrix();
+    Wrench w = Wrench::Zero();
+    w.head<3>() = R_WB.transpose() * force_W;
+    const AllocationResult r = alloc.allocate(w, dt, R_WB.transpose() * Vector3::UnitZ());
+    unwinding_samples += r.unwinding_groups > 0;
+    ActuatorState achieved = r.command;
+    for (int g = 0; g < kNumGroups; ++g) {
+      const double step = v.tilt_rate_max_rad_s * dt;
+      actual[g] += std::clamp(r.command.tilt_rad[g] - actual[g], -step, step);
+      ASSERT_GE(actual[g], v.tilt_min_rad) << "sample " << k << " group " << g;
+      ASSERT_LE(actual[g], v.tilt_max_rad) << "sample " << k << " group " << g;
+      max_wound = std::max(max_wound, std::abs(actual[g]));
+    }
+    achieved.tilt_rad = actual;
+    const Vector3 achieved_W = R_WB * forwardWrench(v, achieved).head<3>();
+    lowest_lift = std::min(lowest_lift, achieved_W.z());
+    lost_impulse += (force_W - achieved_W).norm() * dt;
+  }
+  EXPECT_GT(max_wound, 1.5 * M_PI) << "the tilts did not wind: the case is not exercised";
+  EXPECT_GT(unwinding_samples, 0) << "no group unwound";
+  EXPECT_GE(lowest_lift, min_lift_n) << "lift below 0.9 m g while the tilts unwound";
+  EXPECT_LE(lost_impulse, max_lost_impulse_n_s) << "[N s] force error over the roll";
+  RecordProperty("lowest_lift_n", std::to_string(lowest_lift));
+  RecordProperty("force_error_impulse_n_s", std::to_string(lost_impulse));
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -15,7 +16,8 @@ namespace omav_inspection {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-constexpr double kMinCosForLift = 0.2;  // [-] a lagging group tilted beyond 78 deg is not asked for lift
+constexpr double kMinCosForLift = 0.2;   // [-] a lagging group tilted beyond 78 deg is not asked for lift
+constexpr double kReversalTieRad = 0.1;  // [rad] a target within this of opposite the tilt is taken toward zero
 
 using GroupVector = Eigen::Matrix<double, 2 * kNumGroups, 1>;  // [vertical_0, lateral_0, vertical_1, ...] [N]
 
@@ -27,6 +29,9 @@ void Allocator::Params::validate() const {
   r.positive("max_dt_s", max_dt_s);
   if (!(nominal_dt_s > 0.0 && nominal_dt_s <= max_dt_s))
     r.refuse("nominal_dt_s", nominal_dt_s, "must be in (0, max_dt_s]");
+  if (!(unwind_start_rad > 0.5 * kTwoPi && unwind_start_rad < kTwoPi))
+    r.refuse("unwind_start_rad", unwind_start_rad, "must be in (pi, 2 pi): the other branch must be nearer zero");
+  r.positive("unwind_fade_s", unwind_fade_s);
   r.throwIfAny();
 }
 
@@ -43,6 +48,7 @@ Allocator::Allocator(const VehicleModel& vehicle, const Params& params)
     : vehicle_(vehicle), params_(params), forward_(vehicle) {
   vehicle_.validate();
   params_.validate();
+  phase_.fill(Phase::kTracking);
   // Each group's force = vertical * z_b + lateral * e_t,g, applied at p_g; with the two rotors of a group at
   // equal speed their drag torques cancel, so the map [vertical; lateral] -> wrench is constant.
   for (int g = 0; g < kNumGroups; ++g) {
@@ -80,15 +86,125 @@ double Allocator::scaleBack(Vector3& v, double limit) {
 void Allocator::reset(const TiltAngles& tilt_rad) {
   for (int g = 0; g < kNumGroups; ++g)
     tilt_rad_[g] = std::clamp(tilt_rad[g], vehicle_.tilt_min_rad, vehicle_.tilt_max_rad);
+  phase_.fill(Phase::kTracking);
+  share_.setOnes();
+  unwinding_ = false;
 }
 
-double Allocator::unwrapNearest(double target, double current) const {
+// The equivalent of `target` nearest `current`, inside the travel. A target (nearly) opposite the tilt — a
+// group's force reversing through zero, e.g. at each half turn of a roll — is as near one way as the other:
+// it is taken toward zero, so the reversals do not wind the tilt up. Beyond a limit: the other branch, a turn
+// back, unless the group is handing its share over to unwind (`wait_at_limit`): it waits there meanwhile.
+double Allocator::unwrapNearest(double target, double current, bool wait_at_limit) const {
   const double diff = target - current;
   double candidate = target;
   if (std::abs(diff) > 0.5 * kTwoPi) candidate = current + (diff - kTwoPi * std::nearbyint(diff / kTwoPi));
-  if (candidate > vehicle_.tilt_max_rad) candidate -= kTwoPi;
-  if (candidate < vehicle_.tilt_min_rad) candidate += kTwoPi;
+  if (params_.rate_limit && std::abs(candidate - current) > 0.5 * kTwoPi - kReversalTieRad) {
+    const double other = candidate > current ? candidate - kTwoPi : candidate + kTwoPi;
+    if (std::abs(other) < std::abs(candidate)) candidate = other;
+  }
+  if (candidate > vehicle_.tilt_max_rad) candidate = wait_at_limit ? vehicle_.tilt_max_rad : candidate - kTwoPi;
+  if (candidate < vehicle_.tilt_min_rad) candidate = wait_at_limit ? vehicle_.tilt_min_rad : candidate + kTwoPi;
   return candidate;
+}
+
+// ---- tilt unwind ----
+
+// Beyond unwind_start_rad, with the other branch (a turn nearer zero) inside the travel.
+bool Allocator::canUnwindFrom(double tilt) const {
+  if (!params_.rate_limit || !(std::abs(tilt) > params_.unwind_start_rad)) return false;
+  const double other = tilt > 0.0 ? tilt - kTwoPi : tilt + kTwoPi;
+  return other >= vehicle_.tilt_min_rad && other <= vehicle_.tilt_max_rad;
+}
+
+bool Allocator::sharedInverse(const GroupShares& shares, InverseMatrix* inverse) const {
+  GroupVector columns;
+  for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(shares[g]);
+  const Matrix6 ASAt = A_ * columns.asDiagonal() * A_.transpose();
+  Eigen::FullPivLU<Matrix6> lu(ASAt);
+  lu.setThreshold(1e-6);  // relative to the largest pivot: two groups alone do not span the wrench
+  if (!lu.isInvertible()) return false;
+  *inverse = A_.transpose() * lu.inverse();
+  return true;
+}
+
+// Shares move linearly over unwind_fade_s: a group fading out reaches 0 and swings; one fading in reaches 1.
+void Allocator::advanceUnwinds(double dt_s) {
+  const double step = std::isfinite(dt_s) ? std::max(0.0, dt_s) / params_.unwind_fade_s : 1.0;
+  unwinding_ = false;
+  for (int g = 0; g < kNumGroups; ++g) {
+    if (phase_[g] == Phase::kFadingOut) {
+      share_[g] = std::max(0.0, share_[g] - step);
+      if (share_[g] == 0.0) {
+        phase_[g] = Phase::kSwinging;
+        unwind_goal_rad_[g] = std::numeric_limits<double>::quiet_NaN();  // set from its direction (swingStep)
+      }
+    } else if (phase_[g] == Phase::kFadingIn) {
+      share_[g] = std::min(1.0, share_[g] + step);
+      if (share_[g] == 1.0) phase_[g] = Phase::kTracking;
+    }
+    unwinding_ |= phase_[g] != Phase::kTracking;
+  }
+}
+
+// A group wound beyond unwind_start_rad starts handing its share over when no other group is unwinding and the
+// others can carry the request without it unsaturated: it unwinds where its force allows it. Within one fade
+// of the travel limit (tilt_rate_max unwind_fade_s) it starts whenever the others span the wrench at all (the
+// priority desaturation then decides what they keep): waiting longer loses more. Most wound first. One at a
+// time: the four groups a roll winds wind together, and two or more of them gone leave the others short of
+// lateral force (at a 90 deg roll the weight is lateral).
+void Allocator::startUnwinds(const Vector3& force_B, const Vector3& torque_B) {
+  if (!(tilt_rad_.cwiseAbs().maxCoeff() > params_.unwind_start_rad)) return;  // nothing wound up: as before
+  std::array<int, kNumGroups> order;
+  for (int g = 0; g < kNumGroups; ++g) order[g] = g;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(tilt_rad_[a]) > std::abs(tilt_rad_[b]); });
+  int under_way = 0;
+  for (int g = 0; g < kNumGroups; ++g) under_way += phase_[g] != Phase::kTracking;
+  const double limit_zone = vehicle_.tilt_rate_max_rad_s * params_.unwind_fade_s;  // [rad]
+  for (const int g : order) {
+    if (phase_[g] != Phase::kTracking || !canUnwindFrom(tilt_rad_[g])) continue;
+    const bool at_limit =
+        tilt_rad_[g] >= vehicle_.tilt_max_rad - limit_zone || tilt_rad_[g] <= vehicle_.tilt_min_rad + limit_zone;
+    if (under_way > 0 && !at_limit) continue;
+    GroupShares shares = share_;  // where the unwinds under way are going: those fading out carry nothing
+    for (int k = 0; k < kNumGroups; ++k)
+      if (phase_[k] == Phase::kFadingOut || phase_[k] == Phase::kSwinging || k == g) shares[k] = 0.0;
+    InverseMatrix inverse;
+    if (!sharedInverse(shares, &inverse)) continue;
+    if (!at_limit) {
+      GroupVector u = inverse.leftCols<3>() * force_B + inverse.rightCols<3>() * torque_B;
+      for (int k = 0; k < kNumGroups; ++k) u.segment<2>(2 * k) *= shares[k];
+      if (!feasible(u)) continue;
+    }
+    ++under_way;
+    phase_[g] = Phase::kFadingOut;
+    unwinding_ = true;
+  }
+}
+
+// One step of a swinging group (share 0, idle thrust) toward the other branch of its direction (vertical,
+// lateral: what it would carry), followed as it moves. Arrived, it fades back in. Returns the new tilt.
+double Allocator::swingStep(int g, double vertical, double lateral, double max_step) {
+  const double tilt = tilt_rad_[g];
+  const bool directed = std::hypot(vertical, lateral) >= params_.hold_force_n;
+  const double direction = directed ? std::atan2(lateral, vertical) : tilt;
+  double& goal = unwind_goal_rad_[g];
+  if (std::isnan(goal)) {  // the swing starts: a turn back from the equivalent nearest the tilt
+    const double diff = direction - tilt;
+    const double nearest = tilt + (diff - kTwoPi * std::nearbyint(diff / kTwoPi));
+    if (!canUnwindFrom(nearest)) {  // it came back inside while fading out: no turn to unwind
+      phase_[g] = Phase::kFadingIn;
+      return tilt;
+    }
+    goal = nearest > 0.0 ? nearest - kTwoPi : nearest + kTwoPi;
+  } else if (directed) {
+    const double diff = direction - goal;
+    goal += diff - kTwoPi * std::nearbyint(diff / kTwoPi);  // the same branch as it moves
+  }
+  goal = std::clamp(goal, vehicle_.tilt_min_rad, vehicle_.tilt_max_rad);
+  const double step = std::clamp(goal - tilt, -max_step, max_step);
+  if (step == goal - tilt) phase_[g] = Phase::kFadingIn;
+  return std::isfinite(step) ? tilt + step : tilt;
 }
 
 // Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= f_max, where a is what is kept
@@ -115,6 +231,91 @@ bool Allocator::feasible(const GroupVector& u) const {
   return true;
 }
 
+// One group: its tilt (held, rate limited toward its target, or swinging while it unwinds) and its rotor
+// speed for u_g = (vertical, lateral) [N]; `direction` is its unweighted share (what a swinging group follows).
+// Returns the (vertical, lateral) force the command produces.
+Eigen::Vector2d Allocator::commandGroup(int g, const Eigen::Vector2d& u_g, const Eigen::Vector2d& direction,
+                                        double max_step, AllocationResult* result) {
+  const double vertical = u_g[0];
+  const double lateral = u_g[1];
+  const double magnitude = std::sqrt(vertical * vertical + lateral * lateral);
+  double tilt = tilt_rad_[g];
+  double cos_tilt = 0.0, sin_tilt = 0.0;
+  bool on_target = false;
+  double group_thrust = f_min_;
+  if (phase_[g] == Phase::kSwinging) {  // share 0: idle thrust while it swings a turn back
+    tilt = swingStep(g, direction[0], direction[1], max_step);
+    cos_tilt = std::cos(tilt);
+    sin_tilt = std::sin(tilt);
+  } else {
+    if (magnitude < params_.hold_force_n) {
+      ++result->held_groups;  // direction undefined near zero force: hold the tilt
+    } else {
+      const double target = unwrapNearest(std::atan2(lateral, vertical), tilt, phase_[g] == Phase::kFadingOut);
+      const double step = std::clamp(target - tilt, -max_step, max_step);
+      on_target = (step == target - tilt);
+      if (!on_target) ++result->rate_limited_groups;
+      if (std::isfinite(step)) tilt += step;  // the stored tilt is never poisoned
+    }
+    if (on_target) {  // the axis is the requested direction: no trigonometry needed
+      const double inverse_magnitude = 1.0 / magnitude;
+      cos_tilt = vertical * inverse_magnitude;
+      sin_tilt = lateral * inverse_magnitude;
+    } else {
+      cos_tilt = std::cos(tilt);
+      sin_tilt = std::sin(tilt);
+    }
+    // Only the component of the requested force along the actual axis: a lagging tilt must not push sideways.
+    double along_axis = vertical * cos_tilt + lateral * sin_tilt;
+    // ... but the weight comes first: swinging back, the projection alone gives v cos^2(tilt) of vertical
+    // force (3 % of the weight after a saturated 342 N sideways request reverses). While the axis points up
+    // enough, the group gives at least its requested vertical force, at the price of some lateral force
+    // along the old axis until the tilt arrives.
+    if (!on_target && vertical > 0.0 && cos_tilt > kMinCosForLift)
+      along_axis = std::max(along_axis, vertical / cos_tilt);
+    group_thrust = std::clamp(along_axis, f_min_, f_max_);
+  }
+  tilt_rad_[g] = tilt;
+  const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
+  const double speed = std::clamp(std::sqrt(group_thrust * speed_per_thrust), vehicle_.rotor_speed_min_rad_s,
+                                  vehicle_.rotor_speed_max_rad_s);
+  result->command.tilt_rad[g] = tilt;
+  result->command.rotor_speed_rad_s[2 * g] = speed;
+  result->command.rotor_speed_rad_s[2 * g + 1] = speed;
+  const double thrust = kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2 * speed * speed;
+  return Eigen::Vector2d(thrust * cos_tilt, thrust * sin_tilt);
+}
+
+// The group forces u for the request: one pseudo-inverse if feasible, else by priority (the weight share, then
+// the torque, then the rest of the force). While a group unwinds the others carry its share: the pseudo-inverse
+// weighted by the shares; `direction` is each group's force before that weighting (at share 0: what it will
+// carry again), u what it carries.
+void Allocator::distribute(const Request& request, AllocationResult* result, GroupForces* u,
+                           GroupForces* direction) const {
+  InverseMatrix shared;
+  const bool sharing = unwinding_ && sharedInverse(share_, &shared);
+  const InverseMatrix& inverse = sharing ? shared : A_pinv_;
+  GroupVector columns = GroupVector::Ones();
+  if (sharing)
+    for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(share_[g]);
+  const GroupVector d_torque = inverse.rightCols<3>() * request.torque_B;
+  *direction = d_torque + inverse.leftCols<3>() * request.force_B;
+  *u = sharing ? GroupVector(columns.cwiseProduct(*direction)) : *direction;
+  if (feasible(*u)) return;
+  const GroupVector d_weight = inverse.leftCols<3>() * request.weight_share_B;
+  const GroupVector d_rest = inverse.leftCols<3>() * request.rest_B;
+  const GroupVector u_weight = columns.cwiseProduct(d_weight);
+  const GroupVector u_torque = columns.cwiseProduct(d_torque);
+  const GroupVector u_rest = columns.cwiseProduct(d_rest);
+  result->weight_scale = largestFeasibleScale(GroupVector::Zero(), u_weight);
+  const GroupVector kept_weight = result->weight_scale * u_weight;
+  result->torque_scale = largestFeasibleScale(kept_weight, u_torque);
+  const GroupVector kept_torque = kept_weight + result->torque_scale * u_torque;
+  result->force_scale = largestFeasibleScale(kept_torque, u_rest);
+  *u = kept_torque + result->force_scale * u_rest;
+  *direction = result->weight_scale * d_weight + result->torque_scale * d_torque + result->force_scale * d_rest;
+}
+
 AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const Vector3& up_request_B) {
   AllocationResult result;
   result.requested_B = request_B;
@@ -138,67 +339,20 @@ AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const
     result.envelope_torque_scale = scaleBack(torque_B, torque_limit_nm_);
   }
   result.request_limited = result.envelope_force_scale < 1.0 || result.envelope_torque_scale < 1.0;
-  const GroupVector u_torque = A_pinv_.rightCols<3>() * torque_B;
-  GroupVector u =
-      u_torque + A_pinv_.leftCols<3>() * (result.request_limited ? Vector3(weight_share_B + rest_B) : force_B);
-  if (!feasible(u)) {
-    // Desaturation by priority: the weight share, then the torque, then the rest of the force.
-    const GroupVector u_weight = A_pinv_.leftCols<3>() * weight_share_B;
-    const GroupVector u_rest = A_pinv_.leftCols<3>() * rest_B;
-    result.weight_scale = largestFeasibleScale(GroupVector::Zero(), u_weight);
-    const GroupVector kept_weight = result.weight_scale * u_weight;
-    result.torque_scale = largestFeasibleScale(kept_weight, u_torque);
-    const GroupVector kept_torque = kept_weight + result.torque_scale * u_torque;
-    result.force_scale = largestFeasibleScale(kept_torque, u_rest);
-    u = kept_torque + result.force_scale * u_rest;
+  const Vector3 request_force_B = result.request_limited ? Vector3(weight_share_B + rest_B) : force_B;
+  if (params_.rate_limit) {
+    advanceUnwinds(dt_s);
+    startUnwinds(request_force_B, torque_B);
   }
+  GroupVector u, direction;
+  distribute(Request{request_force_B, torque_B, weight_share_B, rest_B}, &result, &u, &direction);
 
   const double max_step =
       (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s) : kTwoPi * 4.0;
-  const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
   GroupVector u_achieved;
   for (int g = 0; g < kNumGroups; ++g) {
-    const double vertical = u[2 * g];
-    const double lateral = u[2 * g + 1];
-    const double magnitude = std::sqrt(vertical * vertical + lateral * lateral);
-    double tilt = tilt_rad_[g];
-    double cos_tilt = 0.0, sin_tilt = 0.0;
-    bool on_target = false;
-    if (magnitude < params_.hold_force_n) {
-      ++result.held_groups;  // direction undefined near zero force: hold the tilt
-    } else {
-      const double target = unwrapNearest(std::atan2(lateral, vertical), tilt);
-      const double step = std::clamp(target - tilt, -max_step, max_step);
-      on_target = (step == target - tilt);
-      if (!on_target) ++result.rate_limited_groups;
-      if (std::isfinite(step)) tilt += step;  // the stored tilt is never poisoned
-    }
-    if (on_target) {  // the axis is the requested direction: no trigonometry needed
-      const double inverse_magnitude = 1.0 / magnitude;
-      cos_tilt = vertical * inverse_magnitude;
-      sin_tilt = lateral * inverse_magnitude;
-    } else {
-      cos_tilt = std::cos(tilt);
-      sin_tilt = std::sin(tilt);
-    }
-    tilt_rad_[g] = tilt;
-    // Only the component of the requested force along the actual axis: a lagging tilt must not push sideways.
-    double along_axis = vertical * cos_tilt + lateral * sin_tilt;
-    // ... but the weight comes first: swinging back, the projection alone gives v cos^2(tilt) of vertical
-    // force (3 % of the weight after a saturated 342 N sideways request reverses). While the axis points up
-    // enough, the group gives at least its requested vertical force, at the price of some lateral force
-    // along the old axis until the tilt arrives.
-    if (!on_target && vertical > 0.0 && cos_tilt > kMinCosForLift)
-      along_axis = std::max(along_axis, vertical / cos_tilt);
-    const double group_thrust = std::clamp(along_axis, f_min_, f_max_);
-    const double speed = std::clamp(std::sqrt(group_thrust * speed_per_thrust), vehicle_.rotor_speed_min_rad_s,
-                                    vehicle_.rotor_speed_max_rad_s);
-    result.command.tilt_rad[g] = tilt;
-    result.command.rotor_speed_rad_s[2 * g] = speed;
-    result.command.rotor_speed_rad_s[2 * g + 1] = speed;
-    const double thrust = kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2 * speed * speed;
-    u_achieved[2 * g] = thrust * cos_tilt;
-    u_achieved[2 * g + 1] = thrust * sin_tilt;
+    if (phase_[g] != Phase::kTracking) ++result.unwinding_groups;
+    u_achieved.segment<2>(2 * g) = commandGroup(g, u.segment<2>(2 * g), direction.segment<2>(2 * g), max_step, &result);
   }
   // Both rotors of a group get the same speed and counter-rotate (validated), so their drag torques cancel and
   // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested).

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <array>
+
 #include "omav_inspection/allocation/forward_model.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -26,6 +28,7 @@ struct AllocationResult {
   double force_scale = 1.0;            // of the rest of the force (the request minus the weight share)
   int rate_limited_groups = 0;         // groups whose tilt was clipped by the rate limit
   int held_groups = 0;                 // groups whose tilt was held (force near zero)
+  int unwinding_groups = 0;            // groups handing their share to the others to unwind a turn (below)
   bool request_limited = false;        // the request was beyond what the actuators can produce at all (scaled back
                                        // to it, direction kept) or not finite (treated as zero)
   double envelope_force_scale = 1.0;   // the fraction of the requested force beyond the weight share (of the
@@ -44,6 +47,14 @@ struct AllocationResult {
 //    torque beyond reach or a reference far away never takes the lift below the weight;
 //  - each tilt is unwrapped to the equivalent angle nearest the current tilt inside the travel limits,
 //    rate limited to tilt_rate_max * dt, and held where the group's force is below hold_force_n;
+//  - a group wound beyond unwind_start_rad (a steady roll winds four groups one turn per turn of roll) unwinds
+//    a turn early, one group at a time, when the other groups can take over its share without saturating:
+//    its share fades out over unwind_fade_s (the pseudo-inverse weighted by the shares moves it to the others),
+//    it swings a turn back to the other branch (target -+ 2 pi) at idle thrust, and its share fades back in.
+//    Near the travel limit it starts whatever the others can carry (the priority desaturation decides) and
+//    waits at the limit meanwhile; only if the others cannot span the wrench at all does it swing the turn
+//    while carrying its share, as it always did (that cost ~2 s of thrust pointing anywhere, four groups at
+//    once). A target (nearly) opposite the tilt, a group's force reversing through zero, is taken toward zero;
 //  - a group whose tilt lags its target produces the projection of its force on its actual axis, but at
 //    least its requested vertical force while its axis is within 78 deg of z_b (the weight comes first).
 class Allocator {
@@ -56,6 +67,10 @@ class Allocator {
     // would otherwise allow a jump).
     double nominal_dt_s = 0.004;  // [s] one 250 Hz control sample
     double max_dt_s = 0.1;        // [s]
+    // Tilt unwind (with rate_limit only; see the class comment). unwind_start_rad > pi: the other branch
+    // (|tilt| - 2 pi) is then nearer zero than the start, so an unwind never starts another.
+    double unwind_start_rad = 3.9269908169872414;  // [rad] 225 deg
+    double unwind_fade_s = 0.1;  // [s] share handed over (and back) linearly; the others' tilts follow at 3 rad/s
     // Throws std::invalid_argument naming the field and value.
     void validate() const;
   };
@@ -81,19 +96,43 @@ class Allocator {
   double largestFeasibleScale(const Eigen::Matrix<double, 2 * kNumGroups, 1>& base,
                               const Eigen::Matrix<double, 2 * kNumGroups, 1>& addition) const;
   bool feasible(const Eigen::Matrix<double, 2 * kNumGroups, 1>& u) const;
-  double unwrapNearest(double target, double current) const;
+  double unwrapNearest(double target, double current, bool wait_at_limit = false) const;
   static double scaleBack(Vector3& v, double limit);
+
+  // Tilt unwind (see the class comment). Per group: its phase and the fraction of its share it carries.
+  enum class Phase { kTracking, kFadingOut, kSwinging, kFadingIn };
+  using GroupShares = Eigen::Matrix<double, kNumGroups, 1>;
+  using InverseMatrix = Eigen::Matrix<double, 2 * kNumGroups, 6>;
+  void advanceUnwinds(double dt_s);
+  void startUnwinds(const Vector3& force_B, const Vector3& torque_B);
+  // A^T (A S A^T)^-1, S = each group's two columns weighted by its share: u = S A^T (A S A^T)^-1 w gives A u = w
+  // with no force from a group at share 0 (A^T (...)^-1 w still gives its direction). False if A S A^T is
+  // singular (too few groups carry).
+  bool sharedInverse(const GroupShares& shares, InverseMatrix* inverse) const;
+  bool canUnwindFrom(double tilt) const;
+  double swingStep(int g, double vertical, double lateral, double max_step);
+  struct Request {  // after the envelope
+    Vector3 force_B, torque_B, weight_share_B, rest_B;
+  };
+  using GroupForces = Eigen::Matrix<double, 2 * kNumGroups, 1>;  // [vertical_0, lateral_0, vertical_1, ...] [N]
+  void distribute(const Request& request, AllocationResult* result, GroupForces* u, GroupForces* direction) const;
+  Eigen::Vector2d commandGroup(int g, const Eigen::Vector2d& u_g, const Eigen::Vector2d& direction, double max_step,
+                               AllocationResult* result);
 
   VehicleModel vehicle_;
   Params params_;
   ForwardModel forward_;
   AllocationMatrix A_;
-  Eigen::Matrix<double, 2 * kNumGroups, 6> A_pinv_;
+  InverseMatrix A_pinv_;
   TiltAngles tilt_rad_ = TiltAngles::Zero();
-  double f_max_ = 0.0;            // [N] per group
-  double f_min_ = 0.0;            // [N] per group (idle)
-  double weight_n_ = 0.0;         // [N] m g
-  double force_limit_n_ = 0.0;    // [N] 6 f_max: no actuator state gives more force
+  std::array<Phase, kNumGroups> phase_;
+  GroupShares share_ = GroupShares::Ones();          // 1: the group carries its share of the pseudo-inverse
+  TiltAngles unwind_goal_rad_ = TiltAngles::Zero();  // [rad] where a swinging group goes (the other branch)
+  bool unwinding_ = false;                           // some group is not tracking
+  double f_max_ = 0.0;                               // [N] per group
+  double f_min_ = 0.0;                               // [N] per group (idle)
+  double weight_n_ = 0.0;                            // [N] m g
+  double force_limit_n_ = 0.0;                       // [N] 6 f_max: no actuator state gives more force
   double torque_limit_nm_ = 0.0;  // [N m] 6 f_max arm_length: no actuator state gives more torque about O_b
 };
 
@@ -102,8 +141,8 @@ class Allocator {
 //     hold_force_n: 0.3    # [N]
 //     nominal_dt_s: 0.004  # [s]
 //     max_dt_s: 0.1        # [s]
-// (rate_limit is always on when loaded). Every missing or malformed key is reported in one
-// std::invalid_argument naming `source`; the result is validated.
+// (rate_limit is always on when loaded; unwind_start_rad and unwind_fade_s keep their defaults). Every missing or
+// malformed key is reported in one std::invalid_argument naming `source`; the result is validated.
 Allocator::Params allocatorParamsFromYaml(const YAML::Node& root, const std::string& source = "");
 
 }  // namespace omav_inspection
