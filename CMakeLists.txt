@@ -11,11 +11,12 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
-  diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure)
+  diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure cv_bridge)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(mujoco REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core)  # tof/depth through cv_bridge
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
@@ -80,7 +81,7 @@ add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)
 target_link_libraries(omav_flight_nodelets omav_core ${catkin_LIBRARIES})
-target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES})
+target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
 foreach(lib omav_flight_nodelets omav_sim_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
   add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})

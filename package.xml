@@ -31,6 +31,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>cv_bridge</depend>
   <depend>yaml-cpp</depend>
   <depend>mujoco</depend>
 

@@ -73,3 +73,13 @@ tof:                               # pmd picoflexx-like (Section IV-D)
   range_max_m: 4.0                 # [m] radial
   depth_noise_rel: 0.01            # [-] 1 sigma, relative to the range
   rate_hz: 45.0                    # [Hz]
+  flying_pixel_depth_jump_m: 0.05  # [m] a pixel whose range differs from a 4-neighbour's by more than this is a
+                                   # mixed pixel, its range uniform between the two (points floating between the
+                                   # surfaces); assumption: a depth edge smeared over one pixel footprint, the
+                                   # dominant ToF artefact (Royale's flying-pixel filter works on a few cm)
+  outlier_fraction: 0.005          # [-] valid returns replaced by a range uniform in [range_min_m, range_max_m];
+                                   # assumption: multipath and stray-light returns, 0.5 % of the pixels
+  grazing_min_cos: 0.1             # [-] no return where |cos(ray, surface normal)| < this (84 deg incidence);
+                                   # assumption: the amplitude there falls below the camera's validity threshold
+  see_own_body: true               # the tool arm and tool tip are in view (the camera sits 6 cm off the arm and
+                                   # looks along it); hull, rotor groups and landing gear are not seen

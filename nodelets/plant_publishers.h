@@ -2,10 +2,15 @@
 // What the plant publishes each sample: the sensors a real vehicle has, plus ground_truth/* (sim only).
 #pragma once
 
+#include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <opencv2/core.hpp>
 #include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
 #include "omav_inspection/sim/plant_sim.h"
@@ -44,6 +49,8 @@ class PlantPublishers {
     truth_disturbance_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/disturbance", 100);
     truth_model_error_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/model_error_wrench", 100);
     tof_pub_ = nh.advertise<sensor_msgs::PointCloud2>("tof/points", 2);
+    tof_depth_pub_ = nh.advertise<sensor_msgs::Image>("tof/depth", 2);
+    tof_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("tof/camera_info", 2);
   }
 
   // Ground truth first, then the measured odometry: a recorder keyed on odometry finds the truth already there.
@@ -59,8 +66,16 @@ class PlantPublishers {
   int truthSubscribers() const { return static_cast<int>(truth_odometry_pub_.getNumSubscribers()); }
   int odometrySubscribers() const { return static_cast<int>(odometry_pub_.getNumSubscribers()); }
 
+  // One ToF frame, all stamped `stamp` in frame `tof`, each only if someone listens: tof/points (organised
+  // PointCloud2, width x height, NaN where no return), tof/depth (32FC1 z-depth in metres, REP 118: the point's z,
+  // NaN where no return) and tof/camera_info (the ray-caster's pinhole, tofIntrinsics()).
   void publishTof(const TofRaycaster& tof, const ros::Time& stamp) {
-    if (tof_pub_.getNumSubscribers() == 0) return;
+    if (tof_pub_.getNumSubscribers() > 0) tof_pub_.publish(tofCloud(tof, stamp));
+    if (tof_depth_pub_.getNumSubscribers() > 0) tof_depth_pub_.publish(tofDepth(tof, stamp));
+    if (tof_info_pub_.getNumSubscribers() > 0) tof_info_pub_.publish(tofCameraInfo(tof, stamp));
+  }
+
+  static sensor_msgs::PointCloud2::Ptr tofCloud(const TofRaycaster& tof, const ros::Time& stamp) {
     auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
     cloud->header.stamp = stamp;
     cloud->header.frame_id = kTofFrame;
@@ -78,7 +93,38 @@ class PlantPublishers {
       *z = p.z();
       ++x, ++y, ++z;
     }
-    tof_pub_.publish(cloud);
+    return cloud;
+  }
+
+  static sensor_msgs::Image::Ptr tofDepth(const TofRaycaster& tof, const ros::Time& stamp) {
+    const int w = tof.params().width_px, h = tof.params().height_px;
+    cv_bridge::CvImage image;
+    image.header.stamp = stamp;
+    image.header.frame_id = kTofFrame;
+    image.encoding = sensor_msgs::image_encodings::TYPE_32FC1;
+    image.image = cv::Mat(h, w, CV_32FC1);
+    for (int v = 0; v < h; ++v) {
+      float* row = image.image.ptr<float>(v);
+      for (int u = 0; u < w; ++u) row[u] = tof.points()[static_cast<std::size_t>(v * w + u)].z();  // NaN stays NaN
+    }
+    return image.toImageMsg();
+  }
+
+  // K and P of tofIntrinsics(): exactly the inverse of TofRaycaster::ray_C (pixel centres at integer coordinates,
+  // cx = (width - 1) / 2); no distortion, no rectification.
+  static sensor_msgs::CameraInfo::Ptr tofCameraInfo(const TofRaycaster& tof, const ros::Time& stamp) {
+    const PinholeIntrinsics k = tof.intrinsics();
+    auto info = boost::make_shared<sensor_msgs::CameraInfo>();
+    info->header.stamp = stamp;
+    info->header.frame_id = kTofFrame;
+    info->width = static_cast<uint32_t>(k.width_px);
+    info->height = static_cast<uint32_t>(k.height_px);
+    info->distortion_model = "plumb_bob";
+    info->D.assign(5, 0.0);
+    info->K = {k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0};
+    info->R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+    info->P = {k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0};
+    return info;
   }
 
  private:
@@ -99,7 +145,7 @@ class PlantPublishers {
   }
 
   ros::Publisher odometry_pub_, truth_odometry_pub_, truth_external_pub_, truth_contact_pub_, truth_disturbance_pub_,
-      truth_model_error_pub_, tof_pub_;
+      truth_model_error_pub_, tof_pub_, tof_depth_pub_, tof_info_pub_;
 };
 
 }  // namespace omav_inspection

@@ -90,6 +90,10 @@ TEST(PlantParams, ConfigFileReadsBackSensors) {
   EXPECT_EQ(p.tof.range_max_m, 4.0);
   EXPECT_EQ(p.tof.depth_noise_rel, 0.01);
   EXPECT_EQ(p.tof.rate_hz, 45.0);
+  EXPECT_EQ(p.tof.flying_pixel_depth_jump_m, 0.05);
+  EXPECT_EQ(p.tof.outlier_fraction, 0.005);
+  EXPECT_EQ(p.tof.grazing_min_cos, 0.1);
+  EXPECT_TRUE(p.tof.see_own_body);
 }
 
 TEST(PlantParams, NullActuatorKeysTakeTheVehiclesValue) {
@@ -231,6 +235,9 @@ TEST(PlantParams, ValidateRefusesNamingFieldAndValue) {
       {[](PlantParams& p) { p.odometry_rate_hz = 3000.0; }, "odometry.rate_hz = 3000 "},  // > 1 / 0.0005 s
       {[](PlantParams& p) { p.odometry_noise.external_position_std_m = 2.0; }, "odometry.external.position_std_m = 2"},
       {[](PlantParams& p) { p.tof.width_px = 1; }, "tof.width_px = 1 "},
+      {[](PlantParams& p) { p.tof.flying_pixel_depth_jump_m = -0.01; }, "tof.flying_pixel_depth_jump_m = -0.01"},
+      {[](PlantParams& p) { p.tof.outlier_fraction = 0.6; }, "tof.outlier_fraction = 0.6"},
+      {[](PlantParams& p) { p.tof.grazing_min_cos = 1.0; }, "tof.grazing_min_cos = 1 "},
       {[](PlantParams& p) { p.com_offset_m.y() = 0.2; }, "model_errors.com_offset_m[1] = 0.2"},
       {[](PlantParams& p) { p.mass_error = 0.6; }, "model_errors.mass_error = 0.6"},
       {[](PlantParams& p) { p.inertia_error = -0.6; }, "model_errors.inertia_error = -0.6"},
@@ -394,6 +401,19 @@ TEST(PlantParams, LoaderValidatesNamingTheSource) {
             "plant params (p.yaml): tof camera: tof.rate_hz = 0 is invalid: must be in (0, 1000]");
   const std::string missing = sourcePath("config/no_such_plant.yaml");
   EXPECT_EQ(refusal([&] { loadPlantParams(missing); }).rfind("plant params: cannot read '" + missing + "'", 0), 0u);
+}
+
+TEST(PlantParams, LoaderRequiresTheTofArtefactKeys) {
+  YAML::Node root = plantYaml();
+  root["tof"].remove("flying_pixel_depth_jump_m");
+  root["tof"].remove("outlier_fraction");
+  root["tof"]["grazing_min_cos"] = "steep";
+  root["tof"]["see_own_body"] = 1.5;
+  const std::string what = refusal([&] { plantParamsFromYaml(root, kPlantYaml); });
+  EXPECT_TRUE(contains(what, "tof.flying_pixel_depth_jump_m (missing or not a number)")) << what;
+  EXPECT_TRUE(contains(what, "tof.outlier_fraction (missing or not a number)")) << what;
+  EXPECT_TRUE(contains(what, "tof.grazing_min_cos (not a number: 'steep')")) << what;
+  EXPECT_TRUE(contains(what, "tof.see_own_body (missing or not true/false)")) << what;
 }
 
 TEST(PlantParams, FractionalPixelsAndAnAbsurdSeedAreRefused) {

@@ -57,6 +57,10 @@ void readTof(YamlReader& y, TofRaycasterParams& t) {
   t.range_max_m = y.number("tof.range_max_m");
   t.depth_noise_rel = y.number("tof.depth_noise_rel");
   t.rate_hz = y.number("tof.rate_hz");
+  t.flying_pixel_depth_jump_m = y.number("tof.flying_pixel_depth_jump_m");
+  t.outlier_fraction = y.number("tof.outlier_fraction");
+  t.grazing_min_cos = y.number("tof.grazing_min_cos");
+  t.see_own_body = y.flag("tof.see_own_body");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -12,6 +13,8 @@
 namespace omav_inspection {
 
 // pmd picoflexx-like time-of-flight camera (Section IV-D): organised 224 x 171 cloud, 62 x 45 deg.
+// The artefacts below default to 0 / false (disabled: an ideal camera with range noise only, as before
+// issue 10); config/plant.yaml sets realistic values.
 struct TofRaycasterParams {
   int width_px = 224;             // [px]
   int height_px = 171;            // [px]
@@ -21,17 +24,64 @@ struct TofRaycasterParams {
   double range_max_m = 4.0;       // [m] radial distance; farther returns are NaN
   double depth_noise_rel = 0.01;  // [-] 1-sigma range noise relative to the range
   double rate_hz = 45.0;          // [Hz] frame rate (the caller schedules casts)
-  void validate() const;          // throws std::invalid_argument naming the field and value
+  // [m] mixed ("flying") pixels: a pixel whose true range differs from one of its 4-neighbours' by more than
+  // this returns a range drawn uniformly between the nearer (foreground) and the farther (background) of the
+  // two, along its own ray. 0: disabled.
+  double flying_pixel_depth_jump_m = 0.0;
+  double outlier_fraction = 0.0;  // [-] fraction of valid returns replaced by a range ~ U[range_min, range_max]
+  // [-] no return where |cos(ray, surface normal)| is below this (the reflected amplitude is too weak).
+  // 0: disabled. 0.1 is 84.3 deg incidence.
+  double grazing_min_cos = 0.0;
+  bool see_own_body = false;  // true: the rays also hit the vehicle's tool arm and tool tip (kTofVisibleOwnGeoms)
+  void validate() const;      // throws std::invalid_argument naming the field and value
 };
 
+// The vehicle geoms the camera sees when see_own_body is set: the MJCF builder's tool arm and tool tip sphere
+// (sim/mjcf_builder.h). The hull (the camera sits on its rim), the rotor groups (their geoms are spheres
+// enclosing the spinning discs, not a surface a camera sees) and the landing gear are not seen.
+constexpr std::array<const char*, 2> kTofVisibleOwnGeoms = {"tool_arm", "tool_tip"};
+
+// Pinhole intrinsics of the ray-caster in the ROS / OpenCV convention (sensor_msgs/CameraInfo, REP 104): the
+// centre of pixel (u, v) is at image coordinates (u, v), so a point (x, y, z) of the tof frame projects to
+// u = fx x / z + cx, v = fy y / z + cy with
+//   fx = (width / 2) / tan(fov_x / 2), fy = (height / 2) / tan(fov_y / 2), cx = (width - 1) / 2, cy = (height - 1) / 2,
+// exactly the inverse of TofRaycaster::ray_C(u, v). No distortion.
+struct PinholeIntrinsics {
+  int width_px = 0, height_px = 0;  // [px]
+  double fx = 0.0, fy = 0.0;        // [px] focal lengths
+  double cx = 0.0, cy = 0.0;        // [px] principal point
+};
+PinholeIntrinsics tofIntrinsics(const TofRaycasterParams& params);
+
+// Unit outward surface normal, world frame, of geom `geom` at the world point `point_W` on (or next to) its surface,
+// from the geom's current pose in `d`: plane (local +z), sphere, capsule, cylinder (side or cap, whichever surface
+// is nearer), box (the nearest face), ellipsoid (gradient). Zero for other types (mesh, hfield): no normal known.
+Vector3 geomSurfaceNormal_W(const mjModel* m, const mjData* d, int geom, const Vector3& point_W);
+
 // Ray-cast ToF camera. Pinhole model with its optical centre at the image centre: pixel (u, v), column u along
-// +x_tof, row v along +y_tof, ray direction (tan_x(u), tan_y(v), 1) normalised. Rays start at the camera
-// position and ignore the geoms of `exclude_body` (the vehicle). The point of pixel (u, v) is at index
-// v * width + u, in the tof frame (optical axis z), [m]; NaN for no return or out of range.
-// Range noise is multiplicative and Gaussian along the ray, seeded (std::mt19937_64).
+// +x_tof, row v along +y_tof, ray direction (x, y, 1) normalised with
+//   x = tan(fov_x / 2) (2 (u + 0.5) / width - 1),  y = tan(fov_y / 2) (2 (v + 0.5) / height - 1)
+// (pixel centres span the field of view symmetrically; tofIntrinsics() is its CameraInfo). Rays start at the
+// camera position. The point of pixel (u, v) is at index v * width + u, in the tof frame (optical axis z), [m];
+// NaN for no return.
+// One frame, per pixel, in this order:
+//  1. true range: mj_ray against the scene, ignoring the geoms of `exclude_body` (the vehicle); with see_own_body
+//     also mju_rayGeom against the kTofVisibleOwnGeoms of `exclude_body`, the nearer hit wins. No hit: no return.
+//  2. grazing (grazing_min_cos > 0): no return where |cos| between the ray and geomSurfaceNormal_W of the hit geom
+//     at the hit point is below grazing_min_cos (geoms without a known normal are kept).
+//  3. mixed pixels (flying_pixel_depth_jump_m > 0): with r the pixel's true range and r_n the 4-neighbour's true
+//     range (pixels with a return after 2 only) differing most from r: if |r_n - r| > jump,
+//     r = min(r, r_n) + w |r_n - r|, w ~ U(0, 1).
+//  4. gate: r outside [range_min, range_max]: no return.
+//  5. noise: r (1 + depth_noise_rel n), n ~ N(0, 1) (may leave the gate slightly).
+//  6. outliers (outlier_fraction > 0): with probability outlier_fraction the return is replaced by a range
+//     ~ U[range_min, range_max] along the same ray.
+// Random numbers come from one std::mt19937_64 seeded by the constructor / reset(), drawn in pixel order (one
+// normal per gated return, uniforms only for enabled artefacts), so a frame depends only on the seed, the frames
+// before it and the scene: with the artefacts disabled a frame is the same as before they existed.
 class TofRaycaster {
  public:
-  TofRaycaster(const TofRaycasterParams& params, std::uint64_t seed);
+  TofRaycaster(const TofRaycasterParams& params, std::uint64_t seed);  // validates; preallocates every buffer
 
   void reset(std::uint64_t seed);
 
@@ -41,15 +91,26 @@ class TofRaycaster {
 
   const std::vector<Eigen::Vector3f>& points() const { return points_; }
   const TofRaycasterParams& params() const { return params_; }
+  PinholeIntrinsics intrinsics() const { return tofIntrinsics(params_); }
   // Unit ray of pixel (u, v) in the tof frame.
   const Vector3& ray_C(int u, int v) const { return rays_C_[static_cast<std::size_t>(v * params_.width_px + u)]; }
 
  private:
+  // Steps 1-2 for pixel i: the true range [m], or -1 for no return.
+  double trueRange(const mjModel* m, const mjData* d, int exclude_body, const Vector3& p_WC, const Matrix3& R_WC,
+                   std::size_t i) const;
+  // Step 3 for pixel (u, v): the (possibly mixed) range of a pixel with true range r >= 0.
+  double mixedRange(int u, int v, double r);
+
   TofRaycasterParams params_;
-  std::vector<Vector3> rays_C_;          // unit rays, tof frame
-  std::vector<Eigen::Vector3f> points_;  // [m] output, tof frame
+  std::vector<Vector3> rays_C_;                              // unit rays, tof frame
+  std::vector<double> true_range_m_;                         // [m] steps 1-2 of the current frame, -1: no return
+  std::vector<Eigen::Vector3f> points_;                      // [m] output, tof frame
+  std::array<int, kTofVisibleOwnGeoms.size()> own_geoms_{};  // geom ids seen in this frame (see_own_body)
+  std::size_t own_geom_count_ = 0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
 
 }  // namespace omav_inspection
