@@ -413,15 +413,22 @@ TEST(PlantSim, TiltServoOvershootStopsAtTheTravelLimit) {
   EXPECT_EQ(rates.back(), 0.0);
 }
 
+// Rotor speeds uniform within their limits, tilts uniform in [-3, 3] rad.
+ActuatorState randomActuators(const VehicleModel& v, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> speed(v.rotor_speed_min_rad_s, v.rotor_speed_max_rad_s), angle(-3.0, 3.0);
+  ActuatorState s;
+  for (int i = 0; i < kNumRotors; ++i) s.rotor_speed_rad_s[i] = speed(rng);
+  for (int g = 0; g < kNumGroups; ++g) s.tilt_rad[g] = angle(rng);
+  return s;
+}
+
 TEST(PlantSim, ModelErrorWrenchOfAnIdealPlantIsZero) {
   const VehicleModel v = vehicle();
   PlantSim sim(v, idealParams(), scene("free_flight"));
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> speed(v.rotor_speed_min_rad_s, v.rotor_speed_max_rad_s), angle(-3.0, 3.0);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
   for (int trial = 0; trial < 20; ++trial) {
-    ActuatorState s;
-    for (int i = 0; i < kNumRotors; ++i) s.rotor_speed_rad_s[i] = speed(rng);
-    for (int g = 0; g < kNumGroups; ++g) s.tilt_rad[g] = angle(rng);
+    const ActuatorState s = randomActuators(v, rng);
     sim.reset(Vector3(0, 0, 20), angle(rng), s);
     EXPECT_TRUE(near(sim.modelErrorWrench_B(), Wrench::Zero(), 0.0));
   }
@@ -458,11 +465,9 @@ TEST(PlantSim, ModelErrorWrenchOfAThrustCoefficientError) {
   VehicleModel thrust_only = v;  // the drag coefficient is the same in plant and model: no drag error
   thrust_only.drag_coefficient_nm_s2 = 0.0;
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> speed(v.rotor_speed_min_rad_s, v.rotor_speed_max_rad_s), angle(-3.0, 3.0);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
   for (int trial = 0; trial < 20; ++trial) {
-    ActuatorState s;
-    for (int i = 0; i < kNumRotors; ++i) s.rotor_speed_rad_s[i] = speed(rng);
-    for (int g = 0; g < kNumGroups; ++g) s.tilt_rad[g] = angle(rng);
+    const ActuatorState s = randomActuators(v, rng);
     sim.reset(Vector3(0, 0, 20), angle(rng), s);
     const Wrench expected = -0.03 * forwardWrench(thrust_only, s);  // the allocator's model, thrust part
     EXPECT_TRUE(near(sim.modelErrorWrench_B(), expected, 1e-12 * forwardWrench(v, s).norm())) << trial;
