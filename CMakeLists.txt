@@ -11,12 +11,14 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
-  diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure cv_bridge)
+  diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure visualization_msgs cv_bridge
+  pcl_conversions)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(mujoco REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core)  # tof/depth through cv_bridge
+find_package(PCL REQUIRED COMPONENTS common sample_consensus segmentation)
+find_package(OpenCV REQUIRED COMPONENTS core)
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
@@ -26,7 +28,7 @@ generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES omav_core omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+  LIBRARIES omav_core omav_perception omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
   CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime
   DEPENDS EIGEN3 YAML_CPP mujoco)
 
@@ -52,6 +54,13 @@ target_include_directories(omav_core PUBLIC include)
 target_include_directories(omav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(omav_core PUBLIC yaml-cpp)
 
+# omav_perception: + PCL. The ToF surface estimate (Section IV-D): PCL types, mean/covariance and eigen33.
+add_library(omav_perception
+  src/perception/surface_estimator.cpp
+  src/perception/surface_estimator_config.cpp)
+target_link_libraries(omav_perception PUBLIC omav_core ${PCL_COMMON_LIBRARIES})
+target_include_directories(omav_perception SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+
 # omav_sim: + MuJoCo. The simulated machine: plant, scenes, MJCF, odometry noise, the ToF ray-caster.
 add_library(omav_sim
   src/sim/odometry_noise.cpp
@@ -76,11 +85,12 @@ add_library(omav_flight_nodelets
   nodelets/wrench_estimator_nodelet.cpp
   nodelets/impedance_controller_nodelet.cpp
   nodelets/allocator_nodelet.cpp
-  nodelets/frame_publisher_nodelet.cpp)
+  nodelets/frame_publisher_nodelet.cpp
+  nodelets/surface_estimator_nodelet.cpp)
 add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)
-target_link_libraries(omav_flight_nodelets omav_core ${catkin_LIBRARIES})
+target_link_libraries(omav_flight_nodelets omav_core omav_perception ${catkin_LIBRARIES})
 target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
 foreach(lib omav_flight_nodelets omav_sim_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
@@ -92,7 +102,7 @@ add_executable(experiment_runner tools/experiment_runner.cpp)
 target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(experiment_runner ${catkin_LIBRARIES})
 
-install(TARGETS omav_core omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+install(TARGETS omav_core omav_perception omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -118,4 +128,6 @@ if(benchmark_FOUND)
   omav_add_benchmark(bench_control omav_core)
   omav_add_benchmark(bench_plant omav_sim)
   omav_add_benchmark(bench_plant_lockstep omav_sim)
+  omav_add_benchmark(bench_surface omav_perception omav_sim ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+                     ${PCL_SEGMENTATION_LIBRARIES})
 endif()

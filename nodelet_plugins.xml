@@ -10,6 +10,9 @@
     <class name="omav_inspection/Allocator" type="omav_inspection::AllocatorNodelet" base_class_type="nodelet::Nodelet">
       <description>Tilt-rotor allocation: command/wrench to 12 rotor speeds and 6 tilt angles, within limits; publishes wrench_applied.</description>
     </class>
+    <class name="omav_inspection/SurfaceEstimator" type="omav_inspection::SurfaceEstimatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>ToF surface estimation (Section IV-D): tof/points to surface/estimate (contact point, normal, distance in the tool frame), surface/markers, surface/points.</description>
+    </class>
     <class name="omav_inspection/FramePublisher" type="omav_inspection::FramePublisherNodelet" base_class_type="nodelet::Nodelet">
       <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>
     </class>

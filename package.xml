@@ -31,7 +31,10 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>visualization_msgs</depend>
   <depend>cv_bridge</depend>
+  <depend>pcl_conversions</depend>
+  <depend>libpcl-all-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>mujoco</depend>
 

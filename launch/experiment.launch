@@ -34,6 +34,7 @@
   <param name="wrench_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="surface_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/preset" type="str" command="$(arg resolve) text preset"/>
   <!-- start: hover (the predictor starts at the hover command) or ground (landed, idle, shaped take-off) -->

@@ -1,14 +1,15 @@
 <launch>
-  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, loaded into an existing
-       nodelet manager. sim.launch adds the plant; vehicle.launch (later) the real drivers. It reads no
+  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, surface estimator, loaded
+       into an existing nodelet manager. sim.launch adds the plant; vehicle.launch the real drivers. It reads no
        experiment file: what a run chooses arrives as plain arguments.
        Configuration files: vehicle.yaml (what the stack believes about the vehicle), controller.yaml (gains,
-       failsafe, allocator), impedance_presets.yaml (Table III). -->
+       failsafe, allocator), impedance_presets.yaml (Table III), perception.yaml (ToF camera, surface estimator). -->
   <arg name="manager" default="omav_manager"/>
   <arg name="standalone" default="false"/>   <!-- true: every nodelet in its own process (debugging), no manager -->
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
   <arg name="presets_config" default="$(find omav_inspection)/config/impedance_presets.yaml"/>
+  <arg name="perception_config" default="$(find omav_inspection)/config/perception.yaml"/>
   <arg name="arm_pitch_deg" default=""/>     <!-- [deg] phi_t, the arm (hardware); empty: tool.pitch_deg of vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>  <!-- Table III row; empty: set by the including launch file -->
   <arg name="hold_position_m" default=""/>   <!-- [m] "[x, y, z]" in world, held from the first sample until a
@@ -47,6 +48,11 @@
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="start_in_flight" value="$(arg start_in_flight)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="surface_estimator" args="$(arg load) omav_inspection/SurfaceEstimator $(arg into)">
+    <param name="vehicle_config" value="$(arg vehicle_config)"/>
+    <param name="perception_config" value="$(arg perception_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
 </launch>

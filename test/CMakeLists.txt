@@ -25,6 +25,7 @@ omav_add_gtest(test_scene omav_sim)
 omav_add_gtest(test_plant_params omav_sim)
 omav_add_gtest(test_mjcf_builder omav_sim)
 omav_add_gtest(test_plant_sim omav_sim)
+omav_add_gtest(test_surface_estimator omav_perception omav_sim)
 omav_add_gtest(test_experiment omav_experiments)
 omav_add_gtest(test_checks omav_experiments)
 omav_add_gtest(test_experiment_metrics omav_experiments)
@@ -42,6 +43,8 @@ omav_add_rostest(rostest_wrench_estimator omav_flight_nodelets)
 omav_add_rostest(rostest_impedance_controller omav_flight_nodelets)
 omav_add_rostest(rostest_frame_publisher omav_flight_nodelets)
 omav_add_rostest(rostest_plant omav_flight_nodelets omav_sim_nodelets)
+omav_add_rostest(rostest_surface_estimator omav_flight_nodelets)
+omav_add_rostest(rostest_surface_whiteboard omav_flight_nodelets omav_sim_nodelets)
 
 # closed-loop scenarios: one rostest per experiment file, instantiated from test/closed_loop.test.in. It runs
 # the experiment through the whole stack and the plant; closed_loop_check asserts the file's `checks:`. A
@@ -94,7 +97,7 @@ add_test(NAME core_is_ros_free COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_code.
 # manager on sim time, and fault_injection (one gtest node, the fault chosen by its ~fault) playing the plant in
 # lockstep, injecting the fault and asserting the stack's reaction (every actuator command finite and within the
 # limits of config/vehicle.yaml, the diagnostics counters, recovery). ctest -R fault_ runs the suite.
-catkin_add_executable_with_gtest(fault_injection fault_injection.cpp)
+catkin_add_executable_with_gtest(fault_injection fault_injection.cpp fault_injection_tof.cpp)
 target_include_directories(fault_injection SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(fault_injection omav_core ${catkin_LIBRARIES})
 add_dependencies(fault_injection ${PROJECT_NAME}_generate_messages_cpp omav_flight_nodelets)
@@ -102,7 +105,8 @@ add_dependencies(tests fault_injection)
 set(FAULT_NAMES
   huge_wrench nan_wrench huge_twist poison_twist absurd_trajectory huge_fz far_reference jump_1km roll_20nm
   odometry_dropout nan_burst_then_dropout estimator_dead stale_reference wrong_frame time_backwards
-  odometry_future frozen_stamps stamp_lag odometry_flood invalid_params_at_load invalid_reconfigure)
+  odometry_future frozen_stamps stamp_lag odometry_flood invalid_params_at_load invalid_reconfigure
+  tof_empty tof_all_nan tof_degenerate)
 # The refused vehicle file: config/vehicle.yaml with rotor_spin_direction [1e30, -1] and nothing else changed,
 # so the stack refuses it for that value alone.
 set(FAULT_DIR ${PROJECT_BINARY_DIR}/fault_injection)
