@@ -18,10 +18,20 @@ surface_estimator:                 # see perception/surface_estimator.h
   tip_clearance_m: 0.005           # [m] margin about the tip sphere and the arm: their pixels are never used
   max_range_m: 3.2                 # [m] ahead of the tip; the issue's working range
   min_points: 30                   # [-] in the final fit
-  max_residual_rms_m: 0.01         # [m] RMS point-to-plane distance of the final fit
+  max_residual_rms_m: 0.01         # [m] RMS point-to-plane distance of the final fit beyond the camera's noise
+  range_noise_rel: 0.01            # [-] 1 sigma range noise relative to the range (residual limit: max_residual_rms_m
+                                   #     + this x range; band, slab, range margins of the edge test)
   max_obliquity_deg: 70.0          # [deg] between -n_t and z_t
-  trim_residual_sigma: 2.5         # [-] refit on points within this many RMS of the first plane
+  trim_residual_sigma: 2.5         # [-] refit on points within this many robust sigmas of the current fit
+  trim_iterations: 1               # [-] plane refits before the one about the quadric, in [1, 20]
   max_curvature: 1.0               # [1/m] curvature beyond which the surface is not a plane (helper: must be >= 0.1)
+  curvature_sigma: 3.0             # [-] standard errors of the curvature by which it must exceed max_curvature
+  edge_sector_ratio: 0.5           # [-] a footprint sector seeing less than this x the footprint's share: edge
+  edge_rim_ratio: 0.6              # [-] a 22.5 deg bin of the rim ring [0.7 r, r] seeing less than this x the
+                                   #     ring's share: edge (edges detected out to 0.8 r from the axis)
+  edge_step_chi2: 40.0             # [-] chi^2 (8 dof) of the sectors' mean residuals above which a second surface
+                                   #     (a step) is inside the selection: edge
+  min_inlier_fraction: 0.4         # [-] share of the footprint's pixels on the surface; below: residual
 
 input:                             # the cloud's stamp against the clock (dropped and counted otherwise)
   max_age_s: 0.2                   # [s] assumption: a 45 Hz camera frame older than this is stale

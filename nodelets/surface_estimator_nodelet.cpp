@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Surface estimator nodelet (Section IV-D): tof/points -> surface/estimate (tool frame, the cloud's stamp) at the
 // camera rate, plus surface/markers (normal arrow from the contact point, contact point, distance text) and
-// surface/points (A0_t) for rviz. A cloud that is mis-framed, wrongly sized, unorganised, non-finite (an Inf:
-// NaN is "no return"), older than the last one, stale or ahead of the clock is dropped and counted; an empty or
-// degenerate one gives an invalid estimate with its reason.
+// surface/points (A0_t) for rviz. A cloud that is mis-framed, wrongly sized or laid out (x, y, z must be float32
+// fields inside the point; sizes are checked in 64 bits), unorganised, older than the last one, stale or ahead of
+// the clock is dropped and counted; an empty or degenerate one gives an invalid estimate with its reason. A point
+// with an infinite coordinate is "no return", as NaN (REP 117: +-Inf is out of range), and counted. After the
+// clock went back (a bag loop, a sim restart) the stamp order starts over.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
 #include <pcl_conversions/pcl_conversions.h>
@@ -13,6 +15,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -40,7 +44,7 @@ geometry_msgs::Point point(const Vector3& v) {
 
 class SurfaceEstimatorNodelet : public nodelet::Nodelet {
  private:
-  enum Drop { kFrame, kSize, kNonFinite, kOld, kLate, kFuture, kDrops };
+  enum Drop { kFrame, kSize, kLayout, kOld, kLate, kFuture, kDrops };
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -70,15 +74,36 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
                  config_.camera.tool_tip_C_m.z(), kTofFrame);
   }
 
-  // The checks a message must pass before the estimator sees it; kDrops = admitted.
-  Drop check(const sensor_msgs::PointCloud2& msg) const {
+  // x, y and z as float32 scalars inside the point (what fromROSMsg reads; it only warns when one is missing).
+  static bool layoutOk(const sensor_msgs::PointCloud2& msg) {
+    for (const char* name : {"x", "y", "z"}) {
+      bool found = false;
+      for (const auto& f : msg.fields)
+        if (f.name == name) {
+          found = f.datatype == sensor_msgs::PointField::FLOAT32 && f.count == 1 &&
+                  static_cast<std::uint64_t>(f.offset) + 4 <= msg.point_step;
+          break;
+        }
+      if (!found) return false;
+    }
+    return true;
+  }
+
+  // The checks a message must pass before the estimator sees it; kDrops = admitted. Sizes in 64 bits: a
+  // width * point_step that wraps in 32 bits must not pass.
+  Drop check(const sensor_msgs::PointCloud2& msg) {
     if (msg.header.frame_id != kTofFrame) return kFrame;
+    const std::uint64_t row = static_cast<std::uint64_t>(msg.width) * msg.point_step;
     if (static_cast<int>(msg.width) != config_.camera.width_px ||
-        static_cast<int>(msg.height) != config_.camera.height_px ||
-        msg.data.size() < static_cast<std::size_t>(msg.row_step) * msg.height ||
-        msg.row_step < msg.width * msg.point_step)
+        static_cast<int>(msg.height) != config_.camera.height_px || msg.row_step < row ||
+        msg.data.size() < static_cast<std::uint64_t>(msg.row_step) * msg.height)
       return kSize;
+    if (!layoutOk(msg)) return kLayout;
     const double t = msg.header.stamp.toSec(), now = ros::Time::now().toSec();
+    if (have_last_ && now + config_.max_future_s < last_stamp_.toSec()) {  // the clock went back: a new timeline
+      have_last_ = false;
+      ++time_resets_;
+    }
     if (msg.header.stamp.isZero() || t < now - config_.max_age_s) return kLate;
     if (t > now + config_.max_future_s) return kFuture;
     if (have_last_ && msg.header.stamp <= last_stamp_) return kOld;
@@ -90,17 +115,17 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     Drop drop = check(*msg);
     if (drop == kDrops) {
       try {
-        pcl::fromROSMsg(*msg, cloud_);  // needs x, y, z fields; throws on a malformed layout
+        pcl::fromROSMsg(*msg, cloud_);  // layout checked above; a throw is still a drop
       } catch (const std::exception&) {
         drop = kSize;
       }
     }
     if (drop == kDrops && !cloud_.isOrganized()) drop = kSize;
     if (drop == kDrops)
-      for (const auto& p : cloud_.points)
-        if (std::isinf(p.x) || std::isinf(p.y) || std::isinf(p.z)) {
-          drop = kNonFinite;
-          break;
+      for (auto& p : cloud_.points)
+        if (std::isinf(p.x) || std::isinf(p.y) || std::isinf(p.z)) {  // out of range: no return
+          p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+          ++inf_points_;
         }
     if (drop != kDrops) {
       ++drops_[drop];
@@ -181,7 +206,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
   }
 
   static const char* dropName(Drop d) {
-    static const std::array<const char*, kDrops> names = {"frame", "size", "non_finite", "old", "late", "future"};
+    static const std::array<const char*, kDrops> names = {"frame", "size", "layout", "old", "late", "future"};
     return d < kDrops ? names[d] : "?";
   }
 
@@ -202,6 +227,8 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "valid");
     stat.add("frames", frames_);
+    stat.add("inf_points", inf_points_);
+    stat.add("time_resets", time_resets_);
     for (int d = 0; d < kDrops; ++d) stat.add(std::string("dropped_") + dropName(static_cast<Drop>(d)), drops_[d]);
     for (int r = 0; r < kReasons; ++r)
       stat.add(std::string("estimates_") + reasonName(static_cast<SurfaceFit::Reason>(r)), reasons_[r]);
@@ -223,7 +250,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
   SurfaceFit last_;
   ros::Time last_stamp_;
   bool have_last_ = false;
-  unsigned long frames_ = 0;
+  unsigned long frames_ = 0, inf_points_ = 0, time_resets_ = 0;
   std::array<unsigned long, kDrops> drops_{};
   std::array<unsigned long, kReasons> reasons_{};
 };

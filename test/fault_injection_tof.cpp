@@ -121,9 +121,9 @@ TOF_FAULT_TEST(tof_all_nan) {
 }
 
 // 24. Degenerate clouds, in turn: one point repeated in every pixel, points only along the image row of the
-//     axis (collinear), a plane with one Inf pixel (corrupt: dropped), a plane in the frame `base_link`
-//     (mis-framed: dropped). The first two are answered invalid ("invalid_input"), the last two dropped and
-//     counted.
+//     axis (collinear), a plane whose z is float64 (a layout PCL would read as garbage: dropped), a plane in
+//     the frame `base_link` (mis-framed: dropped). The first two are answered invalid ("invalid_input"), the
+//     last two dropped and counted.
 TOF_FAULT_TEST(tof_degenerate) {
   ASSERT_NO_FATAL_FAILURE(takeOff());
   const std::size_t from = h_->surfaces.count();
@@ -133,10 +133,11 @@ TOF_FAULT_TEST(tof_degenerate) {
         return onePoint(t);
       case 1:
         return tofCloud(t, kWidth, kHeight, [](int, int v) { return v == kHeight / 2 ? kPlaneDepth_m : kNoReturn; });
-      case 2:
-        return tofCloud(t, kWidth, kHeight, [](int u, int v) {
-          return u == kWidth / 2 && v == kHeight / 2 ? std::numeric_limits<double>::infinity() : kPlaneDepth_m;
-        });
+      case 2: {
+        sensor_msgs::PointCloud2 c = plane(t);
+        c.fields[2].datatype = sensor_msgs::PointField::FLOAT64;  // z now claims 8 bytes
+        return c;
+      }
       default: {
         sensor_msgs::PointCloud2 c = plane(t);
         c.header.frame_id = "base_link";
@@ -148,7 +149,7 @@ TOF_FAULT_TEST(tof_degenerate) {
   EXPECT_GE(h_->surfaces.count(), from + 1) << "no estimate for the one-point and collinear clouds";
   expectAllInvalid(from, {"invalid_input"}, "degenerate");
   expectCountAtLeast(Nodelet::kSurface, "estimates_invalid_input", 1);
-  expectCountAtLeast(Nodelet::kSurface, "dropped_non_finite", 1);
+  expectCountAtLeast(Nodelet::kSurface, "dropped_layout", 1);
   expectCountAtLeast(Nodelet::kSurface, "dropped_frame", 1);
   expectRecovers();
 }

@@ -4,8 +4,10 @@
 //    the tool tip is 0.43 m in front of the camera (vehicle.yaml: tip 0.55 m along z_t, camera 0.12 m along it,
 //    6 cm to the side), so surface/estimate says valid, d_t = 0.57 m, n_t = -z_t, in frame `tool` with the
 //    cloud's stamp, and surface/markers come in frame `tool`;
-//  - a cloud in another frame, of another size, with an Inf, an older stamp, or empty is dropped and counted
-//    in /diagnostics (no estimate); an all-NaN cloud of the right size is answered with an invalid estimate.
+//  - a cloud in another frame, of another size, with z as float64, a width * point_step that wraps in 32 bits,
+//    an older stamp, or empty is dropped and counted in /diagnostics (no estimate); an all-NaN cloud of the
+//    right size is answered with an invalid estimate; a plane with Inf pixels (REP 117: out of range) is
+//    answered valid, the Inf counted as no return; after the clock went back a cloud is answered again.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -133,14 +135,23 @@ TEST_F(SurfaceEstimatorWiring, APlaneBuiltByHandAndTheCloudsItMustRefuse) {
 
   // 2. refused before the estimator: each one counted, none answered. One at a time: the nodelet's queue is
   // short on purpose (a late cloud is worth nothing), so a burst would be thinned by ROS, not by the checks.
-  expectDropped(cloud(kWidth, kHeight, "base_link", 100.02, plane), "dropped_frame");   // another frame
-  expectDropped(cloud(100, 100, "tof", 100.03, plane), "dropped_size");                 // another size
-  expectDropped(cloud(kWidth, kHeight, "tof", 100.04, withInf), "dropped_non_finite");  // NaN: no return; Inf: corrupt
-  expectDropped(cloud(kWidth, kHeight, "tof", 100.005, plane), "dropped_old");          // older than the plane's stamp
-  expectDropped(cloud(0, 0, "tof", 100.05, plane), "dropped_size");                     // empty
+  expectDropped(cloud(kWidth, kHeight, "base_link", 100.02, plane), "dropped_frame");  // another frame
+  expectDropped(cloud(100, 100, "tof", 100.03, plane), "dropped_size");                // another size
+  {
+    auto c = cloud(kWidth, kHeight, "tof", 100.04, plane);
+    c->fields[2].datatype = sensor_msgs::PointField::FLOAT64;  // z claims 8 bytes: PCL would read garbage
+    expectDropped(c, "dropped_layout");
+  }
+  {
+    auto c = cloud(kWidth, kHeight, "tof", 100.045, plane);
+    c->point_step = 1u << 27;  // 224 * 2^27 wraps to 0 in 32 bits
+    expectDropped(c, "dropped_size");
+  }
+  expectDropped(cloud(kWidth, kHeight, "tof", 100.005, plane), "dropped_old");  // older than the plane's stamp
+  expectDropped(cloud(0, 0, "tof", 100.05, plane), "dropped_size");             // empty
   EXPECT_EQ(counter("dropped_frame"), 1);
-  EXPECT_EQ(counter("dropped_size"), 2);
-  EXPECT_EQ(counter("dropped_non_finite"), 1);
+  EXPECT_EQ(counter("dropped_size"), 3);
+  EXPECT_EQ(counter("dropped_layout"), 1);
   EXPECT_EQ(counter("dropped_old"), 1);
   EXPECT_EQ(estimates_.size(), 1u) << "a refused cloud was answered";
 
@@ -152,6 +163,21 @@ TEST_F(SurfaceEstimatorWiring, APlaneBuiltByHandAndTheCloudsItMustRefuse) {
   EXPECT_NE(bad.reason, "ok");
   EXPECT_TRUE(std::isfinite(bad.distance) && std::isfinite(bad.normal.x) && std::isfinite(bad.contact_point.z));
   EXPECT_TRUE(clock_->advanceUntil([&] { return counter("frames") == 2; }, kWait)) << counter("frames");
+
+  // 4. Inf pixels: no return (REP 117), the plane still valid
+  send(cloud(kWidth, kHeight, "tof", clock_->ns() * 1e-9 + 0.01, withInf));
+  ASSERT_TRUE(waitFor([&] { return estimates_.size() == 3u; }, kWait));
+  EXPECT_TRUE(estimates_.back().valid) << estimates_.back().reason;
+  EXPECT_NEAR(estimates_.back().distance, kPlaneZ - kTipZ, 0.005);
+  EXPECT_TRUE(clock_->advanceUntil([&] { return counter("inf_points") == 1; }, kWait)) << counter("inf_points");
+
+  // 5. the clock goes back 50 s (a bag loop): the next cloud starts a new timeline and is answered
+  clock_->set(50'000'000'000, /*back=*/true);
+  send(cloud(kWidth, kHeight, "tof", 50.01, plane));
+  ASSERT_TRUE(waitFor([&] { return estimates_.size() == 4u; }, kWait))
+      << "a cloud after the clock went back was not answered";
+  EXPECT_TRUE(estimates_.back().valid) << estimates_.back().reason;
+  EXPECT_TRUE(clock_->advanceUntil([&] { return counter("time_resets") == 1; }, kWait)) << counter("time_resets");
 }
 
 }  // namespace

@@ -59,6 +59,15 @@ TEST(SurfaceOnTheWhiteboard, EstimateMatchesTheBoard) {
       },
       90.0))
       << "fewer than " << kEstimates << " estimates after " << kFrom_s << " s";
+  // ground truth past the last estimate checked (it comes on its own connection, possibly later)
+  ASSERT_TRUE(test::waitFor(
+      [] {
+        std::lock_guard<std::mutex> lock(g_mutex);
+        return !g_truth.empty() &&
+               g_truth.rbegin()->first > g_estimates[kEstimates - 1].header.stamp.toSec() + 0.05;
+      },
+      30.0))
+      << "no ground truth after the last estimate";
   std::lock_guard<std::mutex> lock(g_mutex);
   double worst_normal_deg = 0.0, worst_distance_m = 0.0;
   for (int i = 0; i < kEstimates; ++i) {
@@ -66,20 +75,25 @@ TEST(SurfaceOnTheWhiteboard, EstimateMatchesTheBoard) {
     SCOPED_TRACE("estimate at t = " + std::to_string(e.header.stamp.toSec()));
     EXPECT_EQ(e.header.frame_id, "tool");
     ASSERT_TRUE(e.valid) << e.reason;
-    // nearest ground-truth sample on either side (the plant outruns this node's subscriber at times, so a
-    // sample can be missing; holding, the vehicle moves well under 1 mm in 50 ms)
+    // ground truth interpolated between the samples on either side of the cloud's stamp (the plant outruns
+    // this node's subscriber at times, dropping samples from its publisher queue; holding, the vehicle's
+    // acceleration is small, so linear interpolation over 0.25 s is exact to well under a millimetre)
     const double t = e.header.stamp.toSec();
-    auto it = g_truth.lower_bound(t);
-    if (it == g_truth.end() || (it != g_truth.begin() && t - std::prev(it)->first < it->first - t)) --it;
-    ASSERT_LT(std::abs(it->first - t), 0.05);
+    auto after = g_truth.lower_bound(t);
+    ASSERT_TRUE(after != g_truth.end() && after != g_truth.begin()) << "no ground truth around " << t;
+    auto before = std::prev(after);
+    if (after->first == t) before = after;
+    ASSERT_LT(after->first - before->first, 0.25) << "ground truth gap around " << t;
+    const double w = after->first > before->first ? (t - before->first) / (after->first - before->first) : 0.0;
+    const Pose truth{(1.0 - w) * before->second.p + w * after->second.p, before->second.q.slerp(w, after->second.q)};
     // tool frame at phi_t = 90 deg: x_t = -z_b, y_t = y_b, z_t = x_b; tip at 0.55 x_b
-    const Matrix3 R_WB = it->second.q.toRotationMatrix();
+    const Matrix3 R_WB = truth.q.toRotationMatrix();
     Matrix3 R_BT;
     R_BT.col(0) = -Vector3::UnitZ();
     R_BT.col(1) = Vector3::UnitY();
     R_BT.col(2) = Vector3::UnitX();
     const Matrix3 R_WT = R_WB * R_BT;
-    const Vector3 tip_W = it->second.p + R_WB * Vector3(kToolLength_m, 0, 0);
+    const Vector3 tip_W = truth.p + R_WB * Vector3(kToolLength_m, 0, 0);
     const Vector3 z_t_W = R_WT.col(2);
     const double d_true = (kFaceX_m - tip_W.x()) / z_t_W.x();
     const Vector3 n_true_T = R_WT.transpose() * Vector3(-1, 0, 0);

@@ -17,7 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/perception/surface_estimator.h"
+#include "omav_inspection/perception/surface_estimator_config.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/tof_raycaster.h"
 #include "test_helpers.h"
@@ -309,6 +311,54 @@ TEST(SurfaceEstimatorEdges, OutsideTheSelectionValidInsideAnEdge) {
   }
 }
 
+// The documented reach of the edge test: an edge exactly kEdgeDetectedFraction x the radius from the axis, nothing
+// behind it, is an edge in every direction the tool leaves in view (the reviewer's 0.6-0.9 r sweep gave "ok"); the
+// edge just outside (r + 3 cm) is the valid case of OutsideTheSelectionValidInsideAnEdge.
+TEST(SurfaceEstimatorEdges, DetectedOutToTheDocumentedFractionOfTheRadius) {
+  const double f = SurfaceEstimatorParams::kEdgeDetectedFraction;
+  EXPECT_DOUBLE_EQ(f, 0.8);
+  std::uint64_t seed = 120;
+  for (const double d : {0.3, 1.0, 2.0, 3.0}) {
+    const double r = radiusAt(d);
+    for (const Vector3& u_T : {Vector3(0.0, 1.0, 0.0), Vector3(0.0, -1.0, 0.0), Vector3(-1.0, 0.0, 0.0),
+                               Vector3(std::sqrt(0.5), -std::sqrt(0.5), 0.0)}) {
+      Rig rig(wall(Vector3(0.0, 0.0, -1.0), u_T, f * r), plantCamera(0.3), seed++);
+      SurfaceEstimator estimator(SurfaceEstimatorParams(), rig.camera());
+      const SurfaceFit e = estimator.estimate(rig.castFrom(vehicleFacing(kWallPoint_W, d)));
+      EXPECT_EQ(e.reason, Reason::kEdge) << "d " << d << " edge at " << f << " r toward " << u_T.transpose() << ": "
+                                         << reasonName(e.reason) << " coverage " << e.coverage;
+      EXPECT_FALSE(e.valid);
+    }
+  }
+}
+
+// A step inside the selection: the wall ends at the axis and a second, parallel wall h behind it fills the other
+// half (a board on a wall). Both halves lie within the residual gate; a fit across them tilts the normal by
+// ~atan(h / radius) (up to 19 deg before the step test). The expected verdict follows from the geometry: edge.
+// The plain wall at the same places is valid (the step test does not fire on one surface).
+TEST(SurfaceEstimatorEdges, StepInsideTheSelectionIsAnEdge) {
+  std::uint64_t seed = 140;
+  const Vector3 n_T(0.0, 0.0, -1.0);
+  struct Case {
+    double d, h;
+  };
+  for (const Case c : {Case{0.3, 0.02}, Case{0.3, 0.05}, Case{1.0, 0.02}, Case{1.0, 0.05}, Case{2.0, 0.05}}) {
+    for (const Vector3& u_T : {Vector3(0.0, 1.0, 0.0), Vector3(-1.0, 0.0, 0.0)}) {
+      Rig rig(wall(n_T, u_T, 0.0, c.h), plantCamera(0.3), seed++);
+      SurfaceEstimator estimator(SurfaceEstimatorParams(), rig.camera());
+      const SurfaceFit e = estimator.estimate(rig.castFrom(vehicleFacing(kWallPoint_W, c.d)));
+      EXPECT_EQ(e.reason, Reason::kEdge) << "d " << c.d << " step " << c.h << " toward " << u_T.transpose() << ": "
+                                         << reasonName(e.reason) << ", normal error " << angleDeg(e.normal_T, n_T)
+                                         << " deg";
+      EXPECT_FALSE(e.valid);
+    }
+    Rig plain(wall(n_T), plantCamera(0.3), seed++);
+    SurfaceEstimator estimator(SurfaceEstimatorParams(), plain.camera());
+    const SurfaceFit e = estimator.estimate(plain.castFrom(vehicleFacing(kWallPoint_W, c.d)));
+    EXPECT_TRUE(e.valid) << "plain wall d " << c.d << ": " << reasonName(e.reason);
+  }
+}
+
 // ---- curved surfaces ------------------------------------------------------------------------------------------------
 
 // The vault (config/scenes/ceiling_vault.yaml: axis along y_W, lowest at 4 m) of radius 3 m and 1.5 m, the tool
@@ -497,6 +547,51 @@ TEST(SurfaceEstimatorInput, ImpossibleParametersAndCamerasAreRefusedNamingTheFie
   EXPECT_EQ(refusal([&] { SurfaceEstimator(SurfaceEstimatorParams(), cam); }), "");
   EXPECT_STREQ(reasonName(Reason::kEdge), "edge");
   EXPECT_STREQ(reasonName(Reason::kOutOfRange), "out_of_range");
+}
+
+// config/perception.yaml: every parameter of the estimator is read (none silently left at its default), a key the
+// loader does not know is refused by name, and the tool's bounds are refused naming field and value.
+TEST(SurfaceEstimatorConfig, EveryKeyReadUnknownKeysAndBadToolBoundsRefused) {
+  const VehicleModel vehicle = configVehicle();
+  const std::string path = sourcePath("config/perception.yaml");
+  const YAML::Node file = loadYamlFile(path, "perception config");
+  const SurfaceEstimatorConfig c = surfaceEstimatorConfigFromYaml(file, vehicle, path);
+  EXPECT_DOUBLE_EQ(c.estimator.range_noise_rel, file["surface_estimator"]["range_noise_rel"].as<double>());
+  EXPECT_EQ(c.estimator.trim_iterations, file["surface_estimator"]["trim_iterations"].as<int>());
+  EXPECT_DOUBLE_EQ(c.estimator.curvature_sigma, file["surface_estimator"]["curvature_sigma"].as<double>());
+  EXPECT_DOUBLE_EQ(c.estimator.edge_sector_ratio, file["surface_estimator"]["edge_sector_ratio"].as<double>());
+  EXPECT_DOUBLE_EQ(c.estimator.edge_rim_ratio, file["surface_estimator"]["edge_rim_ratio"].as<double>());
+  EXPECT_DOUBLE_EQ(c.estimator.edge_step_chi2, file["surface_estimator"]["edge_step_chi2"].as<double>());
+  EXPECT_DOUBLE_EQ(c.estimator.min_inlier_fraction, file["surface_estimator"]["min_inlier_fraction"].as<double>());
+  const auto changed = [&](const std::string& section, const std::string& key, double value) {
+    YAML::Node copy = YAML::Clone(file);
+    copy[section][key] = value;
+    return refusal([&] { surfaceEstimatorConfigFromYaml(copy, vehicle, path); });
+  };
+  // Read, not ignored: a value out of its range is refused.
+  EXPECT_NE(changed("surface_estimator", "range_noise_rel", 0.7).find("surface.range_noise_rel"), std::string::npos);
+  EXPECT_NE(changed("surface_estimator", "edge_sector_ratio", 2.0).find("surface.edge_sector_ratio"),
+            std::string::npos);
+  EXPECT_NE(changed("surface_estimator", "trim_iterations", 0).find("surface_estimator.trim_iterations"),
+            std::string::npos);
+  const std::string unknown = changed("surface_estimator", "edge_ratio", 0.5);  // a typo
+  EXPECT_NE(unknown.find("surface_estimator.edge_ratio"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("unknown key"), std::string::npos) << unknown;
+  EXPECT_NE(changed("camera", "tool_tip_radius_m", 0.02).find("camera.tool_tip_radius_m"), std::string::npos)
+      << "comes from the vehicle";
+  const std::string clearance = changed("surface_estimator", "tip_clearance_m", 0.2);
+  EXPECT_NE(clearance.find("surface.tip_clearance_m"), std::string::npos) << clearance;
+  EXPECT_NE(clearance.find("0.2"), std::string::npos) << clearance;
+  const std::string arm = changed("camera", "tool_arm_radius_m", 0.15);
+  EXPECT_NE(arm.find("camera.tool_arm_radius_m"), std::string::npos) << arm;
+  EXPECT_NE(arm.find("0.15"), std::string::npos) << arm;
+  // The tip at 0.43 m from the camera: a camera reaching 0.4 m cannot see past it.
+  const std::string range = changed("camera", "range_max_m", 0.4);
+  EXPECT_NE(range.find("camera.tool_tip_C_m"), std::string::npos) << range;
+  EXPECT_EQ(refusal([&] { surfaceEstimatorConfigFromYaml(file, vehicle, path); }), "");
+  TofCameraModel cam = cameraOf(vehicle, plantCamera(0.0));
+  cam.tool_tip_radius_m = 0.5;
+  EXPECT_NE(refusal([&] { cam.validate(); }).find("camera.tool_tip_radius_m"), std::string::npos);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "omav_inspection/common/refusals.h"
 
@@ -30,16 +31,23 @@ constexpr double kFirstPlaneTilt = 0.05;  // [rad] assumed error of the first pl
 constexpr int kCellsPerSide = 4;          // the first plane: medians of 4 x 4 cells
 constexpr int kCells = kCellsPerSide * kCellsPerSide;
 constexpr int kMinCellPoints = 3;
-constexpr int kSectors = 8;                   // edge test
-constexpr int kCoverageStride = 2;            // [px] the edge test reads every second pixel
-constexpr int kMinSectorPixels = 6;           // a sector with fewer expected pixels says nothing
-constexpr std::size_t kMadSamples = 128;      // the robust sigma from 128 to 255 residuals
-constexpr double kMadToSigma = 1.4826;        // median absolute deviation of a normal distribution -> sigma
-constexpr double kMinResidualScale_m = 5e-4;  // [m] floor of the robust sigma (noise-free clouds)
-constexpr double kDegenerateSpread = 0.15;    // sqrt(middle eigenvalue) below this x radius: a line, no plane
-constexpr double kThickRatio = 4.0;           // middle / smallest eigenvalue below this: a blob, no plane
+constexpr int kSectors = 8;                      // edge test
+constexpr int kCoverageStride = 2;               // [px] the edge test reads every second pixel
+constexpr int kMinSectorPixels = 6;              // a sector with fewer expected pixels says nothing
+constexpr int kRimBins = 16;                     // edge test on the rim: 22.5 deg bins of the ring [0.7 r, r]
+constexpr double kRimInner = 0.7;                // [-] x radius: inner edge of the rim ring (every pixel read there)
+constexpr int kMinRimPixels = 12;                // a rim bin with fewer expected pixels says nothing
+constexpr int kMinStepPoints = 10;               // a sector with fewer inliers is left out of the step test
+constexpr double kSectorMeanTolerance_m = 5e-4;  // [m] systematic sector mean a true surface may keep (model)
+constexpr double kCurvedMeanTolerance = 0.02;    // [-] x curvature x extent^2: what a curved one keeps beyond it
+constexpr std::size_t kMadSamples = 128;         // the robust sigma from 128 to 255 residuals
+constexpr double kMadToSigma = 1.4826;           // median absolute deviation of a normal distribution -> sigma
+constexpr double kMinResidualScale_m = 5e-4;     // [m] floor of the robust sigma (noise-free clouds)
+constexpr double kDegenerateSpread = 0.15;       // sqrt(middle eigenvalue) below this x radius: a line, no plane
+constexpr double kThickRatio = 4.0;              // middle / smallest eigenvalue below this: a blob, no plane
 constexpr int kWindowMarginPx = 1;
-constexpr int kRimSamples = 16;  // slabWindow: points on the cylinder's rim
+constexpr int kRimSamples = 16;           // slabWindow: points on the cylinder's rim
+constexpr double kMaxToolRadius_m = 0.1;  // [m] bound of the tool's radii and the clearance (validate)
 
 // Octant 0..7 of (x, y), counter-clockwise from +x, by sign and magnitude only.
 int sectorOf(double x, double y) {
@@ -47,6 +55,16 @@ int sectorOf(double x, double y) {
   if (y < 0.0) x = -x, y = -y, s = 4;             // rotate by 180 deg into the upper half
   if (x <= 0.0) std::swap(x, y), y = -y, s += 2;  // rotate by -90 deg into the first quadrant
   return y > x ? s + 1 : s;
+}
+
+// Bin 0..15 of (x, y), 22.5 deg wide, counter-clockwise from +x.
+int rimBinOf(double x, double y) {
+  constexpr double kTan22_5 = 0.41421356237309503;
+  int s = 0;
+  if (y < 0.0) x = -x, y = -y, s = 8;
+  if (x <= 0.0) std::swap(x, y), y = -y, s += 4;
+  if (y < x) return s + (y < kTan22_5 * x ? 0 : 1);
+  return s + (x < kTan22_5 * y ? 3 : 2);
 }
 
 // Distance of the ray from the camera along unit d to the tip sphere centre t, and to the arm: the z_t axis from
@@ -80,8 +98,13 @@ void TofCameraModel::validate() const {
     r.refuse("camera.range_max_m", range_max_m, "must be finite and > range_min_m");
   for (int k = 0; k < 3; ++k) r.finite("camera.tool_tip_C_m[" + std::to_string(k) + "]", tool_tip_C_m[k]);
   if (!(tool_tip_C_m.z() > 0.0)) r.refuse("camera.tool_tip_C_m[2]", tool_tip_C_m.z(), "the tip must be in front");
-  r.nonNegative("camera.tool_tip_radius_m", tool_tip_radius_m);
-  r.nonNegative("camera.tool_arm_radius_m", tool_arm_radius_m);
+  if (!(tool_tip_C_m.norm() < range_max_m))  // NaN fails
+    r.refuse("camera.tool_tip_C_m", tool_tip_C_m.norm(),
+             "the tip's range [m] must be < camera.range_max_m = " + std::to_string(range_max_m));
+  if (!(tool_tip_radius_m >= 0.0 && tool_tip_radius_m <= kMaxToolRadius_m))
+    r.refuse("camera.tool_tip_radius_m", tool_tip_radius_m, "must be in [0, 0.1] m");
+  if (!(tool_arm_radius_m >= 0.0 && tool_arm_radius_m <= kMaxToolRadius_m))
+    r.refuse("camera.tool_arm_radius_m", tool_arm_radius_m, "must be in [0, 0.1] m");
   r.throwIfAny();
 }
 
@@ -91,7 +114,8 @@ void SurfaceEstimatorParams::validate() const {
   r.nonNegative("surface.radius_per_range", radius_per_range);
   if (!(max_radius_m >= min_radius_m && std::isfinite(max_radius_m)))
     r.refuse("surface.max_radius_m", max_radius_m, "must be finite and >= min_radius_m");
-  r.nonNegative("surface.tip_clearance_m", tip_clearance_m);
+  if (!(tip_clearance_m >= 0.0 && tip_clearance_m <= kMaxToolRadius_m))
+    r.refuse("surface.tip_clearance_m", tip_clearance_m, "must be in [0, 0.1] m");
   r.positive("surface.max_range_m", max_range_m);
   if (min_points < 3) r.refuse("surface.min_points", min_points, "must be >= 3");
   r.nonNegative("surface.max_residual_rms_m", max_residual_rms_m);
@@ -110,6 +134,10 @@ void SurfaceEstimatorParams::validate() const {
     r.refuse("surface.edge_sector_ratio", edge_sector_ratio, "must be in [0, 1]");
   if (!(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0))
     r.refuse("surface.min_inlier_fraction", min_inlier_fraction, "must be in [0, 1]");
+  if (!(edge_rim_ratio >= 0.0 && edge_rim_ratio <= 1.0))
+    r.refuse("surface.edge_rim_ratio", edge_rim_ratio, "must be in [0, 1]");
+  if (!(edge_step_chi2 > 0.0 && std::isfinite(edge_step_chi2)))
+    r.refuse("surface.edge_step_chi2", edge_step_chi2, "must be finite and > 0");
   r.throwIfAny();
 }
 
@@ -581,40 +609,61 @@ void SurfaceEstimator::fitQuadric(const Plane& plane, double radius_m, Quadric& 
 }
 
 // Which pixels should see the surface inside the selection (their ray meets the plane within the radius, within
-// the camera's range, not through the tool), and how many of them do (residual within the gate), per sector.
+// the camera's range less 3 sigma of range noise, not through the tool), and how many of them do (residual within
+// the gate): every second pixel per sector of the whole footprint, every pixel per 22.5 deg bin of its rim ring
+// [kRimInner r, r]. An edge at f r from the axis leaves a rim bin facing it at most (1 - f^2) / (1 - 0.49) of its
+// pixels at f = 0.8 (0.64 to 0.68 missing, by the edge's direction): below edge_rim_ratio x the ring's share.
 SurfaceEstimator::Coverage SurfaceEstimator::coverage(const Cloud& cloud_C, const Plane& plane, const Quadric& quadric,
                                                       double radius_m, double gate_m) const {
   const Vector3& t = camera_.tool_tip_C_m;
   const Vector3& nrm = plane.normal_T;
   const double offset = nrm.dot(plane.centroid_T), offset_C = offset + nrm.dot(t), r2 = radius_m * radius_m;
+  const double inner2 = kRimInner * kRimInner * r2;
   std::array<int, kSectors> expected{}, seen{};
+  std::array<int, kRimBins> rim_expected{}, rim_seen{};
   const Window win = slabWindow(plane, radius_m, 0.0);
-  const double range2_min = camera_.range_min_m * camera_.range_min_m,
-               range2_max = camera_.range_max_m * camera_.range_max_m;
-  for (int v = win.v0; v <= win.v1; v += kCoverageStride) {
+  const double margin = 3.0 * params_.range_noise_rel;  // a return this close to the range limits may be cut
+  const double range_min = camera_.range_min_m * (1.0 + margin), range_max = camera_.range_max_m * (1.0 - margin);
+  const double range2_min = range_min * range_min, range2_max = range_max * range_max;
+  for (int v = win.v0; v <= win.v1; ++v) {
+    const bool sparse_row = (v - win.v0) % kCoverageStride == 0;
     const double my = tan_y_[static_cast<std::size_t>(v)], den_row = nrm.y() * my + nrm.z();
-    for (int u = win.u0; u <= win.u1; u += kCoverageStride) {
-      if (isTool(u, v)) continue;
+    for (int u = win.u0; u <= win.u1; ++u) {
+      const bool sparse = sparse_row && (u - win.u0) % kCoverageStride == 0;
       const double mx = tan_x_[static_cast<std::size_t>(u)];
       const double z = offset_C / (nrm.x() * mx + den_row);
-      const double qx = z * mx - t.x(), qy = z * my - t.y();
-      if (!(z > 0.0) || qx * qx + qy * qy > r2) continue;
+      const double qx = z * mx - t.x(), qy = z * my - t.y(), rho2 = qx * qx + qy * qy;
+      if (!(z > 0.0) || rho2 > r2) continue;
+      const bool rim = rho2 >= inner2;
+      if ((!sparse && !rim) || isTool(u, v)) continue;
       const double range2 = z * z * (mx * mx + my * my + 1.0);
       if (range2 < range2_min || range2 > range2_max) continue;
-      const int s = sectorOf(qx, qy);
-      ++expected[static_cast<std::size_t>(s)];
       const pcl::PointXYZ& p = cloud_C[static_cast<std::size_t>(v * camera_.width_px + u)];
-      if (!std::isfinite(p.z)) continue;
-      const pcl::PointXYZ q(p.x - static_cast<float>(t.x()), p.y - static_cast<float>(t.y()),
-                            p.z - static_cast<float>(t.z()));
-      const double res = quadric.ok ? quadric.residual(q) : nrm.x() * q.x + nrm.y() * q.y + nrm.z() * q.z - offset;
-      if (std::abs(res) <= gate_m) ++seen[static_cast<std::size_t>(s)];  // NaN fails
+      bool on = false;
+      if (std::isfinite(p.z)) {
+        const pcl::PointXYZ q(p.x - static_cast<float>(t.x()), p.y - static_cast<float>(t.y()),
+                              p.z - static_cast<float>(t.z()));
+        const double res = quadric.ok ? quadric.residual(q) : nrm.x() * q.x + nrm.y() * q.y + nrm.z() * q.z - offset;
+        on = std::abs(res) <= gate_m;  // NaN fails
+      }
+      if (sparse) {
+        const std::size_t s = static_cast<std::size_t>(sectorOf(qx, qy));
+        ++expected[s];
+        if (on) ++seen[s];
+      }
+      if (rim) {
+        const std::size_t b = static_cast<std::size_t>(rimBinOf(qx, qy));
+        ++rim_expected[b];
+        if (on) ++rim_seen[b];
+      }
     }
   }
   Coverage c;
-  int total_expected = 0, total_seen = 0;
+  int total_expected = 0, total_seen = 0, rim_total_expected = 0, rim_total_seen = 0;
   for (int s = 0; s < kSectors; ++s) total_expected += expected[static_cast<std::size_t>(s)];
   for (int s = 0; s < kSectors; ++s) total_seen += seen[static_cast<std::size_t>(s)];
+  for (int b = 0; b < kRimBins; ++b) rim_total_expected += rim_expected[static_cast<std::size_t>(b)];
+  for (int b = 0; b < kRimBins; ++b) rim_total_seen += rim_seen[static_cast<std::size_t>(b)];
   if (total_expected <= 0) return c;
   c.overall = static_cast<double>(total_seen) / total_expected;
   const double min_pixels = std::max<double>(kMinSectorPixels, 0.25 * total_expected / kSectors);
@@ -622,7 +671,44 @@ SurfaceEstimator::Coverage SurfaceEstimator::coverage(const Cloud& cloud_C, cons
     const int e = expected[static_cast<std::size_t>(s)];
     if (e >= min_pixels && seen[static_cast<std::size_t>(s)] < params_.edge_sector_ratio * c.overall * e) c.edge = true;
   }
+  if (rim_total_expected > 0) {
+    const double rim_overall = static_cast<double>(rim_total_seen) / rim_total_expected;
+    const double min_rim = std::max<double>(kMinRimPixels, 0.25 * rim_total_expected / kRimBins);
+    for (int b = 0; b < kRimBins; ++b) {
+      const int e = rim_expected[static_cast<std::size_t>(b)];
+      if (e >= min_rim && rim_seen[static_cast<std::size_t>(b)] < params_.edge_rim_ratio * rim_overall * e)
+        c.edge = true;
+    }
+  }
   return c;
+}
+
+// A second surface inside the selection that the gate lets in (a step of a few cm: a board on a wall) leaves the
+// fit between the two, the residuals' mean of one sign on either side of the step. Each of the 8 sectors' mean
+// residual of the final inliers (to the quadric, else the plane) against zero, by its standard error (the sector's
+// own scatter) widened by what the model may leave: kSectorMeanTolerance_m plus, on a curved surface, its terms
+// beyond the quadric (kCurvedMeanTolerance x curvature x extent^2, the extent r / cos(obliquity)): their sum of squares
+// is ~chi^2 of 8 degrees of freedom on one surface. Returns that sum.
+double SurfaceEstimator::stepStatistic(const Plane& plane, const Quadric& quadric, double radius_m) const {
+  std::array<double, kSectors> count{}, sum{}, sum2{};
+  const Vector3& nrm = plane.normal_T;
+  const double offset = nrm.dot(plane.centroid_T);
+  for (const int i : inliers_) {
+    const pcl::PointXYZ& q = candidates_T_[static_cast<std::size_t>(i)];
+    const double res = quadric.ok ? quadric.residual(q) : nrm.x() * q.x + nrm.y() * q.y + nrm.z() * q.z - offset;
+    const std::size_t s = static_cast<std::size_t>(sectorOf(q.x, q.y));
+    count[s] += 1.0, sum[s] += res, sum2[s] += res * res;
+  }
+  const double extent = radius_m / std::max(-nrm.z(), 0.1);
+  const double tolerance =
+      kSectorMeanTolerance_m + (quadric.ok ? kCurvedMeanTolerance * quadric.curvature_per_m * extent * extent : 0.0);
+  double chi2 = 0.0;
+  for (std::size_t s = 0; s < static_cast<std::size_t>(kSectors); ++s) {
+    if (count[s] < kMinStepPoints) continue;
+    const double mean = sum[s] / count[s], var = std::max(sum2[s] - count[s] * mean * mean, 0.0) / (count[s] - 1.0);
+    chi2 += mean * mean / (var / count[s] + tolerance * tolerance);
+  }
+  return std::isfinite(chi2) ? chi2 : 0.0;
 }
 
 namespace {
@@ -689,7 +775,7 @@ SurfaceFit SurfaceEstimator::estimate(const Cloud& cloud_C) {
   }
   const Coverage cov = coverage(cloud_C, plane, quadric, r, gate);
   e.coverage = cov.overall;
-  if (cov.edge) return finish(e, Reason::kEdge);
+  if (cov.edge || stepStatistic(plane, quadric, r) > params_.edge_step_chi2) return finish(e, Reason::kEdge);
   const double range = (plane.centroid_T + camera_.tool_tip_C_m).norm();
   if (e.residual_rms_m > params_.max_residual_rms_m + params_.range_noise_rel * range ||
       cov.overall < params_.min_inlier_fraction)

@@ -29,14 +29,16 @@ struct TofCameraModel {
   // tof.offset_in_tool_axes_m from O_b, the tip tool.length_m along z_t, so p_C(tip) = (0, 0, L) - offset
   // = R_BT^T (toolTip_B - tofPosition_B).
   Vector3 tool_tip_C_m = Vector3(0.06, 0.0, 0.43);
-  double tool_tip_radius_m = 0.02;   // [m] the tip sphere about tool_tip_C_m (vehicle.yaml tool.tip_radius_m)
-  double tool_arm_radius_m = 0.012;  // [m] the arm, a tube along the z_t axis behind the tip (assumption: the
+  double tool_tip_radius_m = 0.02;   // [m] <= 0.1; the tip sphere about tool_tip_C_m (vehicle.yaml tool.tip_radius_m)
+  double tool_arm_radius_m = 0.012;  // [m] <= 0.1; the arm, a tube along the z_t axis behind the tip (assumption: the
                                      // simulated arm of sim/mjcf_builder.cpp)
-  void validate() const;             // std::invalid_argument naming the field and value
+  // std::invalid_argument naming the field and value; the tip's range |tool_tip_C_m| must be < range_max_m.
+  void validate() const;
 };
 
 // Limits of the estimate (Section IV-D plus what a real ToF needs). Units in the names.
 struct SurfaceEstimatorParams {
+  static constexpr double kEdgeDetectedFraction = 0.8;  // [-] x radius: an edge this near the axis is detected
   // Selection radius about the z_t axis: clamp(min_radius_m + radius_per_range * d, min, max), d where the points
   // within min_radius_m of the axis are. The normal's noise grows with (range / radius)^2: 1 % range noise needs a
   // radius of ~0.15 x the range for a normal within 1 deg (0.3 deg RMS) from contact to 3 m.
@@ -45,9 +47,9 @@ struct SurfaceEstimatorParams {
   double max_radius_m = 0.55;      // [m] reached 3.2 m ahead
   // [m] margin about the tool: pixels whose ray passes within the tip sphere's or the arm's radius plus this are
   // the tool (or a mixed pixel at its silhouette) and never used, neither fitted nor counted as missing surface.
-  double tip_clearance_m = 0.005;
-  double max_range_m = 3.2;  // [m] ahead of the tip: farther surfaces are out of range (3 m and noise)
-  int min_points = 30;       // [-] in the final fit
+  double tip_clearance_m = 0.005;  // <= 0.1 m
+  double max_range_m = 3.2;        // [m] ahead of the tip: farther surfaces are out of range (3 m and noise)
+  int min_points = 30;             // [-] in the final fit
   // [m] RMS point-to-plane distance of the final fit beyond the camera's noise:
   // limit = max_residual_rms_m + range_noise_rel * (range of the centroid).
   double max_residual_rms_m = 0.01;
@@ -63,10 +65,22 @@ struct SurfaceEstimatorParams {
   // (curvature_sigma standard errors) invalidates: near contact the small selection cannot tell. >= 0.1.
   double max_curvature = 1.0;
   double curvature_sigma = 3.0;  // [-]
-  // Edge: the footprint of the selection on the fitted surface is cut into 8 sectors about the axis; a sector whose
-  // share of pixels on the surface (of those that should see it) is below edge_sector_ratio x the whole footprint's
-  // share holds an edge (a depth discontinuity, a hole, a second surface, nothing behind).
+  // Edge (invalid, reason edge): a depth discontinuity, a hole, a second surface or nothing behind, inside the
+  // selection. Detected out to kEdgeDetectedFraction = 0.8 x the radius from the axis (an edge there and nearer
+  // is an edge; one beyond the radius is not: the estimate stays valid; between 0.8 and 1.0 either). Three tests:
+  //  - the footprint of the selection on the fitted surface is cut into 8 sectors about the axis; a sector whose
+  //    share of pixels on the surface (of those that should see it) is below edge_sector_ratio x the whole
+  //    footprint's share holds an edge;
+  //  - its rim ring [0.7 r, r] is cut into 16 bins of 22.5 deg, every pixel read; a bin whose share is below
+  //    edge_rim_ratio x the ring's holds an edge (an edge at 0.8 r leaves a facing bin 32-36 % of its pixels);
+  //  - a step the residual gate lets in (a second parallel surface a few cm behind, a board on a wall): the mean
+  //    signed residual of the final inliers of each of the 8 sectors against zero by its standard error; the sum
+  //    of the 8 squares (~chi^2 of 8 degrees of freedom on one surface) above edge_step_chi2 is an edge. A 2 cm
+  //    step through the axis is caught to 1 m with 1 % range noise, 3 cm to 2 m, 5 cm to 3 m (noise-free: 2 cm
+  //    from contact to 2 m); a smaller step tilts the normal by at most ~2.8 deg.
   double edge_sector_ratio = 0.5;    // [-]
+  double edge_rim_ratio = 0.6;       // [-]
+  double edge_step_chi2 = 40.0;      // [-] chi^2 (8 dof) above which the sectors' mean residuals are a step (p ~3e-6)
   double min_inlier_fraction = 0.4;  // [-] share of the footprint's pixels on the surface; below: residual
   void validate() const;             // std::invalid_argument naming the field and value
 };
@@ -107,7 +121,8 @@ const char* reasonName(SurfaceFit::Reason reason);  // "ok", "invalid_input", "t
 //     (a curved surface's rim is no outlier); points belong to A0_t when their ray meets the plane within the radius
 //     (not by their noisy position); the covariance loses the range noise along the mean ray (else an oblique
 //     normal tilts toward the ray);
-//  4. verdicts: points, spread, obliquity, range, curvature, per-sector coverage of the footprint (edges), residual;
+//  4. verdicts: points, spread, obliquity, range, curvature, edges (per-sector coverage of the footprint and of its
+//     rim, per-sector mean residual: a step), residual;
 //     n_t is the quadric's normal where the axis meets the surface.
 // The tool's pixels (tip sphere, arm, plus tip_clearance_m) are never used. Never throws and never returns NaN from
 // estimate(): an invalid input is an invalid estimate with its reason. Not thread safe; estimate() does not allocate
@@ -178,6 +193,7 @@ class SurfaceEstimator {
   void fitQuadric(const Plane& plane, double radius_m, Quadric& quadric) const;
   Coverage coverage(const pcl::PointCloud<pcl::PointXYZ>& cloud_C, const Plane& plane, const Quadric& quadric,
                     double radius_m, double gate_m) const;
+  double stepStatistic(const Plane& plane, const Quadric& quadric, double radius_m) const;
   bool isTool(int u, int v) const { return tool_mask_[static_cast<std::size_t>(v * camera_.width_px + u)] != 0; }
 
   SurfaceEstimatorParams params_;
