@@ -28,7 +28,7 @@ generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES omav_core omav_perception omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+  LIBRARIES omav_core omav_perception omav_planning omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
   CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime
   DEPENDS EIGEN3 YAML_CPP mujoco)
 
@@ -61,6 +61,13 @@ add_library(omav_perception
 target_link_libraries(omav_perception PUBLIC omav_core ${PCL_COMMON_LIBRARIES})
 target_include_directories(omav_perception SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 
+# omav_planning: Eigen only. Time-parameterised references (what command/trajectory carries, sampled by the
+# controller) and the surface planner (Section IV-E).
+add_library(omav_planning
+  src/planning/trajectory.cpp
+  src/planning/surface_planner.cpp)
+target_link_libraries(omav_planning PUBLIC omav_core)
+
 # omav_sim: + MuJoCo. The simulated machine: plant, scenes, MJCF, odometry noise, the ToF ray-caster.
 add_library(omav_sim
   src/sim/odometry_noise.cpp
@@ -90,7 +97,7 @@ add_library(omav_flight_nodelets
 add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)
-target_link_libraries(omav_flight_nodelets omav_core omav_perception ${catkin_LIBRARIES})
+target_link_libraries(omav_flight_nodelets omav_core omav_perception omav_planning ${catkin_LIBRARIES})
 target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
 foreach(lib omav_flight_nodelets omav_sim_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
@@ -102,7 +109,7 @@ add_executable(experiment_runner tools/experiment_runner.cpp)
 target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(experiment_runner ${catkin_LIBRARIES})
 
-install(TARGETS omav_core omav_perception omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+install(TARGETS omav_core omav_perception omav_planning omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

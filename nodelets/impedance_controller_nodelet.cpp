@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Selective impedance controller nodelet: odometry k + wrench_estimate k + reference -> command/wrench k.
 // Every input passes the envelope and its InputWatchdog first. Failsafe: without fresh odometry + estimate
-// it commands a slow level descent (see onWatchdog); a stale trajectory is held still.
+// it commands a slow level descent (see onWatchdog); a stale trajectory point is held still. The reference: a
+// shaped set point (command/pose, initial hold), a one-point command/trajectory (goes stale) or a multi-point
+// one (a Trajectory sampled at each odometry stamp, held at its last knot after its end).
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -12,6 +14,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "diagnostics_timer.h"
@@ -25,10 +29,12 @@
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
 #include "omav_inspection/control/setpoint_shaper.h"
+#include "omav_inspection/planning/trajectory.h"
 #include "param_loader.h"
 #include "reference_conversions.h"
 #include "ros_conversions.h"
 #include "stamped_ring.h"
+#include "trajectory_conversions.h"
 
 namespace omav_inspection {
 
@@ -120,10 +126,17 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     setpoint_pending_ = true;
   }
 
-  // At each odometry sample: the shaper starts at the first pose (level, its yaw), takes a new set point at
-  // the first sample after it arrived, and gives the reference at this stamp (a trajectory bypasses it).
-  void updateShapedReference(const ControlState& s, double t_s) {
-    if (reference_from_trajectory_) return;
+  // At each odometry sample: a pending Trajectory takes over from its first knot's time on; the shaper starts at
+  // the first pose (level, its yaw), takes a new set point at the first sample after it arrived (a trajectory
+  // bypasses it).
+  void updateReference(const ControlState& s, double t_s) {
+    if (trajectories_.update(t_s)) {  // held at its last knot at rest: the planner's to replace, not an error
+      ++trajectory_ended_;
+      NODELET_INFO("impedance_controller: trajectory ended at %.3f s: holding its last knot",
+                   trajectories_.followed().end_s());
+    }
+    if (trajectories_.active()) have_reference_ = true;
+    if (point_reference_ || trajectories_.active()) return;
     if (!shaper_->initialized()) {
       const double yaw = std::atan2(s.q_WB.toRotationMatrix()(1, 0), s.q_WB.toRotationMatrix()(0, 0));
       shaper_->reset(s.p_W, Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ())), t_s);
@@ -157,6 +170,14 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       controller_->reset();
       if (shaper_->initialized())  // at rest at its set point, on the new timeline
         shaper_->reset(shaper_->target_p_W(), shaper_->target_q_WB(), msg->header.stamp.toSec());
+      if (trajectories_.active() || trajectories_.pending()) {  // stamped on the old timeline: held where it was
+        const ControlReference r = referenceAt(last_odometry_s_);
+        reference_ = ControlReference();
+        reference_.p_W = r.p_W;
+        reference_.q_WB = r.q_WB;
+        point_reference_ = reference_held_ = true;
+        trajectories_.stop();
+      }
       policy_->reset();
       estimate_watchdog_->reset();
       odometry_.clear();
@@ -179,7 +200,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     odometry_.push(msg->header.stamp, s);
     last_state_ = s;
     last_odometry_s_ = msg->header.stamp.toSec();
-    updateShapedReference(s, last_odometry_s_);
+    updateReference(s, last_odometry_s_);
     if (pending_estimate_ && pending_estimate_->stamp == msg->header.stamp) {
       // Its estimate came first (the manager's threads deliver the shared odometry message to the estimator
       // and to this nodelet in either order): answer it now.
@@ -214,11 +235,18 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     answer(*sample, tau_hat_B);
   }
 
+  // The reference at stamp t_s: a Trajectory's (see TrajectoryFollower), else the point's or the shaper's.
+  ControlReference referenceAt(double t_s) const {
+    ControlReference r;
+    if (trajectories_.sample(t_s, &r)) return r;
+    return point_reference_ ? reference_ : shaper_->sample(t_s);
+  }
+
   // One matched sample: the impedance law, then what FailsafePolicy allows (normal, failsafe or nothing).
   void answer(const Sample& sample, const Wrench& tau_hat_B) {
     Wrench wrench_B;
-    // the shaped reference at this sample's own stamp (a later odometry sample may already have arrived)
-    const ControlReference reference = reference_from_trajectory_ ? reference_ : shaper_->sample(sample.stamp.toSec());
+    // the reference at this sample's own stamp (a later odometry sample may already have arrived)
+    const ControlReference reference = referenceAt(sample.stamp.toSec());
     if (!controller_->compute(sample.value, reference, tau_hat_B, wrench_B)) {
       ++refused_implausible_;  // the controller's own check (inputs are checked above): no command from it
       NODELET_WARN_THROTTLE(1.0, "impedance_controller: state, reference or estimate outside the envelope (%lu)",
@@ -270,14 +298,15 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   // lagging stamps, a dead estimator): a controller without state cannot hold a pose. While FailsafePolicy is
   // engaged, only the failsafe command goes out — thrust failsafe.thrust_fraction m g along the last known
   // world z, no torque, stamped after the last command — and diagnostics report ERROR, published at once on
-  // engaging and latched for at least one report. A stale trajectory is held: its last pose, no feed-forward.
+  // engaging and latched for at least one report. A stale trajectory point is held: its pose, no feed-forward
+  // (a multi-point trajectory does not go stale: Trajectory holds its last knot after its end).
   void onWatchdog(const ros::TimerEvent&) {
     bool changed = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!initialized_) return;
       const double now_s = ros::Time::now().toSec();
-      if (reference_from_trajectory_ && !reference_held_ && reference_watchdog_->stale(now_s)) {
+      if (point_reference_ && !trajectories_.active() && !reference_held_ && reference_watchdog_->stale(now_s)) {
         reference_.v_W.setZero();
         reference_.omega_W.setZero();
         reference_.a_W.setZero();
@@ -304,12 +333,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   }
 
   // command/pose: a set point, held until replaced (its stamp is not checked: a latched pose is valid).
-  // command/trajectory: its point must be fresh (InputWatchdog) and goes stale after reference_timeout_s.
+  // command/trajectory with one point: it must be fresh (InputWatchdog) and goes stale after reference_timeout_s.
+  // Either replaces any Trajectory, followed or pending, at once.
   void setReference(MsgCheck check, const ControlReference& r, const ros::Time* trajectory_stamp) {
-    const Envelope& envelope = controller_->envelope();
-    if (check == MsgCheck::kOk &&
-        !(envelope.position(r.p_W) && envelope.twist(r.v_W, r.omega_W) && envelope.acceleration(r.a_W, r.alpha_W)))
-      check = MsgCheck::kInvalid;
+    if (check == MsgCheck::kOk && !withinEnvelope(controller_->envelope(), r)) check = MsgCheck::kInvalid;
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
     bool admitted = false;
@@ -332,15 +359,37 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     if (trajectory_stamp != nullptr) {
       reference_ = r;
       have_reference_ = true;
-      reference_from_trajectory_ = true;
-    } else {  // a set point: flown to from the current reference, from the next odometry sample on
-      if (reference_from_trajectory_ && have_reference_ && shaper_->initialized())
-        shaper_->reset(reference_.p_W, reference_.q_WB, last_odometry_s_);
-      reference_from_trajectory_ = false;
+      point_reference_ = true;
+    } else {  // a set point: flown to from the current reference's pose (at rest), from the next odometry sample
+      if ((point_reference_ || trajectories_.active()) && have_reference_ && shaper_->initialized()) {
+        const ControlReference from = referenceAt(last_odometry_s_);
+        shaper_->reset(from.p_W, from.q_WB, last_odometry_s_);
+      }
+      point_reference_ = false;
       setpoint_p_W_ = r.p_W;
       setpoint_q_WB_ = r.q_WB;
       setpoint_pending_ = true;
     }
+    trajectories_.stop();
+    reference_held_ = false;
+  }
+
+  // command/trajectory with two or more points: a Trajectory, fresh (InputWatchdog on its header stamp), every
+  // knot valid and inside the envelope; it replaces what is followed from its first knot's time on.
+  void setTrajectory(MsgCheck check, Trajectory trajectory, const ros::Time& stamp, const std::string& problem) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    bool new_timeline = false;
+    if (!admit(*reference_watchdog_, check, stamp, &new_timeline)) {
+      NODELET_WARN_THROTTLE(1.0,
+                            "impedance_controller: dropped a trajectory (%lu references so far): %s; the previous "
+                            "reference is kept",
+                            reference_watchdog_->refused(),
+                            check == MsgCheck::kInvalid ? problem.c_str()
+                            : check == MsgCheck::kFrame ? "not in world"
+                                                        : "its stamp repeated, old or off the clock");
+      return;
+    }
+    trajectories_.offer(std::move(trajectory));
     reference_held_ = false;
   }
 
@@ -356,6 +405,16 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
 
   void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& msg) {
     if (!initialized_) return;
+    if (msg->points.size() >= 2) {  // checked and built here, outside mutex_ (it allocates)
+      std::vector<TrajectoryKnot> knots;
+      std::string problem;
+      const MsgCheck check = msg->header.frame_id != kWorldFrame                             ? MsgCheck::kFrame
+                             : knotsFromMsg(*msg, controller_->envelope(), &knots, &problem) ? MsgCheck::kOk
+                                                                                             : MsgCheck::kInvalid;
+      setTrajectory(check, check == MsgCheck::kOk ? Trajectory(std::move(knots)) : Trajectory(), msg->header.stamp,
+                    problem);
+      return;
+    }
     ControlReference r;
     const bool converted = !msg->points.empty() && fromMsg(msg->points.front(), &r);
     setReference(msg->header.frame_id != kWorldFrame ? MsgCheck::kFrame
@@ -453,6 +512,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     stat.add("unmatched_estimate", unmatched_estimate_);
     stat.add("refused_implausible", refused_implausible_);
     stat.add("reference_timeouts", reference_timeouts_);
+    stat.add("trajectory_ended", trajectory_ended_);
     stat.add("failsafe_commands", failsafe_commands_);
     stat.add("failsafe_engagements", policy_->engagements());
     stat.add("held_back", held_back_);
@@ -479,10 +539,11 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<SetpointShaper> shaper_;  // set points (initial hold, command/pose) become smooth segments
   Vector3 setpoint_p_W_ = Vector3::Zero();
   Quaternion setpoint_q_WB_ = Quaternion::Identity();
-  bool setpoint_pending_ = false;           // a set point waiting for the next odometry sample
-  double last_odometry_s_ = 0.0;            // [s] stamp of the last admitted odometry sample
-  bool reference_from_trajectory_ = false;  // the reference is a trajectory point (it can go stale)
-  bool reference_held_ = false;             // ... and went stale: held still
+  bool setpoint_pending_ = false;    // a set point waiting for the next odometry sample
+  double last_odometry_s_ = 0.0;     // [s] stamp of the last admitted odometry sample
+  bool point_reference_ = false;     // the reference is a one-point trajectory (it can go stale), not a set point
+  bool reference_held_ = false;      // ... and went stale (or the timeline reset): held still
+  TrajectoryFollower trajectories_;  // multi-point trajectories: override both while one is followed
   std::unique_ptr<InputWatchdog> odometry_watchdog_, estimate_watchdog_, reference_watchdog_;
   struct Pending {
     ros::Time stamp;
@@ -494,7 +555,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   unsigned long reported_engagements_ = 0;  // engagements at the last diagnostics report
   std::mutex mutex_;
   unsigned long unmatched_estimate_ = 0, refused_implausible_ = 0, failsafe_commands_ = 0, held_back_ = 0,
-                reference_timeouts_ = 0, time_resets_ = 0;
+                reference_timeouts_ = 0, time_resets_ = 0, trajectory_ended_ = 0;
 };
 
 }  // namespace omav_inspection

@@ -7,7 +7,9 @@
 //   - odometry stale for 0.3 s -> the failsafe wrench (0.9 m g along the last attitude's world z), ERROR;
 //     during recovery each fresh sample gets the failsafe command, the failsafe.recovery_samples-th the normal one;
 //   - ~set_preset refuses a preset for another arm and keeps the old one; accepts one for this arm;
-//   - dynamic_reconfigure refuses a stiffness of 0 (reply and command keep 72 N/m), accepts 100 N/m.
+//   - dynamic_reconfigure refuses a stiffness of 0 (reply and command keep 72 N/m), accepts 100 N/m;
+//   - a multi-point command/trajectory is sampled at each odometry stamp (odometry on it: the force is m a_ref),
+//     held at its last knot after its end (trajectory_ended counted once); a bad one is dropped and counted.
 // The TESTs share one nodelet and one clock and run in the order written; each sets up what it relies on.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <dynamic_reconfigure/Config.h>
@@ -18,8 +20,10 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -388,6 +392,95 @@ TEST(ImpedanceControllerWiring, ReconfigureAfterSetPresetKeepsThatPresetsApparen
     expectWrench(g_h->step(kReference_W, Quaternion::Identity(), estimate), expected, 1e-9,
                  std::string(name) + " after an accepted reconfigure");
   }
+}
+
+// command/trajectory with knots every 0.1 s on x(tau) = x0 + v0 tau + a tau^2 / 2 from the hold pose (a quadratic:
+// the quintic Hermite reproduces it exactly), the first knot 40 ms ahead. Odometry sits on that curve with its
+// velocity at every stamp (none of them a knot time but the knots themselves): x_err = v_err = 0, omega = 0, so
+// Eq. (6) leaves g + M v_dot_ref = [m a, 0, m g, 0, 0, 0] with the mass of vehicle.yaml; a reference sampled at
+// any other time than the stamp leaves K~ x_err + D~ v_err, >= 0.05 N per 4 ms of offset. Before the first knot
+// the old set point holds (hover); after the last, its pose at rest (hover there), trajectory_ended once.
+TEST(ImpedanceControllerWiring, SamplesAMultiPointTrajectoryAtEachOdometryStamp) {
+  const double v0 = 0.2, a = 0.5;                                  // [m/s], [m/s^2] along x_W
+  const std::int64_t lead_ns = 40'000'000, knot_ns = 100'000'000;  // first knot 40 ms ahead, then 0.1 s
+  const int knots = 6;                                             // 0.5 s of trajectory
+  ros::Publisher pub = g_h->nh_.advertise<trajectory_msgs::MultiDOFJointTrajectory>("command/trajectory", 10);
+  ASSERT_TRUE(g_h->waitFor([&] { return pub.getNumSubscribers() > 0; }, 10.0));
+  ros::WallDuration(0.3).sleep();
+  const Diagnostics before = g_h->freshDiagnostics();
+  ASSERT_GE(before.count("trajectory_ended"), 0) << "no trajectory_ended in diagnostics";
+
+  const std::int64_t t0_ns = g_h->now_ns_ + lead_ns;  // first knot
+  auto x = [&](std::int64_t t_ns) {
+    const double tau = std::max(0.0, (t_ns - t0_ns) * 1e-9);
+    return std::make_pair(v0 * tau + 0.5 * a * tau * tau, v0 + a * tau);  // x - x0 [m], v [m/s]
+  };
+  trajectory_msgs::MultiDOFJointTrajectory m;
+  m.header.stamp = stampOf(g_h->now_ns_);
+  m.header.frame_id = "world";
+  for (int k = 0; k < knots; ++k) {
+    const std::int64_t t_ns = t0_ns + k * knot_ns;
+    trajectory_msgs::MultiDOFJointTrajectoryPoint pt;
+    pt.time_from_start.fromNSec(static_cast<std::uint64_t>(t_ns - g_h->now_ns_));
+    pt.transforms.resize(1);
+    pt.transforms[0].translation.x = kReference_W.x() + x(t_ns).first;
+    pt.transforms[0].translation.y = kReference_W.y();
+    pt.transforms[0].translation.z = kReference_W.z();
+    pt.transforms[0].rotation.w = 1.0;
+    pt.velocities.resize(1);
+    pt.velocities[0].linear.x = x(t_ns).second;
+    pt.accelerations.resize(1);
+    pt.accelerations[0].linear.x = a;
+    m.points.push_back(pt);
+  }
+  trajectory_msgs::MultiDOFJointTrajectory bad = m;  // knot 3 not after knot 2: refused as a whole
+  bad.points[3].time_from_start = bad.points[2].time_from_start;
+  pub.publish(bad);
+  pub.publish(m);
+  ros::WallDuration(0.3).sleep();  // both delivered before the clock moves on
+
+  // One sample with odometry on the curve (level, v_B = v_W): /clock, odometry, estimate, the command.
+  auto stepOnCurve = [&]() -> std::optional<geometry_msgs::WrenchStamped> {
+    g_h->now_ns_ += kSample_ns;
+    const std::int64_t t_ns = g_h->now_ns_;
+    g_h->publishClock(t_ns);
+    g_h->commands_.erase(t_ns);
+    OdometryState o;
+    o.p_W = kReference_W + Vector3(x(t_ns).first, 0.0, 0.0);
+    o.v_B[0] = t_ns >= t0_ns ? x(t_ns).second : 0.0;
+    g_h->odometry_pub_.publish(toMsg(o, stampOf(t_ns)));
+    for (double wait_s : {0.5, 3.0}) {  // the estimate may overtake its odometry (then dropped): send it again
+      g_h->publishEstimate(t_ns, Wrench::Zero());
+      if (g_h->waitFor([&] { return g_h->commands_.count(t_ns) > 0; }, wait_s)) return g_h->commands_.at(t_ns);
+    }
+    return std::nullopt;
+  };
+  Wrench on_curve = g_h->hover();
+  on_curve[0] = g_h->vehicle_.mass_kg * a;  // M v_dot_ref, x
+  const std::int64_t end_ns = t0_ns + (knots - 1) * knot_ns;
+  int between_knots = 0;
+  while (g_h->now_ns_ + kSample_ns <= end_ns + 20 * kSample_ns) {
+    const std::int64_t t_ns = g_h->now_ns_ + kSample_ns;
+    const bool on = t_ns >= t0_ns && t_ns <= end_ns;
+    between_knots += on && (t_ns - t0_ns) % knot_ns != 0;
+    const std::string what = "t - t0 = " + std::to_string((t_ns - t0_ns) * 1e-9) + " s";
+    if (t_ns > end_ns) {  // held at the last knot at rest: the vehicle there, at rest
+      expectWrench(g_h->step(kReference_W + Vector3(x(end_ns).first, 0.0, 0.0)), g_h->hover(), 1e-6, what);
+    } else {
+      expectWrench(stepOnCurve(), on ? on_curve : g_h->hover(), 1e-6, what);
+    }
+    if (::testing::Test::HasFailure()) break;
+  }
+  EXPECT_GE(between_knots, 100);
+
+  EXPECT_TRUE(g_h->waitForDiagnostics([&](const Diagnostics& d) {
+    return d.count("trajectory_ended") == before.count("trajectory_ended") + 1;
+  })) << "trajectory_ended "
+      << g_h->diag_.count("trajectory_ended");
+  const Diagnostics after = g_h->freshDiagnostics();  // once per trajectory, not once per held sample
+  EXPECT_EQ(after.count("trajectory_ended"), before.count("trajectory_ended") + 1);
+  EXPECT_EQ(after.count("reference_invalid"), before.count("reference_invalid") + 1);
+  EXPECT_EQ(after.count("reference_fresh"), before.count("reference_fresh") + 1);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@ constexpr int kRotorsPerGroup = 2;  // coaxial, counter-rotating
 constexpr int kNumRotors = kNumGroups * kRotorsPerGroup;
 
 using Vector3 = Eigen::Vector3d;
+using Vector2 = Eigen::Vector2d;
 using Matrix3 = Eigen::Matrix3d;
 using Quaternion = Eigen::Quaterniond;
 using Vector6 = Eigen::Matrix<double, 6, 1>;

@@ -1,0 +1,472 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "omav_inspection/planning/surface_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kMinTransfer_s = 0.1;  // [s] the shortest transfer (a target already reached)
+constexpr int kLimitChecks = 40;        // samples per transfer on which the limits are verified
+constexpr int kMaxLengthenings = 60;    // x 1.15 each
+
+double angleBetween(const Quaternion& a, const Quaternion& b) { return a.angularDistance(b); }
+
+// The level attitude with the heading of q: roll and pitch zero, the yaw of q's x_b projected (of its y_b when
+// x_b is near vertical).
+Quaternion levelAt(const Quaternion& q) {
+  const Matrix3 R = q.toRotationMatrix();
+  Vector3 x = R.col(0);
+  x.z() = 0.0;
+  if (x.norm() < 1e-3) {
+    const Vector3 y = R.col(1);
+    return Quaternion(Eigen::AngleAxisd(std::atan2(y.y(), y.x()) - M_PI / 2.0, Vector3::UnitZ()));
+  }
+  return Quaternion(Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Vector3::UnitZ()));
+}
+
+ControlReference atRest(const Vector3& p_W, const Quaternion& q_WB) {
+  ControlReference r;
+  r.p_W = p_W;
+  r.q_WB = q_WB.normalized();
+  return r;
+}
+
+// Dense knots every dt from t0 to t0 + horizon, sampled from `coarse`.
+Trajectory densify(const Trajectory& coarse, double t0, double horizon, double dt) {
+  std::vector<TrajectoryKnot> knots;
+  const int n = std::max(2, static_cast<int>(std::ceil(horizon / dt - 1e-9)) + 1);
+  knots.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + std::min(horizon, i * dt);
+    knots.push_back({t, coarse.sample(t)});
+  }
+  return Trajectory(std::move(knots));
+}
+
+}  // namespace
+
+const char* kindName(MissionStep::Kind kind) {
+  switch (kind) {
+    case MissionStep::Kind::kApproach:
+      return "approach";
+    case MissionStep::Kind::kContact:
+      return "contact";
+    case MissionStep::Kind::kSlide:
+      return "slide";
+    case MissionStep::Kind::kPath:
+      return "path";
+    case MissionStep::Kind::kDwell:
+      return "dwell";
+    case MissionStep::Kind::kRetreat:
+      return "retreat";
+    case MissionStep::Kind::kLand:
+      return "land";
+  }
+  return "unknown";
+}
+
+void SurfacePlannerParams::validate() const {
+  std::ostringstream problems;
+  const auto need = [&](bool ok, const char* field, double value, const char* rule) {
+    if (!ok)
+      problems << (problems.tellp() > 0 ? "; " : "") << "surface_planner." << field << " = " << value << " " << rule;
+  };
+  const auto positive = [&](double v, const char* field) {
+    need(std::isfinite(v) && v > 0.0, field, v, "must be > 0");
+  };
+  positive(horizon_s, "horizon_s");
+  positive(knot_dt_s, "knot_dt_s");
+  positive(max_speed_m_s, "max_speed_m_s");
+  positive(max_acceleration_m_s2, "max_acceleration_m_s2");
+  positive(max_rotation_rate_rad_s, "max_rotation_rate_rad_s");
+  positive(blend_s, "blend_s");
+  positive(stable_normal_deg, "stable_normal_deg");
+  positive(stable_distance_m, "stable_distance_m");
+  positive(max_estimate_age_s, "max_estimate_age_s");
+  positive(lost_hold_s, "lost_hold_s");
+  positive(reached_m, "reached_m");
+  positive(vertical_deg, "vertical_deg");
+  need(!(knot_dt_s > 0.0) || knot_dt_s <= 0.1 * horizon_s, "knot_dt_s", knot_dt_s, "must be <= horizon_s / 10");
+  need(!(horizon_s > 0.0) || horizon_s <= 10.0, "horizon_s", horizon_s, "must be <= 10 s");
+  need(!(blend_s > 0.0) || blend_s < horizon_s, "blend_s", blend_s, "must be < horizon_s");
+  need(std::isfinite(max_depth_m) && max_depth_m >= 0.6 && max_depth_m <= 2.0, "max_depth_m", max_depth_m,
+       "must be in [0.6, 2] m (the force evaluation pushes 0.6 m behind the surface)");
+  need(max_speed_m_s <= 2.0, "max_speed_m_s", max_speed_m_s, "must be <= 2 m/s near a structure");
+  need(max_acceleration_m_s2 <= 5.0, "max_acceleration_m_s2", max_acceleration_m_s2, "must be <= 5 m/s^2");
+  need(max_rotation_rate_rad_s <= 3.0, "max_rotation_rate_rad_s", max_rotation_rate_rad_s, "must be <= 3 rad/s");
+  need(stable_updates >= 1 && stable_updates <= 50, "stable_updates", stable_updates, "must be in [1, 50]");
+  need(!(lost_retreat_s > 0.0) || lost_retreat_s > lost_hold_s, "lost_retreat_s", lost_retreat_s,
+       "must be > lost_hold_s");
+  need(std::isfinite(lost_retreat_s) && lost_retreat_s > 0.0, "lost_retreat_s", lost_retreat_s, "must be > 0");
+  need(vertical_deg < 45.0, "vertical_deg", vertical_deg, "must be < 45 deg");
+  if (problems.tellp() > 0) throw std::invalid_argument(problems.str());
+}
+
+SurfacePlanner::SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params)
+    : vehicle_(vehicle), params_(params) {
+  params_.validate();
+}
+
+const char* SurfacePlanner::refusalName(Refusal r) {
+  switch (r) {
+    case Refusal::kNoValidEstimate:
+      return "waiting_for_surface";
+    case Refusal::kUnstableEstimate:
+      return "unstable_estimate";
+    case Refusal::kStaleEstimate:
+      return "stale_estimate";
+    case Refusal::kTooDeep:
+      return "too_deep";
+    case Refusal::kLostInContact:
+      return "lost_in_contact";
+    case Refusal::kCount:
+      break;
+  }
+  return "unknown";
+}
+
+std::string SurfacePlanner::stepName() const {
+  if (!active()) return aborted_ ? "aborted" : "done";
+  return kindName(steps_[static_cast<std::size_t>(step_)].kind);
+}
+
+void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const ControlReference& start, double t_s) {
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const MissionStep& s = steps[i];
+    std::ostringstream where;
+    where << "mission step " << i << " (" << kindName(s.kind) << "): ";
+    const auto bad = [&](const char* field, double value, const char* rule) {
+      std::ostringstream m;
+      m << where.str() << field << " = " << value << " " << rule;
+      throw std::invalid_argument(m.str());
+    };
+    if (!s.position_W.allFinite()) bad("position_m", s.position_W.norm(), "must be finite");
+    if (!(std::abs(s.attitude_WB.norm() - 1.0) < 1e-6))
+      bad("attitude", s.attitude_WB.norm(), "must be a unit quaternion");
+    if (!(std::isfinite(s.standoff_m) && s.standoff_m >= 0.05 && s.standoff_m <= 3.0))
+      bad("standoff_m", s.standoff_m, "must be in [0.05, 3] m");
+    if (!(std::isfinite(s.depth_m) && s.depth_m >= 0.0 && s.depth_m <= params_.max_depth_m))
+      bad("depth_m", s.depth_m, "must be in [0, surface_planner.max_depth_m]");
+    if (!(std::isfinite(s.speed_m_s) && s.speed_m_s > 0.0 && s.speed_m_s <= params_.max_speed_m_s))
+      bad("speed_m_s", s.speed_m_s, "must be in (0, surface_planner.max_speed_m_s]");
+    if (s.kind == MissionStep::Kind::kSlide) {
+      if (!(s.direction_T.allFinite() && s.direction_T.norm() > 1e-6))
+        bad("direction", s.direction_T.norm(), "must be non-zero");
+      if (!(std::isfinite(s.length_m) && s.length_m > 0.0 && s.length_m <= 20.0))
+        bad("length_m", s.length_m, "must be in (0, 20] m");
+    }
+    if (s.kind == MissionStep::Kind::kPath) {
+      if (s.path_T.size() < 2) bad("path points", static_cast<double>(s.path_T.size()), "must be >= 2");
+      for (const auto& p : s.path_T)
+        if (!(p.allFinite() && p.norm() <= 5.0)) bad("path point norm", p.norm(), "must be finite and <= 5 m");
+    }
+    if (!(std::isfinite(s.duration_s) && s.duration_s >= 0.0 && s.duration_s <= 600.0))
+      bad("duration_s", s.duration_s, "must be in [0, 600] s");
+    if (!(std::isfinite(s.land_height_m) && s.land_height_m >= 0.0 && s.land_height_m <= 2.0))
+      bad("land_height_m", s.land_height_m, "must be in [0, 2] m");
+  }
+  steps_ = steps;
+  step_ = 0;
+  aborted_ = false;
+  step_start_s_ = last_update_s_ = t_s;
+  trajectory_ = Trajectory({{t_s, start}});
+  history_.clear();
+  last_good_ = SurfaceObservation();
+  step_fresh_ = true;
+  lost_since_s_ = -1.0;
+  retreating_after_loss_ = false;
+  arc_s_m_ = 0.0;
+  hold_ = {start.p_W, start.q_WB};
+  last_event_ = "mission of " + std::to_string(steps.size()) + " steps";
+}
+
+void SurfacePlanner::advance(double t_s, const std::string& why) {
+  ++step_;
+  step_fresh_ = true;
+  arc_s_m_ = 0.0;
+  const ControlReference r = reference(t_s);
+  hold_ = {r.p_W, r.q_WB};
+  last_event_ = why + ": " + stepName();
+}
+
+void SurfacePlanner::refuse(Refusal r, const std::string& why) {
+  ++refusals_[static_cast<int>(r)];
+  last_event_ = std::string(refusalName(r)) + ": " + why;
+}
+
+bool SurfacePlanner::stable(const SurfaceObservation& s) const {
+  if (static_cast<int>(history_.size()) < params_.stable_updates) return false;
+  for (const auto& h : history_) {
+    if (std::acos(std::clamp(h.normal_W.dot(s.normal_W), -1.0, 1.0)) > params_.stable_normal_deg * kDeg) return false;
+    if (std::abs((h.point_W - s.point_W).dot(s.normal_W)) > params_.stable_distance_m) return false;
+  }
+  return true;
+}
+
+Quaternion SurfacePlanner::alignedAttitude(const Vector3& n_W, const Quaternion& q_near) const {
+  const Vector3 z_t = -n_W.normalized();
+  const Vector3 y_near = q_near.normalized() * Vector3::UnitY();
+  Vector3 y_t;
+  if (std::abs(z_t.z()) > std::cos(params_.vertical_deg * kDeg)) {
+    // z_t near vertical: "level" says nothing about the rotation about z_t; keep the current y_b, projected
+    y_t = y_near - y_near.dot(z_t) * z_t;
+    if (y_t.norm() < 1e-6) {  // y_b along z_t: take x_b's projection turned a quarter about z_t
+      const Vector3 x_near = q_near.normalized() * Vector3::UnitX();
+      y_t = z_t.cross(x_near - x_near.dot(z_t) * z_t);
+    }
+  } else {
+    y_t = Vector3::UnitZ().cross(z_t);      // horizontal and perpendicular to z_t: y_b level
+    if (y_t.dot(y_near) < 0.0) y_t = -y_t;  // the one nearer the current heading: never flip
+  }
+  y_t.normalize();
+  Matrix3 R_WT;
+  R_WT.col(0) = y_t.cross(z_t);
+  R_WT.col(1) = y_t;
+  R_WT.col(2) = z_t;
+  return Quaternion(R_WT * vehicle_.R_BT().transpose()).normalized();
+}
+
+Vector3 SurfacePlanner::bodyForTip(const Vector3& tip_W, const Quaternion& q_WB) const {
+  return tip_W - q_WB * vehicle_.toolTip_B();
+}
+
+Vector3 SurfacePlanner::tipOf(const ControlReference& r) const { return r.p_W + r.q_WB * vehicle_.toolTip_B(); }
+
+bool SurfacePlanner::reached(const ControlReference& r, const Pose& target) const {
+  return (r.p_W - target.p_W).norm() < params_.reached_m && r.v_W.norm() < 0.02 &&
+         angleBetween(r.q_WB, target.q_WB) < 1.0 * kDeg;
+}
+
+Trajectory SurfacePlanner::transfer(const ControlReference& from, double t_s, const Pose& to) const {
+  const double distance = (to.p_W - from.p_W).norm();
+  const double angle = angleBetween(from.q_WB, to.q_WB);
+  double T = std::max({kMinTransfer_s, 1.875 * distance / params_.max_speed_m_s,
+                       std::sqrt(5.7735 * distance / params_.max_acceleration_m_s2),
+                       1.875 * angle / params_.max_rotation_rate_rad_s});
+  const ControlReference goal = atRest(to.p_W, to.q_WB);
+  Trajectory segment;
+  for (int k = 0; k <= kMaxLengthenings; ++k, T *= 1.15) {
+    segment = Trajectory({{t_s, from}, {t_s + T, goal}});
+    bool within = true;
+    for (int i = 1; i <= kLimitChecks && within; ++i) {
+      const ControlReference r = segment.sample(t_s + T * i / kLimitChecks);
+      within = r.v_W.norm() <= params_.max_speed_m_s * 1.001 && r.a_W.norm() <= params_.max_acceleration_m_s2 * 1.001 &&
+               r.omega_W.norm() <= params_.max_rotation_rate_rad_s * 1.001;
+    }
+    if (within) break;
+  }
+  return densify(segment, t_s, params_.horizon_s, params_.knot_dt_s);
+}
+
+Trajectory SurfacePlanner::glide(const ControlReference& from, double t_s, const Pose& rejoin,
+                                 const Vector3& velocity_W) const {
+  ControlReference at = atRest(rejoin.p_W, rejoin.q_WB);
+  at.v_W = velocity_W;
+  const double rest = params_.horizon_s - params_.blend_s;
+  ControlReference end = at;
+  end.p_W = rejoin.p_W + velocity_W * rest;
+  const Trajectory coarse({{t_s, from}, {t_s + params_.blend_s, at}, {t_s + params_.horizon_s, end}});
+  return densify(coarse, t_s, params_.horizon_s, params_.knot_dt_s);
+}
+
+const Trajectory& SurfacePlanner::update(double t_s, const SurfaceObservation& observed, bool in_contact) {
+  const double dt = std::max(0.0, t_s - last_update_s_);
+  last_update_s_ = t_s;
+  const ControlReference from = reference(t_s);
+
+  // The observation this update may use: valid and fresh.
+  SurfaceObservation s = observed;
+  if (s.valid && !(s.point_W.allFinite() && s.normal_W.allFinite() && std::abs(s.normal_W.norm() - 1.0) < 1e-3)) {
+    s.valid = false;
+    refuse(Refusal::kNoValidEstimate, "a non-finite or non-unit observation");
+  }
+  if (s.valid && t_s - s.t_s > params_.max_estimate_age_s) {
+    s.valid = false;
+    refuse(Refusal::kStaleEstimate, "the newest estimate is " + std::to_string(t_s - s.t_s) + " s old");
+  }
+  if (s.valid) {
+    history_.push_back(s);
+    if (static_cast<int>(history_.size()) > params_.stable_updates) history_.erase(history_.begin());
+  } else {
+    history_.clear();
+  }
+  const bool is_stable = s.valid && stable(s);
+  if (is_stable) last_good_ = s;
+
+  if (!active()) {
+    trajectory_ = transfer(from, t_s, hold_);
+    return trajectory_;
+  }
+  const MissionStep& step = steps_[static_cast<std::size_t>(step_)];
+  const bool contact_step = step.kind == MissionStep::Kind::kSlide || step.kind == MissionStep::Kind::kPath ||
+                            (step.kind == MissionStep::Kind::kContact && last_good_.valid) ||
+                            (step.kind == MissionStep::Kind::kDwell && in_contact);
+
+  // In contact without an estimate: go on with the last good one, then hold, then retreat and abort.
+  if (contact_step && !s.valid) {
+    if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
+    const double lost = t_s - lost_since_s_;
+    if (lost >= params_.lost_retreat_s) {
+      refuse(Refusal::kLostInContact, "no estimate for " + std::to_string(lost) + " s: retreat, mission aborted");
+      MissionStep retreat;
+      retreat.kind = MissionStep::Kind::kRetreat;
+      retreat.standoff_m = std::max(0.3, step.standoff_m);
+      steps_.resize(static_cast<std::size_t>(step_) + 1);
+      steps_.push_back(retreat);
+      lost_since_s_ = -1.0;
+      retreating_after_loss_ = true;
+      advance(t_s, "estimate lost");
+      plan(t_s, dt, from, last_good_, false, in_contact);
+      return trajectory_;
+    }
+    if (lost >= params_.lost_hold_s) {
+      if (lost - dt < params_.lost_hold_s) {
+        // where it can stop: a smooth stop from v in T = 2 |v| / a_max covers v T / 2
+        const double stop_s = 2.0 * from.v_W.norm() / params_.max_acceleration_m_s2;
+        hold_ = {from.p_W + 0.5 * stop_s * from.v_W, from.q_WB};
+        refuse(Refusal::kLostInContact, "no estimate for " + std::to_string(lost) + " s: holding");
+      }
+      trajectory_ = transfer(from, t_s, hold_);
+      return trajectory_;
+    }
+    s = last_good_;  // a short loss: the last good surface
+  } else if (s.valid) {
+    lost_since_s_ = -1.0;
+  }
+  plan(t_s, dt, from, s, is_stable, in_contact);
+  return trajectory_;
+}
+
+void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, const SurfaceObservation& s,
+                          bool is_stable, bool in_contact) {
+  const MissionStep& step = steps_[static_cast<std::size_t>(step_)];
+  const bool fresh = step_fresh_;
+  if (fresh) {  // the step's first update: its clock and the pose it holds start here
+    step_fresh_ = false;
+    step_start_s_ = t_s;
+    hold_ = {from.p_W, from.q_WB};
+  }
+  switch (step.kind) {
+    case MissionStep::Kind::kApproach: {
+      if (!is_stable) {
+        if (!s.valid) refuse(Refusal::kNoValidEstimate, "approach to the commanded pose");
+        trajectory_ = transfer(from, t_s, {step.position_W, step.attitude_WB});
+        break;
+      }
+      const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
+      const Pose target{bodyForTip(s.point_W + step.standoff_m * s.normal_W, q), q};
+      trajectory_ = transfer(from, t_s, target);
+      if (reached(from, target)) advance(t_s, "at the stand-off");
+      break;
+    }
+    case MissionStep::Kind::kContact: {
+      if (!is_stable) {
+        refuse(s.valid ? Refusal::kUnstableEstimate : Refusal::kNoValidEstimate,
+               "no contact without a stable estimate");
+        trajectory_ = transfer(from, t_s, hold_);
+        break;
+      }
+      double depth = step.depth_m;
+      if (depth > params_.max_depth_m) {
+        refuse(Refusal::kTooDeep, "depth clamped to max_depth_m");
+        depth = params_.max_depth_m;
+      }
+      const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
+      const Pose target{bodyForTip(s.point_W - depth * s.normal_W, q), q};
+      hold_ = {from.p_W, from.q_WB};
+      trajectory_ = transfer(from, t_s, target);
+      if (reached(from, target)) advance(t_s, in_contact ? "in contact" : "at the contact target, no contact sensed");
+      break;
+    }
+    case MissionStep::Kind::kSlide:
+    case MissionStep::Kind::kPath: {
+      const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
+      const Matrix3 R_WT = q.toRotationMatrix() * vehicle_.R_BT();
+      const Vector3 tip = tipOf(from);
+      const Vector3 on_surface = tip - (tip - s.point_W).dot(s.normal_W) * s.normal_W;
+      const auto tangent = [&](const Vector3& d) {
+        const Vector3 t = d - d.dot(s.normal_W) * s.normal_W;
+        return t.norm() > 1e-9 ? Vector3(t.normalized()) : Vector3::Zero();
+      };
+      Vector3 rejoin_on_surface, velocity;
+      bool finished = false;
+      if (step.kind == MissionStep::Kind::kSlide) {
+        const Vector3 d = tangent(R_WT.col(0) * step.direction_T.x() + R_WT.col(1) * step.direction_T.y());
+        if (!fresh) arc_s_m_ += std::max(0.0, (tip - tipOf(trajectory_.sample(t_s - dt))).dot(d));
+        const double left = std::max(0.0, step.length_m - arc_s_m_);
+        const double ahead = std::min(left, step.speed_m_s * params_.blend_s);
+        rejoin_on_surface = on_surface + ahead * d;
+        velocity = left > step.speed_m_s * params_.blend_s ? Vector3(step.speed_m_s * d) : Vector3::Zero();
+        finished = left <= 1e-3;
+      } else {
+        if (fresh) {  // the path's plane frame: at the contact point, the tool's axes
+          path_origin_W_ = on_surface;
+          path_u_W_ = tangent(R_WT.col(0));
+          path_v_W_ = tangent(R_WT.col(1));
+        }
+        // the polyline in world, its point at arc length `at`, and the direction there
+        double total = 0.0;
+        for (std::size_t i = 1; i < step.path_T.size(); ++i) total += (step.path_T[i] - step.path_T[i - 1]).norm();
+        const double at = std::min(total, step.speed_m_s * (t_s - step_start_s_ + params_.blend_s));
+        double walked = 0.0;
+        Vector2 point = step.path_T.back(), dir = Vector2::Zero();
+        for (std::size_t i = 1; i < step.path_T.size(); ++i) {
+          const double len = (step.path_T[i] - step.path_T[i - 1]).norm();
+          if (len < 1e-9) continue;
+          if (walked + len >= at) {
+            dir = (step.path_T[i] - step.path_T[i - 1]) / len;
+            point = step.path_T[i - 1] + (at - walked) * dir;
+            break;
+          }
+          walked += len;
+        }
+        const Vector3 p_W = path_origin_W_ + point.x() * path_u_W_ + point.y() * path_v_W_;
+        rejoin_on_surface = p_W - (p_W - s.point_W).dot(s.normal_W) * s.normal_W;
+        velocity =
+            at < total ? Vector3(step.speed_m_s * tangent(dir.x() * path_u_W_ + dir.y() * path_v_W_)) : Vector3::Zero();
+        finished = at >= total && (tip - (rejoin_on_surface - step.depth_m * s.normal_W)).norm() < params_.reached_m;
+      }
+      const Pose rejoin{bodyForTip(rejoin_on_surface - step.depth_m * s.normal_W, q), q};
+      trajectory_ = glide(from, t_s, rejoin, velocity);
+      if (finished) advance(t_s, "traced");
+      break;
+    }
+    case MissionStep::Kind::kDwell:
+      trajectory_ = transfer(from, t_s, hold_);
+      if (t_s - step_start_s_ >= step.duration_s) advance(t_s, "dwelt");
+      break;
+    case MissionStep::Kind::kRetreat: {
+      // back along the last good normal to the stand-off, then level where it is
+      const SurfaceObservation& g = last_good_;
+      const Quaternion q = hold_.q_WB;
+      Pose target{hold_.p_W, q};
+      if (g.normal_W.allFinite() && (tipOf(atRest(hold_.p_W, q)) - g.point_W).dot(g.normal_W) < step.standoff_m)
+        target.p_W = bodyForTip(g.point_W + step.standoff_m * g.normal_W, q);
+      if (reached(from, target) || angleBetween(from.q_WB, q) > 1.0 * kDeg) target.q_WB = levelAt(q);
+      trajectory_ = transfer(from, t_s, target);
+      if (reached(from, target) && angleBetween(target.q_WB, levelAt(q)) < 1e-6) {
+        const bool abort = retreating_after_loss_;
+        advance(t_s, "retreated");
+        if (abort) {
+          aborted_ = true;
+          step_ = static_cast<int>(steps_.size());
+        }
+      }
+      break;
+    }
+    case MissionStep::Kind::kLand: {
+      const Pose target{Vector3(hold_.p_W.x(), hold_.p_W.y(), step.land_height_m), levelAt(hold_.q_WB)};
+      trajectory_ = transfer(from, t_s, target);
+      if (reached(from, target)) advance(t_s, "landed");
+      break;
+    }
+  }
+}
+
+}  // namespace omav_inspection
