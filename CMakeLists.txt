@@ -61,11 +61,13 @@ add_library(omav_perception
 target_link_libraries(omav_perception PUBLIC omav_core ${PCL_COMMON_LIBRARIES})
 target_include_directories(omav_perception SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 
-# omav_planning: Eigen only. Time-parameterised references (what command/trajectory carries, sampled by the
-# controller) and the surface planner (Section IV-E).
+# omav_planning: Eigen + yaml-cpp (omav_core). Time-parameterised references (what command/trajectory carries, sampled by the
+# controller), the surface planner (Section IV-E), its missions and the contact detector.
 add_library(omav_planning
   src/planning/trajectory.cpp
-  src/planning/surface_planner.cpp)
+  src/planning/surface_planner.cpp
+  src/planning/contact_state.cpp
+  src/planning/mission.cpp)
 target_link_libraries(omav_planning PUBLIC omav_core)
 
 # omav_sim: + MuJoCo. The simulated machine: plant, scenes, MJCF, odometry noise, the ToF ray-caster.
@@ -93,7 +95,8 @@ add_library(omav_flight_nodelets
   nodelets/impedance_controller_nodelet.cpp
   nodelets/allocator_nodelet.cpp
   nodelets/frame_publisher_nodelet.cpp
-  nodelets/surface_estimator_nodelet.cpp)
+  nodelets/surface_estimator_nodelet.cpp
+  nodelets/surface_planner_nodelet.cpp)
 add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)

@@ -79,3 +79,43 @@ envelope:                                    # physical bounds on the stack's in
   angular_acceleration_rad_s2: 200.0         # [rad/s^2] |alpha| of a reference
   force_n: 500.0                             # [N] |F| of a wrench estimate or applied wrench: 4x the actuators
   torque_nm: 100.0                           # [N m] |tau| of one: 3x the actuators' 36 N m about O_b
+
+surface_planner:                             # SurfacePlanner (Sec. IV-E): the 5 Hz pure-pursuit planner on the
+                                             # surface estimate; the paper gives only the rate, every limit here
+                                             # is an assumption. Loaded by surfacePlannerParamsFromYaml.
+  horizon_s: 1.2                             # [s] (assumption) length of each trajectory sent: 6 updates at
+                                             # 5 Hz, so a missed update is absorbed
+  knot_dt_s: 0.02                            # [s] (assumption) knot spacing of the trajectory sent (<= horizon/10)
+  max_speed_m_s: 0.3                         # [m/s] (assumption) peak speed of a transfer (approach, contact,
+                                             # retreat, land); also the cap of a slide's or path's speed
+  max_acceleration_m_s2: 0.4                 # [m/s^2] (assumption) peak acceleration of a transfer
+  max_rotation_rate_rad_s: 0.4               # [rad/s] (assumption) peak angular rate of a transfer
+  blend_s: 0.6                               # [s] (assumption) a slide or path rejoins its ideal point along the
+                                             # surface over this (< horizon_s)
+  max_depth_m: 0.6                           # [m] no target deeper behind the surface than this: in [0.6, 2],
+                                             # the force evaluation pushes 0.6 m behind it
+  stable_normal_deg: 3.0                     # [deg] (assumption) "a stable normal" (Sec. IV-E): the normal may
+                                             # move this much over `stable_updates` updates
+  stable_distance_m: 0.03                    # [m] (assumption) and the contact point this much along the normal
+  stable_updates: 3                          # [-] (assumption) consecutive valid updates that must agree (0.6 s)
+  max_estimate_age_s: 0.5                    # [s] (assumption) an estimate older than this at an update is not
+                                             # used (2.5 planner periods)
+  lost_hold_s: 0.4                           # [s] (assumption) estimate lost in contact this long: hold the
+                                             # reference
+  lost_retreat_s: 1.0                        # [s] (assumption) and this long (> lost_hold_s): retreat along the
+                                             # last good normal to the stand-off, the mission is aborted
+  reached_m: 0.01                            # [m] (assumption) a transfer's target is reached within this (and
+                                             # at rest)
+  vertical_deg: 10.0                         # [deg] (assumption) z_t this close to vertical: y_b is taken from
+                                             # the heading (the rotation about z_t is otherwise free)
+
+contact:                                     # ContactDetector: in contact when the push -f . z_t of the wrench
+                                             # estimate (base_link) stays above on_force_n; hysteresis on both
+                                             # force and time. Loaded by contactDetectorParamsFromYaml.
+  on_force_n: 1.0                            # [N] (assumption) push above this for on_samples: in contact; well
+                                             # below the 1.8 N of a 10 cm push (m* K~ d, Sec. VI-E)
+  off_force_n: 0.4                           # [N] (assumption) push below this for off_samples: out of contact
+                                             # (< on_force_n)
+  on_samples: 5                              # [-] (assumption) consecutive estimates (20 ms at 250 Hz)
+  off_samples: 25                            # [-] (assumption) consecutive estimates (100 ms at 250 Hz): a
+                                             # slide's chatter is not an exit

@@ -17,6 +17,8 @@
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
   <arg name="manager" default="omav_manager"/>
+  <arg name="mission_yaml" default=""/>              <!-- the surface planner's mission (stack.launch) -->
+  <arg name="mission_start_s" default="0.0"/>        <!-- [s] sim time of its first update -->
   <arg name="min_truth_subscribers" default="0"/>  <!-- lockstep waits for this many ground-truth recorders -->
   <arg name="lockstep_waits_for" default="[wrench_estimator, impedance_controller, allocator]"/>  <!-- lockstep
        publishes its first sample once these nodelets of the stack have set ~wired (all their topics connected) -->
@@ -35,6 +37,8 @@
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
     <arg name="start_in_flight" value="$(eval arg('start') == 'hover')"/>
+    <arg name="mission_yaml" value="$(arg mission_yaml)"/>
+    <arg name="mission_start_s" value="$(arg mission_start_s)"/>
   </include>
 
   <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager)" output="screen">

@@ -1,6 +1,6 @@
 <launch>
-  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, surface estimator, loaded
-       into an existing nodelet manager. sim.launch adds the plant; vehicle.launch the real drivers. It reads no
+  <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, surface estimator, surface
+       planner, loaded into an existing nodelet manager. sim.launch adds the plant; vehicle.launch the real drivers. It reads no
        experiment file: what a run chooses arrives as plain arguments.
        Configuration files: vehicle.yaml (what the stack believes about the vehicle), controller.yaml (gains,
        failsafe, allocator), impedance_presets.yaml (Table III), perception.yaml (ToF camera, surface estimator). -->
@@ -17,6 +17,9 @@
   <arg name="hold_yaw_deg" default="0.0"/>   <!-- [deg] yaw of that hold pose (level) -->
   <arg name="shape_setpoints" default="true"/>  <!-- true: set points are flown to on smooth segments within
                                                   controller.yaml's setpoint_shaping limits; false: steps -->
+  <arg name="mission_yaml" default=""/>      <!-- the planner's mission: a YAML list of steps (planning/mission.h);
+                                                  empty: no mission, the controller holds its set point -->
+  <arg name="mission_start_s" default="0.0"/>  <!-- [s] ROS time of the mission's first update -->
   <arg name="start_in_flight" default="false"/>  <!-- false: the vehicle starts landed, rotors at idle; true: the
                                                   stack is engaged in hover (a pilot placed it): the actuator
                                                   predictor starts from the hover command -->
@@ -54,5 +57,12 @@
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="perception_config" value="$(arg perception_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="surface_planner" args="$(arg load) omav_inspection/SurfacePlanner $(arg into)">
+    <param name="vehicle_config" value="$(arg vehicle_config)"/>
+    <param name="controller_config" value="$(arg controller_config)"/>
+    <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
+    <param name="mission_yaml" value="$(arg mission_yaml)"/>
+    <param name="mission_start_s" value="$(arg mission_start_s)" type="double"/>
   </node>
 </launch>

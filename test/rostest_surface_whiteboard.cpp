@@ -63,8 +63,7 @@ TEST(SurfaceOnTheWhiteboard, EstimateMatchesTheBoard) {
   ASSERT_TRUE(test::waitFor(
       [] {
         std::lock_guard<std::mutex> lock(g_mutex);
-        return !g_truth.empty() &&
-               g_truth.rbegin()->first > g_estimates[kEstimates - 1].header.stamp.toSec() + 0.05;
+        return !g_truth.empty() && g_truth.rbegin()->first > g_estimates[kEstimates - 1].header.stamp.toSec() + 0.05;
       },
       30.0))
       << "no ground truth after the last estimate";

@@ -59,6 +59,9 @@ struct Flight {
 class Loop {
  public:
   Loop(const VehicleModel& v, const SurfacePlannerParams& p = SurfacePlannerParams()) : v_(v), planner_(v, p) {}
+  // The vehicle sits this far below its reference (a tracking error the camera sees, e.g. an airframe heavier
+  // than the model): the observations come from where the vehicle is.
+  void setSag(double sag_m) { sag_m_ = sag_m; }
 
   Vector3 tip(const ControlReference& r) const { return r.p_W + r.q_WB * v_.toolTip_B(); }
   Vector3 zt(const ControlReference& r) const { return r.q_WB * v_.R_BT().col(2); }
@@ -71,8 +74,9 @@ class Loop {
     Flight out;
     ControlReference now = start;
     for (double t = 0.0; t < max_s && planner_.active(); t += kUpdate_s) {
-      const bool in_contact = plane.signedDistance(tip(now)) < -0.005;
-      SurfaceObservation o = observe(plane, tip(now), zt(now), t);
+      const Vector3 tip_actual = tip(now) - Vector3(0.0, 0.0, sag_m_);
+      const bool in_contact = plane.signedDistance(tip_actual) < -0.005;
+      SurfaceObservation o = observe(plane, tip_actual, zt(now), t);
       if (!visible(t)) o.valid = false;
       planner_.update(t, o, in_contact);
       for (int k = 0; k < static_cast<int>(std::lround(kUpdate_s / kSample_s)); ++k) {
@@ -92,6 +96,7 @@ class Loop {
  private:
   VehicleModel v_;
   SurfacePlanner planner_;
+  double sag_m_ = 0.0;
 };
 
 ControlReference hoverAt(const Vector3& p, double yaw = 0.0) {
@@ -245,6 +250,22 @@ TEST(SurfacePlannerMission, PushAndSlideOnTheWall) {
   int changes = 0;
   for (std::size_t i = 1; i < run.contact.size(); ++i) changes += run.contact[i] != run.contact[i - 1] ? 1 : 0;
   EXPECT_EQ(changes, 2);
+}
+
+// The vehicle 3 cm below its reference: the measured contact point is 3 cm low too. Targets placed from it
+// would follow the vehicle down at every update (found in the closed loop: 4 cm/s of descent in the approach);
+// placed from the reference's axis, the reference stays at 1.2 m on a vertical wall.
+TEST(SurfacePlannerMission, ATrackingErrorDoesNotDragTheTarget) {
+  const VehicleModel v = vehicle(90.0);
+  Loop loop(v);
+  loop.setSag(0.03);
+  std::vector<MissionStep> mission = pushAndSlide(0.1, 0.3);
+  mission.erase(mission.begin() + 2);  // approach, contact, retreat
+  const Flight run = loop.run(kWall, mission, hoverAt(Vector3(0.0, 0.0, 1.2)), 60.0);
+  ASSERT_FALSE(loop.planner().active()) << loop.planner().stepName();
+  double worst = 0.0;
+  for (const auto& r : run.r) worst = std::max(worst, std::abs(r.p_W.z() - 1.2) + std::abs(r.p_W.y()));
+  EXPECT_LT(worst, 1e-6) << "the reference left the approach line by " << worst << " m";
 }
 
 TEST(SurfacePlannerMission, NoContactWithoutAValidEstimate) {

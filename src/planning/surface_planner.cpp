@@ -238,6 +238,13 @@ Vector3 SurfacePlanner::bodyForTip(const Vector3& tip_W, const Quaternion& q_WB)
 
 Vector3 SurfacePlanner::tipOf(const ControlReference& r) const { return r.p_W + r.q_WB * vehicle_.toolTip_B(); }
 
+Vector3 SurfacePlanner::axisOnPlane(const ControlReference& r, const SurfaceObservation& s) const {
+  const Vector3 tip = tipOf(r), z_t = r.q_WB * vehicle_.R_BT().col(2);
+  const double along = z_t.dot(s.normal_W), height = (tip - s.point_W).dot(s.normal_W);
+  if (along < -0.1) return tip + z_t * (-height / along);
+  return tip - height * s.normal_W;  // the axis grazes the plane: the tip's foot on it
+}
+
 bool SurfacePlanner::reached(const ControlReference& r, const Pose& target) const {
   return (r.p_W - target.p_W).norm() < params_.reached_m && r.v_W.norm() < 0.02 &&
          angleBetween(r.q_WB, target.q_WB) < 1.0 * kDeg;
@@ -360,7 +367,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
         break;
       }
       const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
-      const Pose target{bodyForTip(s.point_W + step.standoff_m * s.normal_W, q), q};
+      const Pose target{bodyForTip(axisOnPlane(from, s) + step.standoff_m * s.normal_W, q), q};
       trajectory_ = transfer(from, t_s, target);
       if (reached(from, target)) advance(t_s, "at the stand-off");
       break;
@@ -378,7 +385,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
         depth = params_.max_depth_m;
       }
       const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
-      const Pose target{bodyForTip(s.point_W - depth * s.normal_W, q), q};
+      const Pose target{bodyForTip(axisOnPlane(from, s) - depth * s.normal_W, q), q};
       hold_ = {from.p_W, from.q_WB};
       trajectory_ = transfer(from, t_s, target);
       if (reached(from, target)) advance(t_s, in_contact ? "in contact" : "at the contact target, no contact sensed");
@@ -446,8 +453,10 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       const SurfaceObservation& g = last_good_;
       const Quaternion q = hold_.q_WB;
       Pose target{hold_.p_W, q};
-      if (g.normal_W.allFinite() && (tipOf(atRest(hold_.p_W, q)) - g.point_W).dot(g.normal_W) < step.standoff_m)
-        target.p_W = bodyForTip(g.point_W + step.standoff_m * g.normal_W, q);
+      const Vector3 tip_hold = tipOf(atRest(hold_.p_W, q));
+      const double ahead = (tip_hold - g.point_W).dot(g.normal_W);
+      if (g.valid && ahead < step.standoff_m)  // straight back along the normal from where the step began
+        target.p_W = bodyForTip(tip_hold + (step.standoff_m - ahead) * g.normal_W, q);
       if (reached(from, target) || angleBetween(from.q_WB, q) > 1.0 * kDeg) target.q_WB = levelAt(q);
       trajectory_ = transfer(from, t_s, target);
       if (reached(from, target) && angleBetween(target.q_WB, levelAt(q)) < 1e-6) {

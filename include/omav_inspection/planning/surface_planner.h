@@ -104,6 +104,11 @@ class SurfacePlanner {
   Quaternion alignedAttitude(const Vector3& n_W, const Quaternion& q_near) const;
   Vector3 bodyForTip(const Vector3& tip_W, const Quaternion& q_WB) const;
   Vector3 tipOf(const ControlReference& r) const;
+  // Where the reference's tool axis meets the observed plane (the tip's foot on it when the axis grazes it).
+  // The targets are placed from the reference, not from the measured contact point: that one moves with the
+  // vehicle's tracking error (a sag under a heavier airframe), and a target taken from it would follow the
+  // vehicle away.
+  Vector3 axisOnPlane(const ControlReference& r, const SurfaceObservation& s) const;
 
  private:
   struct Pose {

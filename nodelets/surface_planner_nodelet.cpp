@@ -1,0 +1,330 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Surface planner nodelet (Section IV-E): odometry, surface/estimate, wrench_estimate -> command/trajectory at
+// 5 Hz, contact_state at the estimate rate, planner/markers for rviz.
+//
+// Deterministic on the odometry clock: the planner runs on every ~update_every-th odometry sample t_k (50:
+// 5 Hz at 250 Hz) and uses the newest surface estimate stamped <= t_k - ~estimate_lag_s, turned into world with
+// the odometry pose at the estimate's stamp; the trajectory it sends starts at t_k + ~start_delay_s, where the
+// previous one (still followed by the controller) says the reference is, so the replacement is continuous and
+// arrives before it is needed. No wall-clock timer is in the chain. The mission (~mission_yaml, the steps of
+// planning/mission.h) starts at the first update at or after ~mission_start_s; without one the planner only
+// reports contact.
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
+#include <visualization_msgs/MarkerArray.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "diagnostics_timer.h"
+#include "omav_inspection/ContactState.h"
+#include "omav_inspection/SurfaceEstimate.h"
+#include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/planning/contact_state.h"
+#include "omav_inspection/planning/mission.h"
+#include "omav_inspection/planning/surface_planner.h"
+#include "param_loader.h"
+#include "reference_conversions.h"
+#include "ros_conversions.h"
+#include "stamped_ring.h"
+
+namespace omav_inspection {
+namespace {
+
+struct Pose {
+  Vector3 p_W = Vector3::Zero();
+  Quaternion q_WB = Quaternion::Identity();
+};
+
+geometry_msgs::Point point(const Vector3& v) {
+  geometry_msgs::Point p;
+  p.x = v.x(), p.y = v.y(), p.z = v.z();
+  return p;
+}
+
+// The trajectory as command/trajectory carries it: stamp = its first knot, each point's time_from_start.
+trajectory_msgs::MultiDOFJointTrajectory::Ptr toMsg(const Trajectory& t) {
+  auto m = boost::make_shared<trajectory_msgs::MultiDOFJointTrajectory>();
+  const ros::Time start(t.start_s());
+  m->header.stamp = start;
+  m->header.frame_id = kWorldFrame;
+  m->joint_names = {kBodyFrame};
+  m->points.resize(t.knots().size());
+  for (std::size_t k = 0; k < t.knots().size(); ++k) {
+    const ControlReference& r = t.knots()[k].state;
+    auto& pt = m->points[k];
+    pt.time_from_start = ros::Time(t.knots()[k].t_s) - start;
+    pt.transforms.resize(1);
+    pt.transforms[0].translation.x = r.p_W.x(), pt.transforms[0].translation.y = r.p_W.y();
+    pt.transforms[0].translation.z = r.p_W.z();
+    pt.transforms[0].rotation.w = r.q_WB.w(), pt.transforms[0].rotation.x = r.q_WB.x();
+    pt.transforms[0].rotation.y = r.q_WB.y(), pt.transforms[0].rotation.z = r.q_WB.z();
+    pt.velocities.resize(1);
+    pt.velocities[0].linear.x = r.v_W.x(), pt.velocities[0].linear.y = r.v_W.y(), pt.velocities[0].linear.z = r.v_W.z();
+    pt.velocities[0].angular.x = r.omega_W.x(), pt.velocities[0].angular.y = r.omega_W.y();
+    pt.velocities[0].angular.z = r.omega_W.z();
+    pt.accelerations.resize(1);
+    pt.accelerations[0].linear.x = r.a_W.x(), pt.accelerations[0].linear.y = r.a_W.y();
+    pt.accelerations[0].linear.z = r.a_W.z();
+    pt.accelerations[0].angular.x = r.alpha_W.x(), pt.accelerations[0].angular.y = r.alpha_W.y();
+    pt.accelerations[0].angular.z = r.alpha_W.z();
+  }
+  return m;
+}
+
+}  // namespace
+
+class SurfacePlannerNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.setParam("wired", false);
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("surface_planner");
+    diagnostics_->add("surface_planner", this, &SurfacePlannerNodelet::diagnose);
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
+    try {
+      // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (`surface_planner`, `contact`),
+      // ~mission_yaml (optional, a YAML list of steps), ~mission_start_s [s], ~update_every [samples],
+      // ~start_delay_s [s], ~estimate_lag_s [s]
+      ParamLoader params(pnh);
+      const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+      vehicle_ = loadVehicle(params);
+      const std::string mission_yaml = params.optional<std::string>("mission_yaml", "");
+      mission_start_s_ = params.optional("mission_start_s", 0.0);
+      update_every_ = params.optional("update_every", 50);
+      start_delay_s_ = params.optional("start_delay_s", 0.1);
+      estimate_lag_s_ = params.optional("estimate_lag_s", 0.05);
+      params.throwIfProblems();
+      if (!(update_every_ >= 1 && update_every_ <= 1000))
+        throw std::invalid_argument(pnh.resolveName("update_every") + " = " + std::to_string(update_every_) +
+                                    " must be in [1, 1000] odometry samples");
+      for (const auto& [name, value] : {std::pair<const char*, double>{"start_delay_s", start_delay_s_},
+                                        {"estimate_lag_s", estimate_lag_s_},
+                                        {"mission_start_s", mission_start_s_}})
+        if (!(std::isfinite(value) && value >= 0.0 && (value <= 0.5 || std::string(name) == "mission_start_s")))
+          throw std::invalid_argument(pnh.resolveName(name) + " = " + std::to_string(value) +
+                                      " must be finite, >= 0 (and <= 0.5 s for the delays)");
+      const YAML::Node config_yaml = loadYamlFile(config, "controller config");
+      const SurfacePlannerParams planner_params = surfacePlannerParamsFromYaml(config_yaml, config);
+      if (start_delay_s_ >= planner_params.horizon_s)
+        throw std::invalid_argument(pnh.resolveName("start_delay_s") + " must be < surface_planner.horizon_s");
+      planner_ = std::make_unique<SurfacePlanner>(vehicle_, planner_params);
+      contact_ = std::make_unique<ContactDetector>(contactDetectorParamsFromYaml(config_yaml, config));
+      if (!mission_yaml.empty()) {
+        mission_ = missionFromYaml(YAML::Load(mission_yaml), pnh.resolveName("mission_yaml"));
+        // the steps' bounds are the planner's: checked now, not at the first update
+        SurfacePlanner check(vehicle_, planner_params);
+        check.setMission(mission_, ControlReference(), 0.0);
+      }
+    } catch (const std::exception& e) {
+      NODELET_FATAL("surface_planner: refusing to start: %s", e.what());
+      refused_ = true;
+      return;
+    }
+    trajectory_pub_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("command/trajectory", 10);
+    contact_pub_ = nh.advertise<omav_inspection::ContactState>("contact_state", 100);
+    markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
+    initialized_ = true;
+    estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
+    wrench_sub_ =
+        nh.subscribe("wrench_estimate", 10, &SurfacePlannerNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
+    odometry_sub_ =
+        nh.subscribe("odometry", 10, &SurfacePlannerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    markWired(pnh);
+    NODELET_INFO("surface_planner: %zu mission steps from t = %.2f s, every %d odometry samples", mission_.size(),
+                 mission_start_s_, update_every_);
+  }
+
+  void onEstimate(const SurfaceEstimate::ConstPtr& msg) {
+    if (!initialized_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (msg->header.frame_id != kToolFrame) {
+      ++estimates_frame_;
+      return;
+    }
+    estimates_.push(msg->header.stamp, *msg);
+  }
+
+  void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
+    if (!initialized_) return;
+    Wrench w;
+    if (checkedFromMsg(*msg, kBodyFrame, &w) != MsgCheck::kOk) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++wrench_invalid_;
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    const bool was = contact_->inContact();
+    contact_->update(w, vehicle_.R_BT().col(2));
+    auto out = boost::make_shared<omav_inspection::ContactState>();
+    out->header = msg->header;
+    out->header.frame_id = kToolFrame;
+    out->in_contact = contact_->inContact();
+    out->push_force = contact_->pushForce_n();
+    out->entries = static_cast<std::uint32_t>(contact_->entries());
+    out->exits = static_cast<std::uint32_t>(contact_->exits());
+    contact_pub_.publish(out);
+    if (was != contact_->inContact())
+      NODELET_INFO("surface_planner: %s contact (push %.2f N along z_t)", was ? "out of" : "in",
+                   contact_->pushForce_n());
+  }
+
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+    if (!initialized_) return;
+    OdometryState s;
+    if (checkedFromMsg(*msg, &s) != MsgCheck::kOk) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++odometry_invalid_;
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (have_odometry_ && msg->header.stamp <= last_odometry_) {
+      if (msg->header.stamp < last_odometry_ - ros::Duration(1.0)) {  // the clock went back: start over
+        ++time_resets_;
+        samples_ = 0;
+        poses_.clear();
+        estimates_.clear();
+        mission_started_ = false;
+      } else {
+        ++odometry_old_;
+        return;
+      }
+    }
+    have_odometry_ = true;
+    last_odometry_ = msg->header.stamp;
+    poses_.push(msg->header.stamp, Pose{s.p_W, s.q_WB});
+    if (samples_++ % static_cast<unsigned long>(update_every_) != 0) return;
+    const double t_k = msg->header.stamp.toSec();
+    if (mission_.empty() || t_k < mission_start_s_) return;
+    const double t_plan = t_k + start_delay_s_;
+    if (!mission_started_) {  // from where the vehicle is, at rest
+      ControlReference start;
+      start.p_W = s.p_W;
+      start.q_WB = s.q_WB;
+      planner_->setMission(mission_, start, t_plan);
+      mission_started_ = true;
+      NODELET_INFO("surface_planner: mission started at t = %.3f s: %s", t_k, planner_->stepName().c_str());
+    }
+    const std::string step_before = planner_->stepName();
+    const Trajectory& trajectory = planner_->update(t_plan, observation(msg->header.stamp), contact_->inContact());
+    ++updates_;
+    if (planner_->stepName() != step_before || planner_->lastEvent() != last_event_) {
+      NODELET_INFO("surface_planner: t = %.2f s: %s", t_k, planner_->lastEvent().c_str());
+      last_event_ = planner_->lastEvent();
+    }
+    trajectory_pub_.publish(toMsg(trajectory));
+    if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(markers(trajectory, msg->header.stamp));
+  }
+
+  // The newest estimate stamped <= t_k - estimate_lag_s, in world with the odometry pose at its stamp.
+  SurfaceObservation observation(const ros::Time& t_k) {
+    SurfaceObservation o;
+    const ros::Time upto = t_k - ros::Duration(estimate_lag_s_);
+    const auto* e = estimates_.newestUpTo(upto, /*strict=*/false);
+    if (e == nullptr) return o;
+    const auto* pose = poses_.newestUpTo(e->stamp, /*strict=*/false);
+    if (pose == nullptr || (e->stamp - pose->stamp).toSec() > 0.02) {
+      ++estimate_unposed_;
+      return o;
+    }
+    const SurfaceEstimate& m = e->value;
+    const Matrix3 R_WT = pose->value.q_WB.toRotationMatrix() * vehicle_.R_BT();
+    const Vector3 tip_W = pose->value.p_W + pose->value.q_WB * vehicle_.toolTip_B();
+    o.t_s = e->stamp.toSec();
+    o.valid = m.valid;
+    o.point_W = tip_W + R_WT * Vector3(m.contact_point.x, m.contact_point.y, m.contact_point.z);
+    o.normal_W = R_WT * Vector3(m.normal.x, m.normal.y, m.normal.z);
+    if (!(o.point_W.allFinite() && o.normal_W.allFinite() && std::abs(o.normal_W.norm() - 1.0) < 1e-3)) o.valid = false;
+    ++(o.valid ? estimates_used_valid_ : estimates_used_invalid_);
+    return o;
+  }
+
+  // The planned tool-tip path (world) and the trajectory's end pose.
+  visualization_msgs::MarkerArray::Ptr markers(const Trajectory& t, const ros::Time& stamp) const {
+    auto array = boost::make_shared<visualization_msgs::MarkerArray>();
+    visualization_msgs::Marker m;
+    m.header.stamp = stamp;
+    m.header.frame_id = kWorldFrame;
+    m.ns = "planner";
+    m.id = 0;
+    m.type = visualization_msgs::Marker::LINE_STRIP;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = 0.01;
+    m.color.a = 1.0, m.color.r = 0.2f, m.color.g = 0.6f, m.color.b = 1.0f;
+    m.lifetime = ros::Duration(0.5);
+    for (const auto& k : t.knots()) m.points.push_back(point(planner_->tipOf(k.state)));
+    array->markers.push_back(m);
+    return array;
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (refused_) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
+      return;
+    }
+    // none: no mission given; waiting: before ~mission_start_s; then the planner's step, done or aborted
+    const std::string step = mission_.empty() ? "none" : !mission_started_ ? "waiting" : planner_->stepName();
+    if (planner_->aborted())
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "mission aborted: " + planner_->lastEvent());
+    else if (mission_.empty())
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "no mission: contact only");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "step " + step);
+    stat.add("step", step);
+    stat.add("step_index", planner_->stepIndex());
+    stat.add("updates", updates_);
+    for (int r = 0; r < static_cast<int>(SurfacePlanner::Refusal::kCount); ++r) {
+      const auto refusal = static_cast<SurfacePlanner::Refusal>(r);
+      stat.add(SurfacePlanner::refusalName(refusal), planner_->refusals(refusal));
+    }
+    stat.add("in_contact", contact_->inContact());
+    stat.add("contact_entries", contact_->entries());
+    stat.add("contact_exits", contact_->exits());
+    stat.add("push_force_n", contact_->pushForce_n());
+    stat.add("estimates_used_valid", estimates_used_valid_);
+    stat.add("estimates_used_invalid", estimates_used_invalid_);
+    stat.add("estimates_frame", estimates_frame_);
+    stat.add("estimates_unposed", estimate_unposed_);
+    stat.add("odometry_invalid", odometry_invalid_);
+    stat.add("odometry_old", odometry_old_);
+    stat.add("wrench_invalid", wrench_invalid_);
+    stat.add("time_resets", time_resets_);
+    stat.add("last_event", planner_->lastEvent());
+  }
+
+  bool initialized_ = false, refused_ = false;
+  VehicleModel vehicle_;
+  std::unique_ptr<SurfacePlanner> planner_;
+  std::unique_ptr<ContactDetector> contact_;
+  std::vector<MissionStep> mission_;
+  double mission_start_s_ = 0.0, start_delay_s_ = 0.1, estimate_lag_s_ = 0.05;
+  int update_every_ = 50;
+  bool mission_started_ = false, have_odometry_ = false;
+  ros::Time last_odometry_;
+  unsigned long samples_ = 0, updates_ = 0;
+  StampedRing<Pose, 128> poses_;  // 0.5 s at 250 Hz: an estimate is at most estimate_lag_s + a frame old
+  StampedRing<SurfaceEstimate, 16> estimates_;
+  std::string last_event_;
+  unsigned long estimates_used_valid_ = 0, estimates_used_invalid_ = 0, estimates_frame_ = 0, estimate_unposed_ = 0;
+  unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::Timer diagnostics_timer_;
+  ros::Publisher trajectory_pub_, contact_pub_, markers_pub_;
+  ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_;
+  std::mutex mutex_;
+};
+
+}  // namespace omav_inspection
+
+PLUGINLIB_EXPORT_CLASS(omav_inspection::SurfacePlannerNodelet, nodelet::Nodelet)
