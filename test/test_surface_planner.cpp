@@ -23,6 +23,7 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kUpdate_s = 0.2;    // 5 Hz
 constexpr double kSample_s = 0.004;  // 250 Hz
 constexpr double kTool_m = 0.55;
+constexpr double kTipRadius_m = 0.02;  // vehicle.yaml tool.tip_radius_m: depths and stand-offs are to its surface
 
 VehicleModel vehicle(double pitch_deg = 90.0) {
   VehicleModel v = loadVehicleModel(std::string(OMAV_SOURCE_DIR) + "/config/vehicle.yaml");
@@ -75,7 +76,7 @@ class Loop {
     ControlReference now = start;
     for (double t = 0.0; t < max_s && planner_.active(); t += kUpdate_s) {
       const Vector3 tip_actual = tip(now) - Vector3(0.0, 0.0, sag_m_);
-      const bool in_contact = plane.signedDistance(tip_actual) < -0.005;
+      const bool in_contact = plane.signedDistance(tip_actual) < kTipRadius_m - 0.005;
       SurfaceObservation o = observe(plane, tip_actual, zt(now), t);
       if (!visible(t)) o.valid = false;
       planner_.update(t, o, in_contact);
@@ -85,7 +86,7 @@ class Loop {
         out.t.push_back(ts);
         out.r.push_back(now);
         out.step.push_back(planner_.stepName());
-        out.contact.push_back(plane.signedDistance(tip(now)) < -0.005);
+        out.contact.push_back(plane.signedDistance(tip(now)) < kTipRadius_m - 0.005);
       }
     }
     return out;
@@ -179,6 +180,7 @@ TEST(SurfacePlannerGeometry, NearVerticalKeepsTheHeading) {
 
 TEST(SurfacePlannerGeometry, BodyForTipPutsTheTipThere) {
   const VehicleModel v = vehicle(90.0);
+  ASSERT_DOUBLE_EQ(v.tool_tip_radius_m, kTipRadius_m) << "this file's tip radius is vehicle.yaml's";
   SurfacePlanner planner(v, SurfacePlannerParams());
   const Quaternion q(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized()));
   const Vector3 tip(1.0, -0.5, 2.0);
@@ -198,11 +200,12 @@ TEST(SurfacePlannerMission, PushAndSlideOnTheWall) {
   ASSERT_FALSE(loop.planner().active()) << "mission not finished: " << loop.planner().stepName();
   EXPECT_FALSE(loop.planner().aborted());
 
-  double max_v = 0.0, max_a = 0.0, max_w = 0.0, max_jump_p = 0.0, max_jump_v = 0.0;
+  double max_v_in = 0.0, max_v = 0.0, max_a = 0.0, max_w = 0.0, max_jump_p = 0.0, max_jump_v = 0.0;
   double slid_from = NAN, slid_to = NAN, worst_depth_err = 0.0, worst_zt_deg = 0.0, slide_speed_sum = 0.0;
   int slide_samples = 0;
   for (std::size_t i = 0; i < run.r.size(); ++i) {
     const ControlReference& r = run.r[i];
+    if (run.step[i] == "contact") max_v_in = std::max(max_v_in, r.v_W.norm());
     if (run.step[i] != "slide") {
       max_v = std::max(max_v, r.v_W.norm());
       max_a = std::max(max_a, r.a_W.norm());
@@ -216,7 +219,7 @@ TEST(SurfacePlannerMission, PushAndSlideOnTheWall) {
     if (run.step[i] == "slide") {
       if (std::isnan(slid_from)) slid_from = tip.y();
       slid_to = tip.y();
-      worst_depth_err = std::max(worst_depth_err, std::abs(-kWall.signedDistance(tip) - depth));
+      worst_depth_err = std::max(worst_depth_err, std::abs(-kWall.signedDistance(tip) - (depth - kTipRadius_m)));
       worst_zt_deg = std::max(worst_zt_deg, std::acos(std::clamp(loop.zt(r).dot(-kWall.normal), -1.0, 1.0)) / kDeg);
       if (run.t[i] > 0.0 && r.v_W.norm() > 0.09) {
         slide_speed_sum += r.v_W.norm();
@@ -231,20 +234,22 @@ TEST(SurfacePlannerMission, PushAndSlideOnTheWall) {
       worst_depth_err, worst_zt_deg);
   // limits of the transfers (1 % for the 40-sample check between the checked instants)
   EXPECT_LE(max_v, params.max_speed_m_s * 1.01);
+  EXPECT_LE(max_v_in, MissionStep().speed_m_s * 1.01) << "the tool goes in at the contact step's speed";
+  EXPECT_GT(max_v_in, 0.5 * MissionStep().speed_m_s) << "and does go in";
   EXPECT_LE(max_a, params.max_acceleration_m_s2 * 1.01);
   EXPECT_LE(max_w, params.max_rotation_rate_rad_s * 1.01);
   // continuous across the 5 Hz replans: at 250 Hz nothing jumps more than speed / acceleration allow
   EXPECT_LE(max_jump_p, params.max_speed_m_s * kSample_s * 1.05);
   EXPECT_LE(max_jump_v, 2.0 * params.max_acceleration_m_s2 * kSample_s);
-  // the slide: along +y_W on the wall, the tip 0.1 m behind it, z_t into it, at 0.1 m/s
+  // the slide: along +y_W on the wall, the sphere 0.1 m behind it (its centre 0.08 m), z_t into it, at 0.1 m/s
   EXPECT_NEAR(slid_to - slid_from, length, 0.02);
   EXPECT_LE(worst_depth_err, 0.002);
   EXPECT_LE(worst_zt_deg, 0.1);
   ASSERT_GT(slide_samples, 100);
   EXPECT_NEAR(slide_speed_sum / slide_samples, 0.1, 0.005);
-  // the end: retreated to 0.3 m in front of the wall, level
+  // the end: retreated to 0.3 m in front of the wall (the sphere; its centre 0.32 m), level
   const ControlReference& last = run.r.back();
-  EXPECT_NEAR(kWall.signedDistance(loop.tip(last)), 0.3, 0.011);
+  EXPECT_NEAR(kWall.signedDistance(loop.tip(last)), 0.3 + kTipRadius_m, 0.011);
   EXPECT_LT(last.q_WB.angularDistance(Quaternion::Identity()), 1.0 * kDeg);
   // one entry into contact, one exit
   int changes = 0;
@@ -293,7 +298,7 @@ TEST(SurfacePlannerMission, EstimateLostInContactHoldsThenRetreats) {
       break;
     }
   ASSERT_GT(slide_start, 0.0);
-  const double blind_from = slide_start + 2.0;
+  const double blind_from = slide_start + 2.0 + 0.5 * kSample_s;  // between two samples: no tie with an update
   Loop blind(v, params);
   const Flight b = blind.run(kWall, pushAndSlide(0.1, 2.0), hoverAt(Vector3(0.0, 0.0, 1.2)), 60.0,
                              [&](double t) { return t < blind_from; });
@@ -302,7 +307,11 @@ TEST(SurfacePlannerMission, EstimateLostInContactHoldsThenRetreats) {
   EXPECT_GE(blind.planner().refusals(SurfacePlanner::Refusal::kLostInContact), 2u);  // hold, then retreat
   // the loss is seen at the first update after blind_from; until lost_hold_s the slide goes on at 0.1 m/s,
   // then it stops (a smooth stop of 2 |v| / a_max = 0.5 s) and holds until lost_retreat_s
-  const double seen = std::ceil(blind_from / kUpdate_s - 1e-9) * kUpdate_s;
+  double seen = -1.0;  // the first update time the camera is blind at (updates every 50th sample)
+  const std::size_t per_update = static_cast<std::size_t>(std::lround(kUpdate_s / kSample_s));
+  for (std::size_t i = 0; i < b.t.size() && seen < 0.0; i += per_update)
+    if (!(b.t[i] < blind_from)) seen = b.t[i];
+  ASSERT_GT(seen, 0.0);
   double speed_before_hold = 0.0, speed_in_hold = 0.0;
   for (std::size_t i = 0; i < b.t.size(); ++i) {
     if (b.t[i] > seen && b.t[i] < seen + params.lost_hold_s)
@@ -313,7 +322,7 @@ TEST(SurfacePlannerMission, EstimateLostInContactHoldsThenRetreats) {
   EXPECT_NEAR(speed_before_hold, 0.1, 0.005);
   EXPECT_LT(speed_in_hold, 0.005);
   // the end: out of contact, 0.3 m in front of the wall
-  EXPECT_NEAR(kWall.signedDistance(blind.tip(b.r.back())), 0.3, 0.011);
+  EXPECT_NEAR(kWall.signedDistance(blind.tip(b.r.back())), 0.3 + kTipRadius_m, 0.011);
 }
 
 TEST(SurfacePlannerMission, PathIsTracedOnThePlane) {
@@ -343,7 +352,7 @@ TEST(SurfacePlannerMission, PathIsTracedOnThePlane) {
     if (inside_y) d = std::min(d, dz);
     worst = std::max(worst, d);
     ++on_path;
-    EXPECT_NEAR(-kWall.signedDistance(tip), 0.1, 0.002);
+    EXPECT_NEAR(-kWall.signedDistance(tip), 0.1 - kTipRadius_m, 0.002);
   }
   EXPECT_GT(on_path, 1000);  // 0.8 m at 0.1 m/s = 8 s = 2000 samples
   EXPECT_LE(worst, 0.02) << "the tip left the square by " << worst << " m";

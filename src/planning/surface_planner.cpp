@@ -250,12 +250,14 @@ bool SurfacePlanner::reached(const ControlReference& r, const Pose& target) cons
          angleBetween(r.q_WB, target.q_WB) < 1.0 * kDeg;
 }
 
-Trajectory SurfacePlanner::transfer(const ControlReference& from, double t_s, const Pose& to) const {
+Trajectory SurfacePlanner::transfer(const ControlReference& from, double t_s, const Pose& to,
+                                    double max_speed_m_s) const {
+  const double v_max = max_speed_m_s > 0.0 ? std::min(max_speed_m_s, params_.max_speed_m_s) : params_.max_speed_m_s;
   const double distance = (to.p_W - from.p_W).norm();
   const double angle = angleBetween(from.q_WB, to.q_WB);
-  double T = std::max({kMinTransfer_s, 1.875 * distance / params_.max_speed_m_s,
-                       std::sqrt(5.7735 * distance / params_.max_acceleration_m_s2),
-                       1.875 * angle / params_.max_rotation_rate_rad_s});
+  double T =
+      std::max({kMinTransfer_s, 1.875 * distance / v_max, std::sqrt(5.7735 * distance / params_.max_acceleration_m_s2),
+                1.875 * angle / params_.max_rotation_rate_rad_s});
   const ControlReference goal = atRest(to.p_W, to.q_WB);
   Trajectory segment;
   for (int k = 0; k <= kMaxLengthenings; ++k, T *= 1.15) {
@@ -263,7 +265,7 @@ Trajectory SurfacePlanner::transfer(const ControlReference& from, double t_s, co
     bool within = true;
     for (int i = 1; i <= kLimitChecks && within; ++i) {
       const ControlReference r = segment.sample(t_s + T * i / kLimitChecks);
-      within = r.v_W.norm() <= params_.max_speed_m_s * 1.001 && r.a_W.norm() <= params_.max_acceleration_m_s2 * 1.001 &&
+      within = r.v_W.norm() <= v_max * 1.001 && r.a_W.norm() <= params_.max_acceleration_m_s2 * 1.001 &&
                r.omega_W.norm() <= params_.max_rotation_rate_rad_s * 1.001;
     }
     if (within) break;
@@ -318,7 +320,8 @@ const Trajectory& SurfacePlanner::update(double t_s, const SurfaceObservation& o
   // In contact without an estimate: go on with the last good one, then hold, then retreat and abort.
   if (contact_step && !s.valid) {
     if (lost_since_s_ < 0.0) lost_since_s_ = t_s;
-    const double lost = t_s - lost_since_s_;
+    // + 1 us: update times are sums of periods (5 x 0.2 s is not exactly 1.0 s); a timer must not slip an update
+    const double lost = t_s - lost_since_s_ + 1e-6;
     if (lost >= params_.lost_retreat_s) {
       refuse(Refusal::kLostInContact, "no estimate for " + std::to_string(lost) + " s: retreat, mission aborted");
       MissionStep retreat;
@@ -367,7 +370,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
         break;
       }
       const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
-      const Pose target{bodyForTip(axisOnPlane(from, s) + step.standoff_m * s.normal_W, q), q};
+      const Pose target{bodyForTip(axisOnPlane(from, s) + (step.standoff_m + tipRadius()) * s.normal_W, q), q};
       trajectory_ = transfer(from, t_s, target);
       if (reached(from, target)) advance(t_s, "at the stand-off");
       break;
@@ -385,9 +388,9 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
         depth = params_.max_depth_m;
       }
       const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
-      const Pose target{bodyForTip(axisOnPlane(from, s) - depth * s.normal_W, q), q};
+      const Pose target{bodyForTip(axisOnPlane(from, s) + (tipRadius() - depth) * s.normal_W, q), q};
       hold_ = {from.p_W, from.q_WB};
-      trajectory_ = transfer(from, t_s, target);
+      trajectory_ = transfer(from, t_s, target, step.speed_m_s);  // going in slowly: no impact, no bounce
       if (reached(from, target)) advance(t_s, in_contact ? "in contact" : "at the contact target, no contact sensed");
       break;
     }
@@ -437,16 +440,17 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
         rejoin_on_surface = p_W - (p_W - s.point_W).dot(s.normal_W) * s.normal_W;
         velocity =
             at < total ? Vector3(step.speed_m_s * tangent(dir.x() * path_u_W_ + dir.y() * path_v_W_)) : Vector3::Zero();
-        finished = at >= total && (tip - (rejoin_on_surface - step.depth_m * s.normal_W)).norm() < params_.reached_m;
+        finished = at >= total &&
+                   (tip - (rejoin_on_surface + (tipRadius() - step.depth_m) * s.normal_W)).norm() < params_.reached_m;
       }
-      const Pose rejoin{bodyForTip(rejoin_on_surface - step.depth_m * s.normal_W, q), q};
+      const Pose rejoin{bodyForTip(rejoin_on_surface + (tipRadius() - step.depth_m) * s.normal_W, q), q};
       trajectory_ = glide(from, t_s, rejoin, velocity);
       if (finished) advance(t_s, "traced");
       break;
     }
     case MissionStep::Kind::kDwell:
       trajectory_ = transfer(from, t_s, hold_);
-      if (t_s - step_start_s_ >= step.duration_s) advance(t_s, "dwelt");
+      if (t_s - step_start_s_ + 1e-6 >= step.duration_s) advance(t_s, "dwelt");
       break;
     case MissionStep::Kind::kRetreat: {
       // back along the last good normal to the stand-off, then level where it is
@@ -454,7 +458,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       const Quaternion q = hold_.q_WB;
       Pose target{hold_.p_W, q};
       const Vector3 tip_hold = tipOf(atRest(hold_.p_W, q));
-      const double ahead = (tip_hold - g.point_W).dot(g.normal_W);
+      const double ahead = (tip_hold - g.point_W).dot(g.normal_W) - tipRadius();  // the sphere's surface
       if (g.valid && ahead < step.standoff_m)  // straight back along the normal from where the step began
         target.p_W = bodyForTip(tip_hold + (step.standoff_m - ahead) * g.normal_W, q);
       if (reached(from, target) || angleBetween(from.q_WB, q) > 1.0 * kDeg) target.q_WB = levelAt(q);

@@ -52,7 +52,7 @@ struct MissionStep {
   double standoff_m = 0.3;                          // [m] tip to surface along n_t (approach, retreat)
   double depth_m = 0.1;                             // [m] target behind the surface along -n_t (contact, slide, path)
   Vector2 direction_T = Vector2(-1.0, 0.0);         // slide: in (x_t, y_t)
-  double speed_m_s = 0.1;                           // [m/s] slide, path
+  double speed_m_s = 0.1;                           // [m/s] slide, path; contact: the peak speed going in
   double length_m = 0.5;                            // [m] slide
   std::vector<Vector2> path_T;                      // [m] path: points in the plane, (x_t, y_t) from the contact point
   double duration_s = 1.0;                          // [s] dwell
@@ -65,7 +65,8 @@ const char* kindName(MissionStep::Kind kind);
 // time (the odometry stamp of every 50th sample), the newest surface observation stamped <= that time and
 // whether the tool is in contact; the planner answers with a trajectory that starts at the state its previous
 // trajectory had at that time (continuous in p, v, a) and covers `horizon_s`.
-//  - the target of contact: the tool tip at the contact point moved depth_m behind the surface along -n,
+//  - the target of contact: the tool tip (its sphere's touching point) at the contact point moved depth_m
+//    behind the surface along -n,
 //    z_t = -n, y_b level (y_b perpendicular to z_W); where z_t is within vertical_deg of vertical the rotation
 //    about z_t is free: the current heading's y_b is kept (projected), never flipped;
 //  - the attitude that puts z_t along -n is chosen nearest to the current one (y_b keeps its sign);
@@ -103,7 +104,10 @@ class SurfacePlanner {
   // the base_link position that puts the tool tip at tip_W in that attitude.
   Quaternion alignedAttitude(const Vector3& n_W, const Quaternion& q_near) const;
   Vector3 bodyForTip(const Vector3& tip_W, const Quaternion& q_WB) const;
-  Vector3 tipOf(const ControlReference& r) const;
+  Vector3 tipOf(const ControlReference& r) const;  // the tip sphere's centre
+  // [m] Stand-offs and depths are measured from the tip sphere's surface (where it touches), not its centre: a
+  // set point `depth_m` behind the surface deflects the impedance by depth_m, so it pushes m* K~ depth_m.
+  double tipRadius() const { return vehicle_.tool_tip_radius_m; }
   // Where the reference's tool axis meets the observed plane (the tip's foot on it when the axis grazes it).
   // The targets are placed from the reference, not from the measured contact point: that one moves with the
   // vehicle's tracking error (a sag under a heavier airframe), and a target taken from it would follow the
@@ -121,9 +125,10 @@ class SurfacePlanner {
   // The trajectory of the current step from `from` at t_s (dt since the last update) on the surface `s`.
   void plan(double t_s, double dt, const ControlReference& from, const SurfaceObservation& s, bool is_stable,
             bool in_contact);
-  // A transfer from `from` at t_s to the pose at rest, limited by the max_* params; knots every knot_dt_s up
+  // A transfer from `from` at t_s to the pose at rest, limited by the max_* params (the speed also by
+  // max_speed_m_s when > 0); knots every knot_dt_s up
   // to t_s + horizon_s.
-  Trajectory transfer(const ControlReference& from, double t_s, const Pose& to) const;
+  Trajectory transfer(const ControlReference& from, double t_s, const Pose& to, double max_speed_m_s = 0.0) const;
   // A slide or path: from `from` at t_s rejoining the moving state `target` at t_s + blend_s, then moving on
   // with `target`'s velocity (along `tangent_W` on the plane), knots to t_s + horizon_s.
   Trajectory glide(const ControlReference& from, double t_s, const Pose& rejoin, const Vector3& velocity_W) const;
