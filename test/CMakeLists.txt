@@ -47,6 +47,7 @@ omav_add_rostest(rostest_impedance_controller omav_flight_nodelets)
 omav_add_rostest(rostest_frame_publisher omav_flight_nodelets)
 omav_add_rostest(rostest_plant omav_flight_nodelets omav_sim_nodelets)
 omav_add_rostest(rostest_surface_estimator omav_flight_nodelets)
+omav_add_rostest(rostest_surface_planner omav_flight_nodelets)
 omav_add_rostest(rostest_surface_whiteboard omav_flight_nodelets omav_sim_nodelets)
 
 # closed-loop scenarios: one rostest per experiment file, instantiated from test/closed_loop.test.in. It runs

@@ -43,9 +43,12 @@ void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
   g_truth[m->header.stamp.toSec()] = {Vector3(p.position.x, p.position.y, p.position.z),
                                       Quaternion(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z)};
 }
+// From kFrom_s on, and only once ground truth flows (its connection may come up after this one's): every
+// estimate kept has truth on both sides.
 void onEstimate(const SurfaceEstimate::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(g_mutex);
-  if (m->header.stamp.toSec() >= kFrom_s) g_estimates.push_back(*m);
+  const double t = m->header.stamp.toSec();
+  if (t >= kFrom_s && !g_truth.empty() && t > g_truth.begin()->first + 0.05) g_estimates.push_back(*m);
 }
 
 TEST(SurfaceOnTheWhiteboard, EstimateMatchesTheBoard) {

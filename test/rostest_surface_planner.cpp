@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Wiring of the surface planner nodelet (rostest_surface_planner.test). This node owns /clock and plays the
+// odometry: a level hover at (0, 0, 1) m, 250 Hz from t = 100.004 s (sample 0). It checks:
+//  - the planner runs on every 50th odometry sample (0, 50, 100, ... at 100.004 + 0.2 k s) from the first one
+//    at or after ~mission_start_s = 100.5 s (sample 150, t_k = 100.604 s), and each command/trajectory starts
+//    at t_k + 0.1 s (~start_delay_s), in `world`, 61 points 20 ms apart (1.2 s, controller.yaml);
+//  - the first one starts at the odometry pose at rest; each next one starts where the previous one is at that
+//    time (continuous), and without a surface the approach flies toward its commanded pose (+x);
+//  - diagnostics: step `approach`, `waiting_for_surface` counted; a mis-framed odometry counted, not used;
+//  - contact_state: a wrench estimate pushing 3 N against z_t (= x_b at phi_t = 90 deg) is contact after
+//    contact.on_samples (5) estimates, a pull is not;
+//  - the planner given a 0.9 m deep contact refuses its parameters at load (ERROR, "refused") and sends nothing.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "omav_inspection/ContactState.h"
+#include "ros_test_helpers.h"
+
+namespace omav_inspection {
+namespace {
+
+constexpr std::int64_t kStart_ns = 100'004'000'000;  // [ns] sample 0
+constexpr std::int64_t kSample_ns = 4'000'000;       // [ns] 250 Hz
+constexpr double kWait_s = 5.0;                      // [s] wall, never asserted on
+
+ros::Time stampOf(std::int64_t ns) {
+  ros::Time t;
+  t.fromNSec(static_cast<std::uint64_t>(ns));
+  return t;
+}
+
+class PlannerWiring : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    clock_ = std::make_unique<test::SimClock>(nh_, kStart_ns - kSample_ns);
+    odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 100);
+    wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
+    trajectory_sub_ = nh_.subscribe("command/trajectory", 100, &PlannerWiring::onTrajectory, this);
+    refused_sub_ = nh_.subscribe("refused/command/trajectory", 100, &PlannerWiring::onRefused, this);
+    contact_sub_ = nh_.subscribe("contact_state", 100, &PlannerWiring::onContact, this);
+    diag_sub_ = nh_.subscribe("/diagnostics", 1000, &PlannerWiring::onDiagnostics, this);
+    ASSERT_TRUE(test::waitFor(
+        [&] { return odometry_pub_.getNumSubscribers() > 0 && wrench_pub_.getNumSubscribers() > 0; }, kWait_s))
+        << "surface planner nodelet did not come up";
+    ros::WallDuration(0.3).sleep();
+  }
+
+  // Sample k of the hover, in `frame`; waits until the planner could have answered it (its trajectory, if one is
+  // due, arrives before the next sample: checked by the count).
+  void odometry(int k, const std::string& frame = "world") {
+    const std::int64_t t = kStart_ns + k * kSample_ns;
+    clock_->set(t);
+    nav_msgs::Odometry m;
+    m.header.stamp = stampOf(t);
+    m.header.frame_id = frame;
+    m.child_frame_id = "base_link";
+    m.pose.pose.position.z = 1.0;
+    m.pose.pose.orientation.w = 1.0;
+    odometry_pub_.publish(m);
+  }
+  // One wrench estimate; waits for its contact_state (one per estimate: a burst would overrun the queue).
+  void wrench(int k, double fx) {
+    const std::size_t before = contacts_.size();
+    geometry_msgs::WrenchStamped w;
+    w.header.stamp = stampOf(kStart_ns + k * kSample_ns);
+    w.header.frame_id = "base_link";
+    w.wrench.force.x = fx;
+    wrench_pub_.publish(w);
+    EXPECT_TRUE(test::waitFor([&] { return contacts_.size() == before + 1; }, kWait_s)) << "no contact_state for " << k;
+  }
+
+  void onTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& m) { trajectories_.push_back(*m); }
+  void onRefused(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr&) { ++refused_trajectories_; }
+  void onContact(const omav_inspection::ContactState::ConstPtr& m) { contacts_.push_back(*m); }
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    for (const auto& s : m->status) {
+      const bool refused = s.name.find("surface_planner_refused") != std::string::npos;
+      if (!refused && s.name.find("surface_planner") == std::string::npos) continue;
+      auto& d = refused ? refused_diag_ : diag_;
+      d.clear();
+      d["__message"] = s.message;
+      d["__level"] = std::to_string(static_cast<int>(s.level));
+      for (const auto& kv : s.values) d[kv.key] = kv.value;
+    }
+  }
+  long counter(const std::string& key) const {
+    const auto it = diag_.find(key);
+    return it == diag_.end() ? -1 : std::stol(it->second);
+  }
+
+  ros::NodeHandle nh_;
+  std::unique_ptr<test::SimClock> clock_;
+  ros::Publisher odometry_pub_, wrench_pub_;
+  ros::Subscriber trajectory_sub_, refused_sub_, contact_sub_, diag_sub_;
+  std::vector<trajectory_msgs::MultiDOFJointTrajectory> trajectories_;
+  std::vector<omav_inspection::ContactState> contacts_;
+  std::map<std::string, std::string> diag_, refused_diag_;
+  int refused_trajectories_ = 0;
+};
+
+TEST_F(PlannerWiring, FiveHertzOnTheOdometryClockContinuousAndCounted) {
+  // samples 0 .. 400 (1.6 s); a mis-framed sample at k = 7 (counted, and not counted as a sample)
+  std::vector<int> answered_at;  // the sample after which each trajectory had arrived
+  for (int k = 0; k <= 400; ++k) {
+    const std::size_t before = trajectories_.size();
+    odometry(k);
+    if (k == 7) odometry(7, "base_link");
+    if (k % 50 == 0 && k >= 150) {
+      ASSERT_TRUE(test::waitFor([&] { return trajectories_.size() == before + 1; }, kWait_s))
+          << "no trajectory for the update at sample " << k;
+      answered_at.push_back(k);
+    } else {
+      test::waitFor([] { return false; }, 0.0005);
+      ASSERT_EQ(trajectories_.size(), before) << "a trajectory after sample " << k << " (not an update)";
+    }
+  }
+  ASSERT_EQ(trajectories_.size(), 6u);  // samples 150, 200, ..., 400
+  for (std::size_t i = 0; i < trajectories_.size(); ++i) {
+    const auto& t = trajectories_[i];
+    const std::int64_t t_k = kStart_ns + answered_at[i] * kSample_ns;
+    EXPECT_EQ(t.header.frame_id, "world");
+    EXPECT_EQ(static_cast<std::int64_t>(t.header.stamp.toNSec()), t_k + 100'000'000) << i;
+    ASSERT_EQ(t.points.size(), 61u) << i;
+    for (std::size_t p = 0; p < t.points.size(); ++p)
+      ASSERT_NEAR(t.points[p].time_from_start.toSec(), 0.02 * p, 1e-9) << i << " " << p;
+  }
+  // the first starts at the odometry pose, at rest
+  const auto& first = trajectories_.front().points.front();
+  EXPECT_NEAR(first.transforms[0].translation.x, 0.0, 1e-9);
+  EXPECT_NEAR(first.transforms[0].translation.z, 1.0, 1e-9);
+  EXPECT_NEAR(first.velocities[0].linear.x, 0.0, 1e-9);
+  // each next one starts where the previous one is 0.2 s (10 points) later
+  for (std::size_t i = 1; i < trajectories_.size(); ++i) {
+    const auto& a = trajectories_[i - 1].points[10];
+    const auto& b = trajectories_[i].points.front();
+    EXPECT_NEAR(b.transforms[0].translation.x, a.transforms[0].translation.x, 1e-9) << i;
+    EXPECT_NEAR(b.velocities[0].linear.x, a.velocities[0].linear.x, 1e-9) << i;
+    EXPECT_NEAR(b.accelerations[0].linear.x, a.accelerations[0].linear.x, 1e-9) << i;
+  }
+  // no surface: toward the commanded approach pose (0.5, 0, 1), within the planner's speed limit
+  const auto& last = trajectories_.back().points.back();
+  EXPECT_GT(last.transforms[0].translation.x, 0.05);
+  EXPECT_LE(last.transforms[0].translation.x, 0.5 + 1e-9);
+  for (const auto& t : trajectories_)
+    for (const auto& p : t.points) EXPECT_LE(std::abs(p.velocities[0].linear.x), 0.3 * 1.001);
+  // diagnostics
+  ASSERT_TRUE(
+      clock_->advanceUntil([&] { return counter("odometry_invalid") == 1 && counter("updates") == 6; }, kWait_s))
+      << "odometry_invalid " << counter("odometry_invalid") << ", updates " << counter("updates");
+  EXPECT_EQ(diag_["step"], "approach");
+  EXPECT_GE(counter("waiting_for_surface"), 6);
+  EXPECT_EQ(counter("updates"), 6);
+}
+
+TEST_F(PlannerWiring, ContactFromTheWrenchEstimateWithHysteresis) {
+  // a pull along +x_b (away from the surface) is never contact; a 3 N push against z_t is, at the 5th estimate
+  int k = 1000;
+  for (int i = 0; i < 20; ++i, ++k) wrench(k, +3.0);
+  ASSERT_TRUE(test::waitFor([&] { return contacts_.size() == 20u; }, kWait_s)) << contacts_.size();
+  for (const auto& c : contacts_) EXPECT_FALSE(c.in_contact);
+  EXPECT_NEAR(contacts_.back().push_force, -3.0, 1e-9);
+  for (int i = 0; i < 5; ++i, ++k) wrench(k, -3.0);
+  ASSERT_TRUE(test::waitFor([&] { return contacts_.size() == 25u; }, kWait_s)) << contacts_.size();
+  for (int i = 20; i < 24; ++i) EXPECT_FALSE(contacts_[static_cast<std::size_t>(i)].in_contact) << i;
+  EXPECT_TRUE(contacts_.back().in_contact);
+  EXPECT_EQ(contacts_.back().entries, 1u);
+  EXPECT_EQ(contacts_.back().header.frame_id, "tool");
+}
+
+TEST_F(PlannerWiring, AnImpossibleMissionIsRefusedAtLoad) {
+  ASSERT_TRUE(clock_->advanceUntil([&] { return !refused_diag_.empty(); }, kWait_s)) << "no diagnostics";
+  EXPECT_EQ(refused_diag_["__level"], "2");
+  EXPECT_NE(refused_diag_["__message"].find("refused"), std::string::npos) << refused_diag_["__message"];
+  EXPECT_EQ(refused_trajectories_, 0);
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "rostest_surface_planner");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
