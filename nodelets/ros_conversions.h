@@ -2,6 +2,7 @@
 // Message <-> core conversions and input checks shared by the nodelets (the ROS side of the seam).
 #pragma once
 
+#include <geometry_msgs/Point.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -19,6 +20,13 @@ constexpr const char* kWorldFrame = "world";
 constexpr const char* kBodyFrame = "base_link";
 constexpr const char* kToolFrame = "tool";
 constexpr const char* kTofFrame = "tof";
+
+// A point in whatever frame the caller's message says (markers, estimates).
+inline geometry_msgs::Point toPoint(const Vector3& v) {
+  geometry_msgs::Point p;
+  p.x = v.x(), p.y = v.y(), p.z = v.z();
+  return p;
+}
 
 inline Wrench toWrench(const geometry_msgs::Wrench& m) {
   Wrench w;

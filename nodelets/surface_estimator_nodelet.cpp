@@ -34,12 +34,6 @@ namespace {
 
 constexpr int kReasons = 8;  // SurfaceFit::Reason values
 
-geometry_msgs::Point point(const Vector3& v) {
-  geometry_msgs::Point p;
-  p.x = v.x(), p.y = v.y(), p.z = v.z();
-  return p;
-}
-
 }  // namespace
 
 class SurfaceEstimatorNodelet : public nodelet::Nodelet {
@@ -146,8 +140,8 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     out->header.frame_id = kToolFrame;
     out->valid = e.valid;
     out->reason = reasonName(e.reason);
-    out->contact_point = point(e.contact_point_T);
-    out->mean_point = point(e.mean_point_T);
+    out->contact_point = toPoint(e.contact_point_T);
+    out->mean_point = toPoint(e.mean_point_T);
     out->normal.x = e.normal_T.x(), out->normal.y = e.normal_T.y(), out->normal.z = e.normal_T.z();
     out->distance = e.distance_m;
     out->points = static_cast<uint32_t>(e.points);
@@ -181,19 +175,19 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     m.action = e.valid ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
     m.id = 0;  // normal arrow: 0.15 m along n_t from the contact point
     m.type = visualization_msgs::Marker::ARROW;
-    m.points = {point(e.contact_point_T), point(e.contact_point_T + 0.15 * e.normal_T)};
+    m.points = {toPoint(e.contact_point_T), toPoint(e.contact_point_T + 0.15 * e.normal_T)};
     m.scale.x = 0.01, m.scale.y = 0.02, m.scale.z = 0.03;
     array->markers.push_back(m);
     m.id = 1;  // contact point
     m.type = visualization_msgs::Marker::SPHERE;
     m.points.clear();
-    m.pose.position = point(e.contact_point_T);
+    m.pose.position = toPoint(e.contact_point_T);
     m.scale.x = m.scale.y = m.scale.z = 0.03;
     array->markers.push_back(m);
     m.id = 2;  // distance (or the reason) above the contact point
     m.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
     m.action = visualization_msgs::Marker::ADD;
-    m.pose.position = point(e.valid ? Vector3(e.contact_point_T + Vector3(0, -0.08, 0)) : Vector3::Zero());
+    m.pose.position = toPoint(e.valid ? Vector3(e.contact_point_T + Vector3(0, -0.08, 0)) : Vector3::Zero());
     m.scale.z = 0.05;
     char text[64];
     if (e.valid)

@@ -44,12 +44,6 @@ struct Pose {
   Quaternion q_WB = Quaternion::Identity();
 };
 
-geometry_msgs::Point point(const Vector3& v) {
-  geometry_msgs::Point p;
-  p.x = v.x(), p.y = v.y(), p.z = v.z();
-  return p;
-}
-
 // The trajectory as command/trajectory carries it: stamp = its first knot, each point's time_from_start.
 trajectory_msgs::MultiDOFJointTrajectory::Ptr toMsg(const Trajectory& t) {
   auto m = boost::make_shared<trajectory_msgs::MultiDOFJointTrajectory>();
@@ -262,7 +256,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     m.scale.x = 0.01;
     m.color.a = 1.0, m.color.r = 0.2f, m.color.g = 0.6f, m.color.b = 1.0f;
     m.lifetime = ros::Duration(0.5);
-    for (const auto& k : t.knots()) m.points.push_back(point(planner_->tipOf(k.state)));
+    for (const auto& k : t.knots()) m.points.push_back(toPoint(planner_->tipOf(k.state)));
     array->markers.push_back(m);
     return array;
   }
