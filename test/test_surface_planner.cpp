@@ -63,6 +63,12 @@ class Loop {
   // The vehicle sits this far below its reference (a tracking error the camera sees, e.g. an airframe heavier
   // than the model): the observations come from where the vehicle is.
   void setSag(double sag_m) { sag_m_ = sag_m; }
+  // The observed normal tilted by up to `deg` about a seeded random axis at each update, the contact point
+  // moved up to `m` along it: the ToF fit's scatter (the closed loop's estimates scatter by about 0.5 deg).
+  void setJitter(double deg, double m) {
+    jitter_rad_ = deg * kDeg;
+    jitter_m_ = m;
+  }
 
   Vector3 tip(const ControlReference& r) const { return r.p_W + r.q_WB * v_.toolTip_B(); }
   Vector3 zt(const ControlReference& r) const { return r.q_WB * v_.R_BT().col(2); }
@@ -79,6 +85,11 @@ class Loop {
       const bool in_contact = plane.signedDistance(tip_actual) < kTipRadius_m - 0.005;
       SurfaceObservation o = observe(plane, tip_actual, zt(now), t);
       if (!visible(t)) o.valid = false;
+      if (o.valid && jitter_rad_ > 0.0) {
+        const Vector3 axis = Vector3(uniform(), uniform(), uniform()).normalized();
+        o.normal_W = Eigen::AngleAxisd(jitter_rad_ * uniform(), axis) * o.normal_W;
+        o.point_W += jitter_m_ * uniform() * o.normal_W;
+      }
       planner_.update(t, o, in_contact);
       for (int k = 0; k < static_cast<int>(std::lround(kUpdate_s / kSample_s)); ++k) {
         const double ts = t + k * kSample_s;
@@ -95,9 +106,15 @@ class Loop {
   SurfacePlanner& planner() { return planner_; }
 
  private:
+  double uniform() {  // in [-1, 1), a fixed LCG: the same sequence on every machine
+    lcg_ = lcg_ * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(lcg_ >> 11) / static_cast<double>(1ULL << 52) - 1.0;
+  }
+
   VehicleModel v_;
   SurfacePlanner planner_;
-  double sag_m_ = 0.0;
+  double sag_m_ = 0.0, jitter_rad_ = 0.0, jitter_m_ = 0.0;
+  unsigned long long lcg_ = 1;
 };
 
 ControlReference hoverAt(const Vector3& p, double yaw = 0.0) {
@@ -271,6 +288,37 @@ TEST(SurfacePlannerMission, ATrackingErrorDoesNotDragTheTarget) {
   double worst = 0.0;
   for (const auto& r : run.r) worst = std::max(worst, std::abs(r.p_W.z() - 1.2) + std::abs(r.p_W.y()));
   EXPECT_LT(worst, 1e-6) << "the reference left the approach line by " << worst << " m";
+}
+
+// The estimate's scatter, replanned at 5 Hz with the slow contact step (0.05 m/s): the reference must settle
+// on the wall's normal and stay there. Found in the closed loop: a transfer that started faster than its limit
+// (0.05 m/s, exceeded by a scatter-driven sideways velocity) was lengthened until it was thousands of seconds
+// long, which carried the start's velocity and acceleration on unopposed: the reference yawed 2 rad away from
+// the wall in 6 s while every target asked for level.
+TEST(SurfacePlannerMission, AScatteredNormalDoesNotMakeTheReferenceRunAway) {
+  const VehicleModel v = vehicle(90.0);
+  const SurfacePlannerParams params;
+  Loop loop(v, params);
+  loop.setJitter(0.5, 0.002);
+  std::vector<MissionStep> mission = pushAndSlide(0.1, 0.3);
+  mission[1].speed_m_s = 0.05;
+  const Flight run = loop.run(kWall, mission, hoverAt(Vector3(0.0, 0.0, 1.2)), 60.0);
+  EXPECT_FALSE(loop.planner().active()) << "mission not finished: " << loop.planner().stepName();
+  EXPECT_FALSE(loop.planner().aborted());
+  double worst_att = 0.0, worst_off_line = 0.0;  // the wall's normal is -x_W: the reference stays level, at y 0
+  for (std::size_t i = 0; i < run.r.size(); ++i) {
+    worst_att = std::max(worst_att, run.r[i].q_WB.angularDistance(Quaternion::Identity()));
+    if (run.step[i] == "approach" || run.step[i] == "contact")
+      worst_off_line = std::max(worst_off_line, std::hypot(run.r[i].p_W.y(), run.r[i].p_W.z() - 1.2));
+  }
+  std::printf("[ jitter   ] %.1f s, worst attitude %.3f deg, off the approach line %.4f m\n", run.t.back(),
+              worst_att / kDeg, worst_off_line);
+  // 0.5 deg of scatter turns the target by at most 0.5 deg; sideways it moves the body behind the tip by 0.5 deg
+  // of the 0.55 m tool (4.8 mm), the axis's foot on the wall by 0.5 deg of the 0.32 m stand-off (2.8 mm) and
+  // the contact point's scatter by up to 2 mm:
+  // the reference stays within them (before the fix: 180 deg and 1.8 m)
+  EXPECT_LT(worst_att, 0.6 * kDeg);
+  EXPECT_LT(worst_off_line, 0.0048 + 0.0028 + 0.002);
 }
 
 TEST(SurfacePlannerMission, NoContactWithoutAValidEstimate) {

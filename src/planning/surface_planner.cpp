@@ -13,7 +13,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kMinTransfer_s = 0.1;  // [s] the shortest transfer (a target already reached)
 constexpr int kLimitChecks = 40;        // samples per transfer on which the limits are verified
-constexpr int kMaxLengthenings = 60;    // x 1.15 each
+constexpr int kMaxLengthenings = 10;    // x 1.15 each: at most 4x the duration the limits ask
 
 double angleBetween(const Quaternion& a, const Quaternion& b) { return a.angularDistance(b); }
 
@@ -253,20 +253,41 @@ bool SurfacePlanner::reached(const ControlReference& r, const Pose& target) cons
 Trajectory SurfacePlanner::transfer(const ControlReference& from, double t_s, const Pose& to,
                                     double max_speed_m_s) const {
   const double v_max = max_speed_m_s > 0.0 ? std::min(max_speed_m_s, params_.max_speed_m_s) : params_.max_speed_m_s;
-  const double distance = (to.p_W - from.p_W).norm();
-  const double angle = angleBetween(from.q_WB, to.q_WB);
-  double T =
-      std::max({kMinTransfer_s, 1.875 * distance / v_max, std::sqrt(5.7735 * distance / params_.max_acceleration_m_s2),
-                1.875 * angle / params_.max_rotation_rate_rad_s});
-  const ControlReference goal = atRest(to.p_W, to.q_WB);
+  const auto duration = [&](const Pose& goal) {  // the quintic's duration at the limits, from rest
+    const double distance = (goal.p_W - from.p_W).norm();
+    return std::max({kMinTransfer_s, 1.875 * distance / v_max,
+                     std::sqrt(5.7735 * distance / params_.max_acceleration_m_s2),
+                     1.875 * angleBetween(from.q_WB, goal.q_WB) / params_.max_rotation_rate_rad_s});
+  };
+  // A transfer longer than the horizon pursues the pose a horizon's worth along the way (a carrot), at rest:
+  // replanned at 5 Hz the reference moves on at about 0.9 of the limit (a quintic replanned every update in
+  // its steady state: 60 L / (36 T) = 1.67 L / T) and stops at the end of the horizon sent if the planner
+  // stops. One long quintic instead carries its start's velocity, acceleration and rate on almost unopposed
+  // (its restoring jerk falls with T^2 and T^3): a slow contact step (0.05 m/s over 0.4 m, T = 15 s) that
+  // began with the approach's residual 0.02 m/s and 0.04 rad/s wandered 0.5 m and 2 rad from its target.
+  Pose goal = to;
+  double T = duration(to);
+  if (T > params_.horizon_s) {
+    const double f = params_.horizon_s / T;
+    goal.p_W = from.p_W + f * (to.p_W - from.p_W);
+    goal.q_WB = from.q_WB.slerp(f, to.q_WB).normalized();
+    T = duration(goal);
+  }
+  const ControlReference rest = atRest(goal.p_W, goal.q_WB);
+  // The limits bound what the transfer adds, not where it starts: a reference already faster than a limit
+  // (a slow contact step taking over a faster move) can only be brought down, so its own speed, acceleration
+  // and rate are the bound. The lengthening is capped (1.15^10 = 4x): a transfer that cannot meet a limit is
+  // not helped by a duration that lets its start state run on.
+  const double v_lim = std::max(v_max, from.v_W.norm());
+  const double a_lim = std::max(params_.max_acceleration_m_s2, from.a_W.norm());
+  const double w_lim = std::max(params_.max_rotation_rate_rad_s, from.omega_W.norm());
   Trajectory segment;
   for (int k = 0; k <= kMaxLengthenings; ++k, T *= 1.15) {
-    segment = Trajectory({{t_s, from}, {t_s + T, goal}});
+    segment = Trajectory({{t_s, from}, {t_s + T, rest}});
     bool within = true;
     for (int i = 1; i <= kLimitChecks && within; ++i) {
       const ControlReference r = segment.sample(t_s + T * i / kLimitChecks);
-      within = r.v_W.norm() <= v_max * 1.001 && r.a_W.norm() <= params_.max_acceleration_m_s2 * 1.001 &&
-               r.omega_W.norm() <= params_.max_rotation_rate_rad_s * 1.001;
+      within = r.v_W.norm() <= v_lim * 1.001 && r.a_W.norm() <= a_lim * 1.001 && r.omega_W.norm() <= w_lim * 1.001;
     }
     if (within) break;
   }
