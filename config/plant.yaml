@@ -6,7 +6,10 @@ physics:
   dt_s: 0.0005                     # [s] MuJoCo timestep (<= 0.001 for the stiff tool contact)
   seed: 1                          # [-] odometry noise, ToF noise and rotor thrust spread seed
   contact_time_constant_s: 0.005   # [s] MuJoCo solref[0]: stiff, still >= 2 dt (assumption)
-  contact_damping_ratio: 1.0       # [-] MuJoCo solref[1]: critically damped contact
+  contact_damping_ratio: 4.0       # [-] MuJoCo solref[1], overdamped: a felt marker tip on a board, a landing
+                                   # gear on a floor barely rebound (assumption). Critically damped (1.0), the
+                                   # tool's touch at 0.05 m/s rebounded at about 0.6 of that speed and bounced
+                                   # off for 0.15 s (push_and_slide)
 
 model_errors:                      # plant minus what vehicle.yaml says (all assumptions, a well-built airframe)
   com_offset_m: [0.004, -0.003, -0.008]  # [m] true COM from O_b in base_link (battery placement); Section VI-F

@@ -133,7 +133,7 @@ TEST(MjcfBuilder, ToolTipSphereSitsAtTheToolTip) {
   EXPECT_TRUE(near(vec(m->geom_pos + 3 * tip), Vector3(0.55, 0.0, 0.0), 1e-12));
   // contact solref = physics.contact_time_constant_s, physics.contact_damping_ratio
   EXPECT_NEAR(m->geom_solref[mjNREF * tip], 0.005, 1e-15);
-  EXPECT_NEAR(m->geom_solref[mjNREF * tip + 1], 1.0, 1e-15);
+  EXPECT_NEAR(m->geom_solref[mjNREF * tip + 1], 4.0, 1e-15);
 
   // phi_t = 30 deg, a 0.6 m arm and a 3 cm tip: z_t = (sin 30, 0, -cos 30), tip = 0.6 * (0.5, 0, -0.8660254)
   v.tool_pitch_rad = 3.14159265358979323846 / 6.0;
@@ -159,6 +159,8 @@ TEST(MjcfBuilder, WhiteboardIsAStaticBoxWithItsFriction) {
   EXPECT_TRUE(near(geomRotation(m.get(), board), Matrix3::Identity(), 1e-12));
   EXPECT_NEAR(m->geom_friction[3 * board], 0.3, 1e-15);
   EXPECT_EQ(m->geom_priority[board], 1);  // the surface decides the contact
+  EXPECT_EQ(m->geom_condim[board], 1);    // MuJoCo gives its normal force; the plant applies its friction
+  EXPECT_EQ(m->geom_condim[geomId(m.get(), "ground")], 3);  // the ground keeps MuJoCo's friction
   const int tip = geomId(m.get(), kToolTipGeomName);
   EXPECT_LT(m->geom_priority[tip], m->geom_priority[board]);
   EXPECT_NE(m->geom_friction[3 * tip], 0.3);

@@ -42,7 +42,7 @@ TEST(PlantParams, ConfigFileReadsBack) {
   EXPECT_EQ(p.physics_dt_s, 0.0005);
   EXPECT_EQ(p.seed, 1u);
   EXPECT_EQ(p.contact_time_constant_s, 0.005);
-  EXPECT_EQ(p.contact_damping_ratio, 1.0);
+  EXPECT_EQ(p.contact_damping_ratio, 4.0);
   EXPECT_TRUE(near(p.com_offset_m, Vector3(0.004, -0.003, -0.008), 0.0));
   EXPECT_EQ(p.mass_error, 0.03);
   EXPECT_EQ(p.inertia_error, 0.10);

@@ -256,6 +256,50 @@ TEST(PlantSim, PushAgainstTheWhiteboardMeasuresThePush) {
   EXPECT_LT(sim.groundTruth().velocity_B.norm(), 0.01);
 }
 
+// The board's friction is the plant's Coulomb model (condim 1 in MuJoCo, PlantSim::computeSurfaceFriction): a
+// tip pushed with 2 N and dragged sideways beyond mu N slides with a continuous contact and a friction of mu N
+// against its slip (mu 0.3, config/scenes/whiteboard.yaml); dragged below mu N it sticks. MuJoCo's own friction
+// cone touched one physics step in ten at 30 N here.
+TEST(PlantSim, SlidingOnTheWhiteboardIsCoulombFriction) {
+  // phi_t = 90: z_t = x_b, y_t = y_b. A vehicle that cannot turn (1000x the inertia): without an attitude
+  // controller the real one would pivot about a sticking tip, here the tip carries the whole drag
+  VehicleModel v = vehicle();
+  v.inertia_kg_m2 *= 1000.0;
+  const double mu = 0.3;
+  for (const double drag_n : {1.5, 0.3}) {  // beyond and below mu N = 0.6 N
+    PlantSim sim(v, idealParams(), scene("whiteboard"));
+    const ActuatorState hover = nominalHoverCommand(v);
+    sim.reset(Vector3(1.0 - v.tool_length_m - v.tool_tip_radius_m - 0.001, 0.0, 1.2), 0.0, hover);
+    Disturbance push;
+    push.force = Vector3(2.0, drag_n, 0.0);  // [N] world, at O_b: into the board and along it
+    push.frame = Disturbance::kWorld;
+    push.ramp_s = 0.1;
+    push.hold_s = 10.0;
+    sim.addDisturbance(push);
+    hold(sim, hover, 0.3);
+    const auto tip_y = [&] { return sim.groundTruth().position_W.y() + (sim.groundTruth().q_WB * v.toolTip_B()).y(); };
+    const double y0 = tip_y();
+    double worst_ratio = 0.0, least_push = 1e9;
+    for (int k = 0; k < 100; ++k) {  // 0.4 s at 250 Hz
+      hold(sim, hover, kSample_s);
+      const Wrench w_T = sim.contactWrench_T();
+      const double normal = -w_T[2], friction = w_T.segment<2>(0).norm();
+      least_push = std::min(least_push, normal);
+      if (drag_n > 1.0) {
+        worst_ratio = std::max(worst_ratio, std::abs(friction / normal - mu));
+        EXPECT_LT(w_T[1], 0.0) << "friction along -y_t, against the slide";
+      }
+    }
+    EXPECT_GT(least_push, 1.0) << "the contact is kept at every sample, drag " << drag_n << " N";
+    if (drag_n > 1.0) {
+      EXPECT_LT(worst_ratio, 0.02) << "friction = mu N while sliding";
+      EXPECT_GT(tip_y() - y0, 0.01) << "the tip slides";
+    } else {
+      EXPECT_LT(std::abs(tip_y() - y0), 0.002) << "the tip sticks below mu N";
+    }
+  }
+}
+
 // ---- the plant is another machine than the stack's model ----
 
 TEST(PlantSim, RotorStepFollowsThePlantsOwnLagAfterItsOwnDelay) {

@@ -126,7 +126,9 @@ void writeScene(Xml& x, const Scene& scene) {
     } else {
       x << s.size_m.x() << ' ' << s.size_m.y();
     }
-    x << "\" priority=\"1\" friction=\"" << s.friction << " 0.005 0.0001\" rgba=\"0.8 0.8 0.75 1\"/>\n";
+    // condim 1: MuJoCo resolves only the normal force; the plant applies the surface's Coulomb friction itself
+    // (PlantSim::computeSurfaceFriction): MuJoCo's friction cone turned a light sliding contact into impacts
+    x << "\" priority=\"1\" condim=\"1\" friction=\"" << s.friction << " 0.005 0.0001\" rgba=\"0.8 0.8 0.75 1\"/>\n";
   }
 }
 

@@ -18,6 +18,9 @@ constexpr const char* kXmlName = "omav_plant.xml";
 constexpr std::uint64_t kRopeTremorStream = 0x726f706521212121ull;  // SeededStream purpose: rope tremor
 constexpr double kDeg = 3.14159265358979323846 / 180.0;             // [rad/deg]
 constexpr double kMinTremorSeparation = 0.125;  // [-] of the tremor band: closest two tremor frequencies
+// Surface friction: the share of a contact point's slip velocity one step of friction may take out. Below 1 the
+// friction never overshoots (a stick is a decaying slip, no reversal); Coulomb's mu N caps it while sliding.
+constexpr double kFrictionSlipRemoval = 0.8;  // [-] per physics step
 
 // Compiles the MJCF string through MuJoCo's virtual file system (no temporary file).
 mjModel* compileXml(const std::string& xml) {
@@ -73,6 +76,12 @@ PlantSim::PlantSim(const VehicleModel& vehicle, const PlantParams& params, const
   tip_geom_id_ = mj_name2id(m_, mjOBJ_GEOM, kToolTipGeomName);
   if (body_id_ < 0 || tip_geom_id_ < 0 || m_->nv != 6) throw std::logic_error("plant sim: MJCF lacks the vehicle");
   dt_s_ = m_->opt.timestep;
+  surface_friction_.assign(static_cast<std::size_t>(m_->ngeom), -1.0);
+  for (const SceneSurface& surface : scene.surfaces) {
+    const int g = mj_name2id(m_, mjOBJ_GEOM, surface.name.c_str());
+    if (g < 0) throw std::logic_error("plant sim: MJCF lacks the scene surface '" + surface.name + "'");
+    surface_friction_[static_cast<std::size_t>(g)] = surface.friction;
+  }
   thrust_coefficient_ = params_.rotorThrustCoefficients(vehicle_);
   rotor_alpha_ = 1.0 - std::exp(-dt_s_ / params_.rotorTimeConstant_s(vehicle_));
   TiltServoParams servo;
@@ -118,6 +127,7 @@ void PlantSim::reset(const Vector3& position_W, double yaw_rad, const ActuatorSt
   disturbance_W_.setZero();
   drag_W_.setZero();
   R_WB_applied_ = bodyRotation_W();
+  num_friction_next_ = num_friction_applied_ = 0;
   noise_.reset(params_.seed);
 }
 
@@ -188,7 +198,70 @@ void PlantSim::physicsStep() {
   const Matrix3 R_WB = toMatrix(d_->xmat + 9 * body_id_);
   applyLoads(p_WB, R_WB);
   mj_step2(m_, d_);  // constraint forces and integration
+  computeSurfaceFriction();
   ++step_count_;
+}
+
+// Coulomb friction of the scene surfaces (condim 1 in the MJCF: MuJoCo gives only their normal force). MuJoCo's
+// own friction cone, at the tool's light push (1.8 N) and a slide of 0.1 m/s, resolved each touch as an impact:
+// the friction that stops the slip within solref's time constant needs far more than mu N, the solver bought it
+// with normal force, and the tip bounced off, touching one physics step in ten with 30 N (test: a free body in
+// MuJoCo alone, any cone, impratio, solref or time step). Here, per contact of a vehicle geom with a surface:
+// the force that takes kFrictionSlipRemoval of the contact point's slip out in one step (from the point's 2x2
+// tangential inverse inertia), capped at mu N of the step just solved: sliding it is mu N against the slip,
+// sticking it is what holds the point. Applied during the next step and reported in the ground-truth contact
+// wrench.
+void PlantSim::computeSurfaceFriction() {
+  num_friction_next_ = 0;
+  mjtNum jacp[3 * 6], jacr[3 * 6];
+  mjtNum vel[6];  // rot:lin at the body's centre of mass, world orientation
+  mj_objectVelocity(m_, d_, mjOBJ_BODY, body_id_, vel, 0);
+  const Vector3 omega_W(vel[0], vel[1], vel[2]), v_com_W(vel[3], vel[4], vel[5]);
+  const Vector3 com_W = toVector(d_->xipos + 3 * body_id_);
+  for (int i = 0; i < d_->ncon && num_friction_next_ < kMaxFrictionContacts; ++i) {
+    const mjContact& c = d_->contact[i];
+    if (c.efc_address < 0) continue;
+    const bool vehicle1 = m_->geom_bodyid[c.geom1] == body_id_, vehicle2 = m_->geom_bodyid[c.geom2] == body_id_;
+    if (vehicle1 == vehicle2) continue;
+    const double mu = surface_friction_[static_cast<std::size_t>(vehicle1 ? c.geom2 : c.geom1)];
+    if (!(mu > 0.0)) continue;
+    mjtNum f_C[6];
+    mj_contactForce(m_, d_, i, f_C);
+    const double normal_n = f_C[0];
+    if (!(normal_n > 0.0)) continue;
+    const Vector3 n_W(c.frame[0], c.frame[1], c.frame[2]);
+    const Vector3 point_W = toVector(c.pos);
+    const Vector3 v_W = v_com_W + omega_W.cross(point_W - com_W);
+    const Vector3 slip_W = v_W - v_W.dot(n_W) * n_W;
+    if (slip_W.norm() < 1e-9) continue;
+    // the point's tangential inverse inertia A = T^T J M^-1 J^T T in the contact's tangent basis T (2x2: along
+    // the two tangents the point is not equally heavy, the arm's lever makes it lighter across the pitch axis)
+    const Vector3 t1(c.frame[3], c.frame[4], c.frame[5]), t2(c.frame[6], c.frame[7], c.frame[8]);
+    mj_jac(m_, d_, jacp, jacr, point_W.data(), body_id_);
+    mjtNum jt[2][6], minv_jt[2][6];
+    for (int k = 0; k < 6; ++k) {
+      jt[0][k] = jacp[k] * t1.x() + jacp[6 + k] * t1.y() + jacp[12 + k] * t1.z();
+      jt[1][k] = jacp[k] * t2.x() + jacp[6 + k] * t2.y() + jacp[12 + k] * t2.z();
+    }
+    mj_solveM(m_, d_, minv_jt[0], jt[0], 2);
+    Eigen::Matrix2d A;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        A(a, b) = 0.0;
+        for (int k = 0; k < 6; ++k) A(a, b) += jt[a][k] * minv_jt[b][k];
+      }
+    if (!(A.determinant() > 0.0)) continue;
+    // the force that takes kFrictionSlipRemoval of the slip out in one step; beyond mu N the point slides and
+    // the friction is mu N against the slip (Coulomb)
+    const Eigen::Vector2d slip_T(slip_W.dot(t1), slip_W.dot(t2));
+    Eigen::Vector2d f_T = -kFrictionSlipRemoval / dt_s_ * A.ldlt().solve(slip_T);
+    const double cap = mu * normal_n;
+    if (f_T.norm() > cap) f_T = -cap * slip_T.normalized();
+    SurfaceFriction& f = friction_next_[static_cast<std::size_t>(num_friction_next_++)];
+    f.point_W = point_W;
+    f.force_W = f_T.x() * t1 + f_T.y() * t2;
+    f.on_tip = c.geom1 == tip_geom_id_ || c.geom2 == tip_geom_id_;
+  }
 }
 
 void PlantSim::computeRotorLoads(const Vector3& p_WB, const Matrix3& R_WB, RotorLoads& loads) const {
@@ -219,6 +292,13 @@ void PlantSim::applyLoads(const Vector3& p_WB, const Matrix3& R_WB) {
   const Vector3 zero = Vector3::Zero();
   mj_applyFT(m_, d_, drag_W.data(), zero.data(), p_WB.data(), body_id_, d_->qfrc_applied);
   drag_W_ << drag_W, Vector3::Zero();
+  // the scene surfaces' friction, from the last step's contacts
+  for (int k = 0; k < num_friction_next_; ++k) {
+    SurfaceFriction& f = friction_next_[static_cast<std::size_t>(k)];
+    mj_applyFT(m_, d_, f.force_W.data(), zero.data(), f.point_W.data(), body_id_, d_->qfrc_applied);
+    friction_applied_[static_cast<std::size_t>(k)] = f;
+  }
+  num_friction_applied_ = num_friction_next_;
   // disturbances
   disturbance_W_.setZero();
   for (int k = 0; k < num_disturbances_; ++k) {
@@ -362,6 +442,12 @@ Wrench PlantSim::contactWrenchAt_W(const Vector3& point_W, bool tip_only) const 
     }
     w.head<3>() += force_W;
     w.tail<3>() += torque_W + (toVector(c.pos) - point_W).cross(force_W);
+  }
+  for (int k = 0; k < num_friction_applied_; ++k) {  // the surfaces' friction the last step applied
+    const SurfaceFriction& f = friction_applied_[static_cast<std::size_t>(k)];
+    if (tip_only && !f.on_tip) continue;
+    w.head<3>() += f.force_W;
+    w.tail<3>() += (f.point_W - point_W).cross(f.force_W);
   }
   return w;
 }

@@ -158,6 +158,12 @@ class PlantSim {
     std::array<double, kRopeTremorComponents> omega_rad_s{}, phase_rad{};
     double amplitude_n = 0.0;  // [N] of each sinusoid
   };
+  struct SurfaceFriction {  // the plant's Coulomb friction at one vehicle-surface contact, world frame
+    Vector3 point_W = Vector3::Zero();
+    Vector3 force_W = Vector3::Zero();  // [N] on the vehicle
+    bool on_tip = false;
+  };
+  static constexpr int kMaxFrictionContacts = 16;
   struct QueuedCommand {
     long activation_step = 0;
     ActuatorState command;
@@ -169,6 +175,7 @@ class PlantSim {
   void updateActuators();
   void computeRotorLoads(const Vector3& p_WB, const Matrix3& R_WB, RotorLoads& loads) const;
   void applyLoads(const Vector3& p_WB, const Matrix3& R_WB);
+  void computeSurfaceFriction();
   Wrench contactWrenchAt_W(const Vector3& point_W, bool tip_only) const;  // on the vehicle (tip geom only)
   ActuatorState clampCommand(const ActuatorState& c) const;
   Vector3 bodyPosition_W() const;
@@ -200,6 +207,10 @@ class PlantSim {
   Wrench drag_W_ = Wrench::Zero();
   Matrix3 R_WB_applied_ = Matrix3::Identity();
   OdometryNoise noise_;
+  std::vector<double> surface_friction_;  // [-] per geom id: the scene surface's coefficient, < 0 for others
+  // computed after each step from its contacts, applied during the next (next_), and what the last step applied
+  std::array<SurfaceFriction, kMaxFrictionContacts> friction_next_{}, friction_applied_{};
+  int num_friction_next_ = 0, num_friction_applied_ = 0;
 };
 
 }  // namespace omav_inspection
