@@ -84,10 +84,11 @@ target_link_libraries(omav_sim PUBLIC omav_core mujoco::mujoco)
 add_library(omav_experiments
   src/experiments/time_series.cpp
   src/experiments/checks.cpp
+  src/experiments/contact_metrics.cpp
   src/experiments/experiment.cpp
   src/experiments/experiment_metrics.cpp
   src/experiments/impedance_law.cpp)
-target_link_libraries(omav_experiments PUBLIC omav_core)
+target_link_libraries(omav_experiments PUBLIC omav_core omav_planning)
 
 # ---- nodelets: thin ROS wrappers, one per file. Flight nodelets link no MuJoCo and read no experiment. ----
 add_library(omav_flight_nodelets

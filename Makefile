@@ -34,13 +34,15 @@ bench: build
 
 ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5
 LAW_CHECKS := law_body_translation law_body_rotation law_tool_frame
+CONTACT := push_and_slide
 RESULTS ?= $(CURDIR)/results
 
-# The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors) and the law
-# checks (clean pulls, every axis, body and tool frame), headless, then the tables (results/*.yaml, *.csv, *.log).
+# The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors), the law
+# checks (clean pulls, every axis, body and tool frame) and the contact experiments (the surface planner's
+# missions, Section VI-C), headless, then the tables (results/*.yaml, *.csv, *.log).
 demo: build
 	@mkdir -p $(RESULTS)
-	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS); do \
+	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT); do \
 	  echo "demo: running $$e"; \
 	  rm -f $(RESULTS)/$$e.status $(RESULTS)/$$e.yaml; \
 	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) \
@@ -48,7 +50,8 @@ demo: build
 	  grep -q '^ok ' $(RESULTS)/$$e.status 2>/dev/null && [ -f $(RESULTS)/$$e.yaml ] \
 	    || { echo "demo: $$e failed ($$(cat $(RESULTS)/$$e.status 2>/dev/null || echo 'no status: the run never started')), see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
-	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS)
+	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS) \
+	  --contact $(CONTACT)
 
 # Formats every tracked C++ file in place (`make test` fails on an unformatted one).
 format:

@@ -10,7 +10,6 @@
   <arg name="results_dir" default="results"/>
   <arg name="seed" default="1"/>
   <arg name="rviz" default="false"/>
-  <arg name="publish_tof" default="false"/>   <!-- the rope pulls do not use the ToF camera -->
   <arg name="experiments_dir" default="$(find omav_inspection)/config/experiments"/>
   <arg name="required" default="true"/>        <!-- the run ends with the runner (false in rostests) -->
   <arg name="status_file" default=""/>         <!-- the runner writes "ok <results yaml>" or "failed: <reason>"
@@ -22,7 +21,6 @@
     <arg name="preset" value=""/>             <!-- resolved below, from the experiment -->
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
-    <arg name="publish_tof" value="$(arg publish_tof)"/>
     <arg name="min_truth_subscribers" value="1"/>  <!-- the recorder below -->
   </include>
 
@@ -41,6 +39,11 @@
   <param name="allocator/start_in_flight" type="bool" command="$(arg resolve) is start hover hover"/>
   <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) numbers reference.position_m"/>
   <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) number reference.yaw_deg"/>
+  <!-- A contact experiment's mission (`mission:`) for the surface planner, and the ToF camera it needs. -->
+  <param name="surface_planner/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="surface_planner/mission_yaml" type="str" command="$(arg resolve) yaml mission"/>
+  <param name="surface_planner/mission_start_s" type="double" command="$(arg resolve) number mission_start_s 1.0"/>
+  <param name="plant_sim/publish_tof" type="bool" command="$(arg resolve) has mission"/>
 
   <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager">
     <param name="experiment" value="$(arg name)"/>

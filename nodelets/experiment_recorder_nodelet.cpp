@@ -17,10 +17,13 @@
 #include <memory>
 
 #include "omav_inspection/Actuators.h"
+#include "omav_inspection/ContactState.h"
+#include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/experiments/contact_metrics.h"
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/experiments/experiment_metrics.h"
 #include "omav_inspection/experiments/impedance_law.h"
@@ -47,6 +50,9 @@ class ExperimentRecording {
     const ImpedanceController::Params gains =
         impedanceControllerParamsFromYaml(loadYamlFile(controller_config, "controller config"), controller_config);
     stiffness_B_ << gains.stiffness_translational_n_m, gains.stiffness_rotational_nm_rad;
+    // the law's push with the set point `depth` behind the surface: m*_z K~_z d (the preset's tool-frame z, the
+    // gains' z), from the numbers, not from the controller
+    law_push_n_per_m_ = preset_.multipliers[2] * gains.stiffness_translational_n_m.z();
     recorder_ = std::make_unique<ExperimentRecorder>(spec_, static_cast<std::size_t>(spec_.duration_s * 260.0));
     reference_q_ = Quaternion(Eigen::AngleAxisd(spec_.reference_yaw_rad, Vector3::UnitZ()));
 
@@ -66,6 +72,12 @@ class ExperimentRecording {
     estimate_sub_ = nh.subscribe("wrench_estimate", 100000, &ExperimentRecording::onEstimate, this);
     actuators_sub_ = nh.subscribe("command/actuators", 100000, &ExperimentRecording::onActuators, this);
     diag_sub_ = nh.subscribe("/diagnostics", 1000, &ExperimentRecording::onDiagnostics, this);
+    if (!spec_.mission.empty()) {
+      contact_wrench_sub_ =
+          nh.subscribe("ground_truth/contact_wrench", 100000, &ExperimentRecording::onContactWrench, this);
+      contact_state_sub_ = nh.subscribe("contact_state", 1000, &ExperimentRecording::onContactState, this);
+      planner_status_sub_ = nh.subscribe("planner/status", 1000, &ExperimentRecording::onPlannerStatus, this);
+    }
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
   }
@@ -84,6 +96,8 @@ class ExperimentRecording {
     Wrench estimate = Wrench::Zero();
     Wrench disturbance = Wrench::Zero();
     Wrench model_error = Wrench::Zero();
+    Vector3 contact_force_T = Vector3::Zero();  // [N] ground truth at the tool tip (mission runs only)
+    bool have_contact = false;
     bool have_odometry = false, have_external = false, have_estimate = false;
     bool have_disturbance = false, have_model_error = false;
     bool complete() const {
@@ -117,6 +131,23 @@ class ExperimentRecording {
     samples_[m->header.stamp].have_estimate = true;
     if (m->header.stamp.toSec() >= spec_.duration_s && finish_wall_.isZero())
       finish_wall_ = ros::WallTime::now() + ros::WallDuration(0.5);  // let the other streams catch up
+  }
+
+  void onContactWrench(const geometry_msgs::WrenchStamped::ConstPtr& m) {
+    if (done_) return;
+    const auto& f = m->wrench.force;
+    samples_[m->header.stamp].contact_force_T = Vector3(f.x, f.y, f.z);
+    samples_[m->header.stamp].have_contact = true;
+  }
+  void onContactState(const ContactState::ConstPtr& m) {
+    contact_entries_ = m->entries;
+    contact_exits_ = m->exits;
+  }
+  // The planner's step at each update: the step windows (a step changes only at an update).
+  void onPlannerStatus(const PlannerStatus::ConstPtr& m) {
+    if (done_) return;
+    if (steps_.empty() || steps_.back().second != m->step) steps_.emplace_back(m->header.stamp.toSec(), m->step);
+    planner_aborted_ = m->aborted;
   }
 
   void onActuators(const Actuators::ConstPtr& m) {
@@ -159,6 +190,14 @@ class ExperimentRecording {
       s.disturbance_B = j.disturbance;
       s.model_error_B = j.model_error;
       recorder_->add(s);
+      if (j.have_contact) {
+        ContactSample c;
+        c.t_s = s.t;
+        c.p_W = s.position_W;
+        c.q_WB = s.q_WB;
+        c.contact_force_T = j.contact_force_T;
+        contact_samples_.push_back(c);
+      }
     }
   }
 
@@ -220,14 +259,77 @@ class ExperimentRecording {
       out << YAML::Key << "law_end_hold_displacement" << YAML::Value << YAML::Flow << list(law);
       out << YAML::EndMap;
     }
-    out << YAML::EndSeq << YAML::EndMap;
+    out << YAML::EndSeq;
     std::filesystem::create_directories(results_dir_);
     const std::string base = results_dir_ + "/" + spec_.name;
+    if (!spec_.mission.empty()) writeMission(out, base);
+    out << YAML::EndMap;
     recorder_->writeCsv(base + ".csv");  // the yaml last: its presence means the run is complete
     std::ofstream(base + ".yaml") << out.c_str() << "\n";
     ROS_INFO("experiment %s: %d samples, %ld missed steps, results in %s.yaml", spec_.name.c_str(), metrics.samples,
              missed_steps_, base.c_str());
     result_ = base + ".yaml";
+  }
+
+  // The mission's outcome (the planner's steps as it reported them) and, with an `evaluation:`, the contact
+  // metrics of its path step (experiments/contact_metrics.h) under `contact:`; the tip's trace on the surface
+  // goes to <name>_drawing.csv (t, u, v: the tip in the surface plane, x_t and y_t of the ideal attitude).
+  void writeMission(YAML::Emitter& out, const std::string& base) {
+    const std::string last = steps_.empty() ? "none" : steps_.back().second;
+    out << YAML::Key << "mission" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "final_step" << YAML::Value << last;
+    out << YAML::Key << "done" << YAML::Value << (last == "done" && !planner_aborted_ ? 1 : 0);
+    out << YAML::Key << "steps" << YAML::Value << YAML::BeginSeq;
+    for (const auto& [t, step] : steps_)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "t_s" << YAML::Value << t << YAML::Key << "step"
+          << YAML::Value << step << YAML::EndMap;
+    out << YAML::EndSeq << YAML::EndMap;
+    if (!spec_.has_evaluation) return;
+    // the drawing: the first path step, from its first report to the next step's
+    const MissionStep* path = nullptr;
+    for (const MissionStep& step : spec_.mission)
+      if (step.kind == MissionStep::Kind::kPath && path == nullptr) path = &step;
+    double from = -1.0, to = -1.0;
+    for (std::size_t i = 0; i < steps_.size(); ++i)
+      if (steps_[i].second == "path" && from < 0.0) {
+        from = steps_[i].first;
+        to = i + 1 < steps_.size() ? steps_[i + 1].first : spec_.duration_s;
+      }
+    out << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
+    ContactEvaluationSpec eval;
+    eval.surface_normal_W = spec_.surface_normal_W;
+    eval.drawing_origin_W = spec_.drawing_origin_W;
+    eval.path_T = path->path_T;
+    eval.law_force_n = law_push_n_per_m_ * path->depth_m;
+    out << YAML::Key << "law_force_n" << YAML::Value << eval.law_force_n;
+    out << YAML::Key << "depth_m" << YAML::Value << path->depth_m;
+    out << YAML::Key << "drawn" << YAML::Value << (from >= 0.0 ? 1 : 0);
+    if (from < 0.0) {  // never reached the path step: the checks on the metrics below fail as missing
+      out << YAML::EndMap;
+      return;
+    }
+    const ContactMetrics m = computeContactMetrics(contact_samples_, from, to, eval, vehicle_);
+    out << YAML::Key << "drawing_from_s" << YAML::Value << from;
+    out << YAML::Key << "drawing_to_s" << YAML::Value << to;
+    out << YAML::Key << "drawing_samples" << YAML::Value << m.samples;
+    out << YAML::Key << "kept_fraction" << YAML::Value << m.kept_fraction;
+    out << YAML::Key << "mean_normal_force_n" << YAML::Value << m.mean_normal_force_n;
+    out << YAML::Key << "max_normal_force_n" << YAML::Value << m.max_normal_force_n;
+    out << YAML::Key << "worst_attitude_axis_rad" << YAML::Value << YAML::Flow
+        << std::vector<double>{m.worst_attitude_axis_rad.x(), m.worst_attitude_axis_rad.y(),
+                               m.worst_attitude_axis_rad.z()};
+    out << YAML::Key << "worst_attitude_rad" << YAML::Value << m.worst_attitude_rad;
+    out << YAML::Key << "drawing_rms_m" << YAML::Value << m.drawing_rms_m;
+    out << YAML::Key << "drawing_max_m" << YAML::Value << m.drawing_max_m;
+    out << YAML::Key << "episodes" << YAML::Value << m.episodes;
+    out << YAML::Key << "state_entries" << YAML::Value << contact_entries_;
+    out << YAML::Key << "state_exits" << YAML::Value << contact_exits_;
+    out << YAML::Key << "drawing_reference_t_m" << YAML::Value << YAML::BeginSeq;
+    for (const Vector2& p : eval.path_T) out << YAML::Flow << std::vector<double>{p.x(), p.y()};
+    out << YAML::EndSeq << YAML::EndMap;
+    std::ofstream csv(base + "_drawing.csv");
+    csv << "t,u,v\n";
+    for (const Vector3& r : m.trace) csv << r.x() << ',' << r.y() << ',' << r.z() << '\n';
   }
 
   VehicleModel vehicle_;
@@ -239,7 +341,12 @@ class ExperimentRecording {
   std::string results_dir_;
   ros::Publisher pose_pub_;
   ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
-      model_error_sub_;
+      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_;
+  std::vector<ContactSample> contact_samples_;
+  std::vector<std::pair<double, std::string>> steps_;  // (stamp, step) at each change
+  double law_push_n_per_m_ = 0.0;                      // [N/m] m*_z K~_z
+  unsigned contact_entries_ = 0, contact_exits_ = 0;
+  bool planner_aborted_ = false;
   std::map<ros::Time, Joined> samples_;
   ros::WallTime finish_wall_;
   long unmatched_ = 0, missing_odometry_ = 0, missing_external_ = 0, missing_estimate_ = 0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Surface planner nodelet (Section IV-E): odometry, surface/estimate, wrench_estimate -> command/trajectory at
-// 5 Hz, contact_state at the estimate rate, planner/markers for rviz.
+// 5 Hz with planner/status (the step at each update), contact_state at the estimate rate, planner/markers for
+// rviz.
 //
 // Deterministic on the odometry clock: the planner runs on every ~update_every-th odometry sample t_k (50:
 // 5 Hz at 250 Hz) and uses the newest surface estimate stamped <= t_k - ~estimate_lag_s, turned into world with
@@ -26,6 +27,7 @@
 
 #include "diagnostics_timer.h"
 #include "omav_inspection/ContactState.h"
+#include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/planning/contact_state.h"
@@ -127,6 +129,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     }
     trajectory_pub_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("command/trajectory", 10);
     contact_pub_ = nh.advertise<omav_inspection::ContactState>("contact_state", 100);
+    status_pub_ = nh.advertise<omav_inspection::PlannerStatus>("planner/status", 10);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
     initialized_ = true;
     estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
@@ -217,6 +220,14 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       last_event_ = planner_->lastEvent();
     }
     trajectory_pub_.publish(toMsg(trajectory));
+    omav_inspection::PlannerStatus status;
+    status.header.stamp = msg->header.stamp;
+    status.header.frame_id = kWorldFrame;
+    status.step = planner_->stepName();
+    status.step_index = static_cast<std::uint32_t>(planner_->stepIndex());
+    status.aborted = planner_->aborted();
+    status.last_event = planner_->lastEvent();
+    status_pub_.publish(status);
     if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(markers(trajectory, msg->header.stamp));
   }
 
@@ -314,7 +325,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Publisher trajectory_pub_, contact_pub_, markers_pub_;
+  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_;
   std::mutex mutex_;
 };

@@ -6,7 +6,10 @@ Rope pulls (realistic runs: a rope from a world point, a hand's tremor, the plan
 paper's statement, the law's prediction and ours. Law checks (clean body-fixed pulls): every axis of every pull
 against the independent law K~^-1 M~^-1 tau_e, with its deviation.
 
-Usage: demo_table.py <results_dir> <experiments_dir> --rope name [name ...] --law name [name ...]
+Contact experiments (the surface planner's missions): the paper's figure beside ours, from the results'
+`contact:` block (ground truth over the path step).
+
+Usage: demo_table.py <results_dir> <experiments_dir> --rope name [...] --law name [...] [--contact name [...]]
 """
 import sys
 
@@ -72,11 +75,37 @@ def law_rows(name, result):
     return rows
 
 
+def contact_rows(name, result):
+    c = result.get("contact", {})
+    if not c.get("drawn"):
+        return [(name, "mission: %s" % result.get("mission", {}).get("final_step", "?"), "no drawing", "", "")]
+    att = c["worst_attitude_axis_rad"]
+    return [
+        (name, "attitude error <= 0.07 rad in contact",
+         "roll %.3f pitch %.3f yaw %.3f rad (norm %.3f)" % (att[0], att[1], att[2], c["worst_attitude_rad"]), "", ""),
+        ("", "contact kept >= 98 % of the drawing", "%.1f %%" % (100.0 * c["kept_fraction"]), "", ""),
+        ("", "push m*_z K~_z d = %.2f N (+-15 %%)" % c["law_force_n"],
+         "%.3f N (%+.1f %%)" % (c["mean_normal_force_n"],
+                                100.0 * (c["mean_normal_force_n"] / c["law_force_n"] - 1.0)), "", ""),
+        ("", "drawing error <= 2 cm RMS",
+         "%.4f m RMS (worst %.4f m)" % (c["drawing_rms_m"], c["drawing_max_m"]), "", ""),
+        ("", "one contact, no bouncing",
+         "%d ground-truth contact(s), contact_state %d in / %d out, touch peak %.1f N"
+         % (c["episodes"], c["state_entries"], c["state_exits"], c["max_normal_force_n"]), "", ""),
+    ]
+
+
 def main():
     args = sys.argv[1:]
     results_dir, experiments_dir = args[0], args[1]
-    rope = args[args.index("--rope") + 1:args.index("--law")] if "--rope" in args else []
-    law = args[args.index("--law") + 1:] if "--law" in args else []
+
+    def names(flag):
+        if flag not in args:
+            return []
+        rest = args[args.index(flag) + 1:]
+        return [a for a in rest[:next((i for i, a in enumerate(rest) if a.startswith("--")), len(rest))]]
+
+    rope, law, contact = names("--rope"), names("--law"), names("--contact")
 
     def load(name):
         return (yaml.safe_load(open("%s/%s.yaml" % (experiments_dir, name))),
@@ -105,6 +134,15 @@ def main():
         table(lines)
         for s in summary:
             print(s)
+        print()
+    if contact:
+        print("Contact (Section VI-C): the surface planner's missions, ground truth over the drawing")
+        lines = [("experiment", "paper / issue", "ours", "", "")]
+        for name in contact:
+            experiment, result = load(name)
+            lines += contact_rows(name, result)
+            notes.append((name, result))
+        table([l[:3] for l in lines])
         print()
     for name, result in notes:
         rmse = result["estimate_rmse"]

@@ -5,11 +5,16 @@
 
 Usage: experiment_param.py <name or path> <experiments_dir> number|numbers|text <dotted key>
        experiment_param.py <name or path> <experiments_dir> is <dotted key> <value> [<default>]
+       experiment_param.py <name or path> <experiments_dir> has|yaml <key>
   number   one decimal number          e.g. arm_pitch_deg       -> 90.0
+           (number <key> <default>: the default stands for a missing key)
   numbers  a list of decimal numbers   e.g. reference.position_m -> [0.0, 0.0, 1.0]
   text     a plain string              e.g. preset               -> rope_pull_3
   is       true if the string equals <value>, else false; <default> stands for a missing key
                                        e.g. is start hover hover -> true
+  has      true if the top-level key is there, else false  e.g. has mission -> true
+  yaml     the top-level key's value as YAML text, its scalars as written (nothing is re-read); empty when
+           the key is missing                               e.g. yaml mission -> the planner's ~mission_yaml
 Scalars are read as their raw text (PyYAML's BaseLoader) and converted here with Python's float(), so a number
 means what it means to the stack's own YAML reader (yaml-cpp, YAML 1.2): no YAML 1.1 octal (0110) or
 sexagesimal (1:30) readings. A missing file, a missing key or a value of another kind is an error (exit 1),
@@ -36,9 +41,34 @@ def number(text, where):
     return value
 
 
+def raw_value(path, key):
+    """The top-level `key` of the file re-emitted from its node tree: scalars keep their text and style."""
+    try:
+        with open(path) as f:
+            root = yaml.compose(f)
+    except (OSError, yaml.YAMLError) as e:
+        fail("cannot read experiment '%s': %s" % (path, e))
+    if not isinstance(root, yaml.MappingNode):
+        fail("%s is not a map" % path)
+    for k, v in root.value:
+        if k.value == key:
+            return yaml.serialize(v).strip()
+    return None
+
+
 def main():
+    if len(sys.argv) == 5 and sys.argv[3] in ("has", "yaml"):
+        name, directory, kind, key = sys.argv[1:5]
+        path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
+        text = raw_value(path, key)
+        if kind == "has":
+            sys.stdout.write("false" if text is None else "true")
+        else:
+            sys.stdout.write("" if text is None else text)
+        return
     is_form = len(sys.argv) in (6, 7) and sys.argv[3] == "is"
-    if not is_form and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
+    number_default = len(sys.argv) == 6 and sys.argv[3] == "number"
+    if not (is_form or number_default) and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
         sys.exit(__doc__)
     name, directory, kind, key = sys.argv[1:5]
     path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
@@ -49,6 +79,9 @@ def main():
         fail("cannot read experiment '%s': %s" % (path, e))
     for part in key.split("."):
         if not isinstance(value, dict) or part not in value:
+            if number_default:
+                value = sys.argv[5]
+                break
             if is_form and len(sys.argv) == 7:
                 value = sys.argv[6]
                 break

@@ -32,6 +32,7 @@ omav_add_gtest(test_surface_estimator omav_perception omav_sim)
 omav_add_gtest(test_experiment omav_experiments)
 omav_add_gtest(test_checks omav_experiments)
 omav_add_gtest(test_experiment_metrics omav_experiments)
+omav_add_gtest(test_contact_metrics omav_experiments)
 omav_add_gtest(test_impedance_law omav_experiments)
 
 # rostest of one nodelet in a real manager: test/<name>.test starts it, test/<name>.cpp asserts.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -20,6 +21,7 @@ using omav_inspection::experimentPlantOverrides;
 using omav_inspection::ExperimentSpec;
 using omav_inspection::loadExperiment;
 using omav_inspection::loadVehicleModel;
+using omav_inspection::MissionStep;
 using omav_inspection::ropeAnchor_W;
 using omav_inspection::Vector3;
 using omav_inspection::test::near;
@@ -299,6 +301,50 @@ TEST(Experiment, RefusesImpossibleDurationAndPullTiming) {
   // A step (ramp 0) and no rest are allowed.
   EXPECT_EQ(with("pulls.ramp_s", "0.0"), "");
   EXPECT_EQ(with("pulls.rest_s", "0.0"), "");
+}
+
+// A contact experiment: the planner's mission (its YAML handed on as written) and what it is evaluated against.
+TEST(Experiment, MissionAndEvaluationReadBackAndAreRefusedWhenWrong) {
+  const std::string mission =
+      "[{step: approach, position_m: [0, 0, 1.2], yaw_deg: 0, standoff_m: 0.3}, {step: contact, depth_m: 0.1},"
+      " {step: path, depth_m: 0.1, speed_m_s: 0.1, points_t_m: [[0, 0], [0, 0.2]]}, {step: retreat}]";
+  YAML::Node root = YAML::Load(kValid);
+  root["mission"] = YAML::Load(mission);
+  root["mission_start_s"] = 2.0;
+  root["evaluation"] = YAML::Load("{surface_normal: [-1, 0, 0], drawing_origin_m: [1.0, 0.0, 1.2]}");
+  const ExperimentSpec e = experimentFromYaml(root, "my_file.yaml", kToolLength);
+  ASSERT_EQ(e.mission.size(), 4u);
+  EXPECT_EQ(e.mission[2].kind, MissionStep::Kind::kPath);
+  ASSERT_EQ(e.mission[2].path_T.size(), 2u);
+  EXPECT_DOUBLE_EQ(e.mission[2].path_T[1].y(), 0.2);
+  EXPECT_DOUBLE_EQ(e.mission_start_s, 2.0);
+  EXPECT_TRUE(e.has_evaluation);
+  EXPECT_TRUE(e.surface_normal_W.isApprox(-Vector3::UnitX()));
+  EXPECT_TRUE(e.drawing_origin_W.isApprox(Vector3(1.0, 0.0, 1.2)));
+  // the YAML the planner gets is the same mission
+  const ExperimentSpec again = [&] {
+    YAML::Node r = YAML::Load(kValid);
+    r["mission"] = YAML::Load(e.mission_yaml);
+    return experimentFromYaml(r, "again.yaml", kToolLength);
+  }();
+  ASSERT_EQ(again.mission.size(), 4u);
+  EXPECT_DOUBLE_EQ(again.mission[2].speed_m_s, 0.1);
+
+  const auto refused = [&](const std::function<void(YAML::Node&)>& edit) {
+    YAML::Node r = YAML::Clone(root);
+    edit(r);
+    return refusal([&] { experimentFromYaml(r, "my_file.yaml", kToolLength); });
+  };
+  // a malformed step is refused by the mission loader, naming the file and the step
+  std::string why = refused([](YAML::Node& r) { r["mission"][1]["depth_m"] = "deep"; });
+  EXPECT_NE(why.find("my_file.yaml"), std::string::npos) << why;
+  EXPECT_NE(why.find("step 1 (contact).depth_m"), std::string::npos) << why;
+  why = refused([](YAML::Node& r) { r["evaluation"]["surface_normal"] = YAML::Load("[-2, 0, 0]"); });
+  EXPECT_NE(why.find("evaluation.surface_normal (must be a unit vector"), std::string::npos) << why;
+  why = refused([](YAML::Node& r) { r["mission"] = YAML::Load("[{step: approach, position_m: [0, 0, 1]}]"); });
+  EXPECT_NE(why.find("needs a mission with a path step"), std::string::npos) << why;
+  why = refused([](YAML::Node& r) { r["mission_start_s"] = 99.0; });
+  EXPECT_NE(why.find("mission_start_s must be in [0, duration_s)"), std::string::npos) << why;
 }
 
 TEST(Experiment, UnreadableFileIsRefusedNamingIt) {

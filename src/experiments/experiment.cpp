@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/planning/mission.h"
 
 namespace omav_inspection {
 namespace {
@@ -92,9 +93,28 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
       start = p.end_s() + rest;
     }
   }
+  if (y.has("mission")) {
+    e.mission = missionFromYaml(root["mission"], source + ": mission");
+    YAML::Emitter text;
+    text << YAML::Flow << root["mission"];
+    e.mission_yaml = text.c_str();
+    if (y.has("mission_start_s")) e.mission_start_s = y.number("mission_start_s");
+  }
+  if (y.has("evaluation")) {
+    e.has_evaluation = true;
+    e.surface_normal_W = y.vector3("evaluation.surface_normal");
+    e.drawing_origin_W = y.vector3("evaluation.drawing_origin_m");
+    if (!(std::abs(e.surface_normal_W.norm() - 1.0) < 1e-6))
+      y.fail("evaluation.surface_normal", "must be a unit vector");
+    bool drawn = false;
+    for (const MissionStep& step : e.mission) drawn = drawn || step.kind == MissionStep::Kind::kPath;
+    if (!drawn) y.fail("evaluation", "needs a mission with a path step (the drawing it evaluates)");
+  }
   if (y.has("checks")) e.checks = checksFromYaml(y);
   y.throwIfProblems();
   if (!(e.duration_s > 0.0)) throw std::invalid_argument(y.context() + ": duration_s must be > 0");
+  if (!e.mission.empty() && !(e.mission_start_s >= 0.0 && e.mission_start_s < e.duration_s))
+    throw std::invalid_argument(y.context() + ": mission_start_s must be in [0, duration_s)");
   if (!(e.measure_from_s >= 0.0 && e.measure_from_s < e.duration_s))
     throw std::invalid_argument(y.context() + ": measure_from_s must be in [0, duration_s)");
   if (!e.pulls.empty() && e.pulls.front().start_s < e.measure_from_s)

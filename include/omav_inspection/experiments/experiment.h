@@ -7,6 +7,7 @@
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/experiments/checks.h"
+#include "omav_inspection/planning/surface_planner.h"
 
 namespace YAML {
 class Node;
@@ -52,6 +53,16 @@ struct ExperimentSpec {
   Start start = Start::kHover;
   double measure_from_s = 0.0;  // [s] start of the measured window (after take-off has settled): estimate RMSE
   std::vector<PullSpec> pulls;
+  // The surface planner's mission (`mission:`, planning/mission.h), empty for none, and the same steps as YAML
+  // text for the planner's ~mission_yaml; its first update at mission_start_s.
+  std::vector<MissionStep> mission;
+  std::string mission_yaml;
+  double mission_start_s = 1.0;  // [s]
+  // `evaluation:` of a contact experiment: the surface's true normal (out of it, toward the vehicle) and the
+  // drawing's origin on it, what the recorder measures the path step's drawing and attitude against.
+  bool has_evaluation = false;
+  Vector3 surface_normal_W = -Vector3::UnitX();
+  Vector3 drawing_origin_W = Vector3::Zero();  // [m]
   std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
 };
 

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Contact metrics of the experiment recorder on synthetic ground truth whose answers are known by hand: the
+// whiteboard's face x = 1 m (normal -x_W), the tool of vehicle.yaml at phi_t = 90 deg (tip 0.55 m along x_b).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/experiments/contact_metrics.h"
+
+namespace omav_inspection {
+namespace {
+
+constexpr double kTool_m = 0.55;
+
+VehicleModel vehicle(double pitch_deg = 90.0) {
+  VehicleModel v = loadVehicleModel(std::string(OMAV_SOURCE_DIR) + "/config/vehicle.yaml");
+  v.tool_pitch_rad = pitch_deg * M_PI / 180.0;
+  return v;
+}
+
+TEST(ContactMetrics, IdealAttitudeByHand) {
+  const VehicleModel v = vehicle();
+  // a face toward -x_W: z_t = x_b along +x_W, y_b level: the identity
+  EXPECT_LT(idealContactAttitude(-Vector3::UnitX(), v).angularDistance(Quaternion::Identity()), 1e-12);
+  // a face toward -y_W: z_t = x_b along +y_W: a quarter turn about z_W
+  const Quaternion yaw90(Eigen::AngleAxisd(M_PI / 2.0, Vector3::UnitZ()));
+  EXPECT_LT(idealContactAttitude(-Vector3::UnitY(), v).angularDistance(yaw90), 1e-12);
+  // a face tilted back by 20 deg (normal -x_W turned up): z_t into it, 20 deg down from level, y_b still level
+  const double a = 20.0 * M_PI / 180.0;
+  const Quaternion q = idealContactAttitude(Vector3(-std::cos(a), 0.0, std::sin(a)), v);
+  EXPECT_NEAR((q * Vector3::UnitX()).z(), -std::sin(a), 1e-12);
+  EXPECT_NEAR((q * Vector3::UnitY()).z(), 0.0, 1e-12);
+  EXPECT_THROW(idealContactAttitude(Vector3::UnitZ(), v), std::invalid_argument);  // a ceiling: heading free
+}
+
+TEST(ContactMetrics, PolylineDistanceByHand) {
+  const std::vector<Vector2> l = {{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}};
+  EXPECT_DOUBLE_EQ(distanceToPolyline({0.5, 0.2}, l), 0.2);
+  EXPECT_DOUBLE_EQ(distanceToPolyline({1.3, 0.5}, l), 0.3);
+  EXPECT_DOUBLE_EQ(distanceToPolyline({-0.3, -0.4}, l), 0.5);  // beyond the first point: to it
+}
+
+// The tip slides along +y_W on the face (the path (0, 0) -> (0, 0.2) in (x_t, y_t): y_t = y_W) 4 mm off the
+// line (z 4 mm low: x_t = -z_W, so u = +0.004), the body yawed 0.03 rad for a second, the contact force 2 N with
+// friction 0.5 N; contact is lost for 50 ms (bridged) and later for 200 ms (a second episode).
+TEST(ContactMetrics, KeptForceAttitudeDrawingAndEpisodesByHand) {
+  const VehicleModel v = vehicle();
+  ContactEvaluationSpec spec;
+  spec.surface_normal_W = -Vector3::UnitX();
+  spec.drawing_origin_W = Vector3(1.0, 0.0, 1.2);
+  spec.path_T = {{0.0, 0.0}, {0.0, 0.2}};
+  std::vector<ContactSample> samples;
+  const double dt = 0.004;
+  int gap_samples = 0, window = 0;
+  for (int k = 0; k <= 500; ++k) {  // 0 .. 2 s
+    ContactSample s;
+    s.t_s = k * dt;
+    const double yaw = s.t_s >= 0.5 && s.t_s < 1.5 ? 0.03 : 0.0;
+    s.q_WB = Quaternion(Eigen::AngleAxisd(yaw, Vector3::UnitZ()));
+    const Vector3 tip(0.98, 0.1 * s.t_s / 2.0, 1.2 - 0.004);  // the sphere's centre 2 cm off the face
+    s.p_W = tip - s.q_WB * Vector3(kTool_m, 0.0, 0.0);
+    const bool gap1 = s.t_s > 0.6 && s.t_s<0.65, gap2 = s.t_s> 1.2 && s.t_s < 1.4;
+    if (!(gap1 || gap2)) s.contact_force_T = Vector3(0.0, -0.5, -2.0);
+    if (s.t_s >= 0.2 && s.t_s <= 1.8) {
+      ++window;
+      gap_samples += (gap1 || gap2) ? 1 : 0;
+    }
+    samples.push_back(s);
+  }
+  const ContactMetrics m = computeContactMetrics(samples, 0.2, 1.8, spec, v);
+  EXPECT_EQ(m.samples, window);
+  EXPECT_NEAR(m.kept_fraction, 1.0 - static_cast<double>(gap_samples) / window, 1e-12);
+  EXPECT_NEAR(m.mean_normal_force_n, 2.0 * (1.0 - static_cast<double>(gap_samples) / window), 1e-12);
+  EXPECT_NEAR(m.max_normal_force_n, 2.0, 1e-12);
+  EXPECT_NEAR(m.worst_attitude_axis_rad.z(), 0.03, 1e-9);
+  EXPECT_NEAR(m.worst_attitude_axis_rad.x(), 0.0, 1e-9);
+  EXPECT_NEAR(m.worst_attitude_axis_rad.y(), 0.0, 1e-9);
+  EXPECT_NEAR(m.worst_attitude_rad, 0.03, 1e-9);
+  EXPECT_NEAR(m.drawing_rms_m, 0.004, 1e-9);  // the tip is 4 mm below the line all along
+  EXPECT_NEAR(m.drawing_max_m, 0.004, 1e-9);
+  EXPECT_EQ(m.episodes, 2);  // the 50 ms gap is bridged, the 200 ms one is not
+  ASSERT_EQ(m.trace.size(), static_cast<std::size_t>(window));
+  EXPECT_NEAR(m.trace.front().y(), 0.004, 1e-9);  // u along x_t = -z_W
+}
+
+TEST(ContactMetrics, AnEmptyWindowIsRefused) {
+  EXPECT_THROW(computeContactMetrics({}, 1.0, 1.0, ContactEvaluationSpec(), vehicle()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace omav_inspection
