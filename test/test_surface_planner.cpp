@@ -321,6 +321,56 @@ TEST(SurfacePlannerMission, AScatteredNormalDoesNotMakeTheReferenceRunAway) {
   EXPECT_LT(worst_off_line, 0.0048 + 0.0028 + 0.002);
 }
 
+// The approach flies to its commanded pose first, even though the wall is in view from the start: the surface
+// meant is the one faced from there (found in the closed loop at phi_t = 30 deg: on its way to turn toward the
+// vault the camera saw the floor, and the planner went into contact with the floor).
+TEST(SurfacePlannerMission, TheApproachReachesItsCommandedPoseBeforeUsingTheSurface) {
+  const VehicleModel v = vehicle(90.0);
+  Loop loop(v);
+  std::vector<MissionStep> mission = pushAndSlide(0.1, 0.3);
+  mission[0].position_W = Vector3(0.0, 0.4, 1.2);  // 0.4 m to the side of the start, still facing the wall
+  mission.erase(mission.begin() + 2);              // approach, contact, retreat
+  const Flight run = loop.run(kWall, mission, hoverAt(Vector3(0.0, 0.0, 1.2)), 60.0);
+  ASSERT_FALSE(loop.planner().active()) << loop.planner().stepName();
+  double closest = 1e9, contact_y = NAN;
+  for (std::size_t i = 0; i < run.r.size(); ++i) {
+    closest = std::min(closest, (run.r[i].p_W - Vector3(0.0, 0.4, 1.2)).norm());
+    if (run.contact[i] && std::isnan(contact_y)) contact_y = loop.tip(run.r[i]).y();
+  }
+  EXPECT_LT(closest, 0.01) << "the commanded pose was never reached";
+  EXPECT_NEAR(contact_y, 0.4, 0.005) << "contact where the commanded pose faces the wall";
+}
+
+// phi_t = 30 deg under a ceiling (z = 4 m, normal -z_W): the approach turns the vehicle to pitch -150 deg, so
+// z_t = (sin 30, 0, -cos 30) in base_link points up; after the contact the retreat levels by the shortest turn,
+// back about y_b to yaw 0. Levelled to the heading of x_b instead (180 deg after the flip) the closed loop turned
+// 180 deg about a tilted axis and fell.
+TEST(SurfacePlannerMission, AnInvertedVehicleLevelsByTheShortestTurn) {
+  const VehicleModel v = vehicle(30.0);
+  Loop loop(v);
+  const Plane ceiling{Vector3(0.0, 0.0, 4.0), Vector3(0.0, 0.0, -1.0)};
+  MissionStep approach = step(MissionStep::Kind::kApproach);
+  approach.position_W = Vector3(0.0, 0.0, 3.0);
+  approach.attitude_WB = Quaternion(Eigen::AngleAxisd(-150.0 * kDeg, Vector3::UnitY()));
+  MissionStep contact = step(MissionStep::Kind::kContact);
+  MissionStep retreat = step(MissionStep::Kind::kRetreat);
+  const Flight run = loop.run(ceiling, {approach, contact, retreat}, hoverAt(Vector3(0.0, 0.0, 2.5)), 120.0);
+  ASSERT_FALSE(loop.planner().active()) << loop.planner().stepName();
+  EXPECT_FALSE(loop.planner().aborted());
+  bool touched = false;
+  double worst_yaw_axis = 0.0;  // during the levelling: the rotation stays about y_b (no yaw, no roll)
+  for (std::size_t i = 0; i < run.r.size(); ++i) {
+    touched = touched || run.contact[i];
+    if (run.step[i] == "retreat") {
+      const Vector3 y_b = run.r[i].q_WB * Vector3::UnitY();
+      worst_yaw_axis = std::max(worst_yaw_axis, std::acos(std::clamp(y_b.y(), -1.0, 1.0)));
+    }
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_LT(run.r.back().q_WB.angularDistance(Quaternion::Identity()), 1.0 * kDeg) << "level at yaw 0";
+  EXPECT_LT(worst_yaw_axis, 1.0 * kDeg) << "y_b stays along y_W: a turn about y_b only";
+}
+
 TEST(SurfacePlannerMission, NoContactWithoutAValidEstimate) {
   const VehicleModel v = vehicle(90.0);
   Loop loop(v);

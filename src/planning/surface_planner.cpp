@@ -17,17 +17,13 @@ constexpr int kMaxLengthenings = 10;    // x 1.15 each: at most 4x the duration 
 
 double angleBetween(const Quaternion& a, const Quaternion& b) { return a.angularDistance(b); }
 
-// The level attitude with the heading of q: roll and pitch zero, the yaw of q's x_b projected (of its y_b when
-// x_b is near vertical).
+// The level attitude nearest to q: roll and pitch zero, the yaw psi that maximises trace(Rz(psi)^T R), i.e.
+// psi = atan2(R10 - R01, R00 + R11). The heading of x_b would be 180 deg off after a pitch beyond 90 deg (an
+// inverted vehicle facing a ceiling): levelling to it turned the vehicle 180 deg about a tilted axis, through
+// attitudes the closed loop lost (phi_t = 30 deg, the vault).
 Quaternion levelAt(const Quaternion& q) {
   const Matrix3 R = q.toRotationMatrix();
-  Vector3 x = R.col(0);
-  x.z() = 0.0;
-  if (x.norm() < 1e-3) {
-    const Vector3 y = R.col(1);
-    return Quaternion(Eigen::AngleAxisd(std::atan2(y.y(), y.x()) - M_PI / 2.0, Vector3::UnitZ()));
-  }
-  return Quaternion(Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Vector3::UnitZ()));
+  return Quaternion(Eigen::AngleAxisd(std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1)), Vector3::UnitZ()));
 }
 
 ControlReference atRest(const Vector3& p_W, const Quaternion& q_WB) {
@@ -385,9 +381,14 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
   }
   switch (step.kind) {
     case MissionStep::Kind::kApproach: {
-      if (!is_stable) {
-        if (!s.valid) refuse(Refusal::kNoValidEstimate, "approach to the commanded pose");
-        trajectory_ = transfer(from, t_s, {step.position_W, step.attitude_WB});
+      // First the commanded pose (where the paper's pilot put the vehicle, facing the surface); a surface seen
+      // on the way there (the floor under a vehicle about to turn toward a ceiling) is not the one meant.
+      const Pose commanded{step.position_W, step.attitude_WB};
+      if (fresh) at_commanded_pose_ = false;
+      if (!at_commanded_pose_ && reached(from, commanded)) at_commanded_pose_ = true;
+      if (!at_commanded_pose_ || !is_stable) {
+        if (at_commanded_pose_ && !s.valid) refuse(Refusal::kNoValidEstimate, "approach to the commanded pose");
+        trajectory_ = transfer(from, t_s, commanded);
         break;
       }
       const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);

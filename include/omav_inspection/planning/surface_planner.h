@@ -45,8 +45,9 @@ struct SurfacePlannerParams {
 struct MissionStep {
   enum class Kind { kApproach, kContact, kSlide, kPath, kDwell, kRetreat, kLand };
   Kind kind = Kind::kDwell;
-  // approach: fly to `position_W` (base_link) at yaw `yaw_rad` with the attitude `attitude_WB` until the surface
-  // is seen and stable, then to `standoff_m` in front of it, z_t along -n_t.
+  // approach: fly to `position_W` (base_link) with the attitude `attitude_WB` (the pilot's start pose, facing
+  // the surface); once there and the surface is seen and stable, to `standoff_m` in front of it, z_t along -n_t.
+  // A surface seen before the commanded pose is reached is not used.
   Vector3 position_W = Vector3::Zero();             // [m]
   Quaternion attitude_WB = Quaternion::Identity();  // commanded attitude while no surface is seen
   double standoff_m = 0.3;                          // [m] tip to surface along n_t (approach, retreat)
@@ -138,7 +139,8 @@ class SurfacePlanner {
   SurfacePlannerParams params_;
   std::vector<MissionStep> steps_;
   int step_ = 0;
-  bool step_fresh_ = true;  // the current step has not had an update yet
+  bool step_fresh_ = true;          // the current step has not had an update yet
+  bool at_commanded_pose_ = false;  // approach: its commanded pose has been reached
   bool aborted_ = false;
   double step_start_s_ = 0.0;
   double last_update_s_ = 0.0;
