@@ -387,7 +387,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       if (fresh) at_commanded_pose_ = false;
       if (!at_commanded_pose_ && reached(from, commanded)) at_commanded_pose_ = true;
       if (!at_commanded_pose_ || !is_stable) {
-        if (at_commanded_pose_ && !s.valid) refuse(Refusal::kNoValidEstimate, "approach to the commanded pose");
+        if (!s.valid) refuse(Refusal::kNoValidEstimate, "approach to the commanded pose");
         trajectory_ = transfer(from, t_s, commanded);
         break;
       }
