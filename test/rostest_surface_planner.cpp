@@ -9,7 +9,10 @@
 //  - diagnostics: step `approach`, `waiting_for_surface` counted; a mis-framed odometry counted, not used;
 //  - contact_state: a wrench estimate pushing 3 N against z_t (= x_b at phi_t = 90 deg) is contact after
 //    contact.on_samples (5) estimates, a pull is not;
-//  - the planner given a 0.9 m deep contact refuses its parameters at load (ERROR, "refused") and sends nothing.
+//  - the planner given a 0.9 m deep contact refuses its parameters at load (ERROR, "refused") and sends nothing;
+//  - the planner's fault "estimate lost in contact" (a third planner, surface_planner_lost): in contact with a
+//    wall the test's estimates show, the estimates stop; after lost_hold_s it holds, after lost_retreat_s it
+//    retreats and the mission is aborted, each counted as lost_in_contact and reported on planner/status.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
@@ -24,6 +27,8 @@
 #include <vector>
 
 #include "omav_inspection/ContactState.h"
+#include "omav_inspection/PlannerStatus.h"
+#include "omav_inspection/SurfaceEstimate.h"
 #include "ros_test_helpers.h"
 
 namespace omav_inspection {
@@ -85,8 +90,9 @@ class PlannerWiring : public ::testing::Test {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
     for (const auto& s : m->status) {
       const bool refused = s.name.find("surface_planner_refused") != std::string::npos;
-      if (!refused && s.name.find("surface_planner") == std::string::npos) continue;
-      auto& d = refused ? refused_diag_ : diag_;
+      const bool lost = s.name.find("surface_planner_lost") != std::string::npos;
+      if (!refused && !lost && s.name.find("surface_planner") == std::string::npos) continue;
+      auto& d = refused ? refused_diag_ : lost ? lost_diag_ : diag_;
       d.clear();
       d["__message"] = s.message;
       d["__level"] = std::to_string(static_cast<int>(s.level));
@@ -104,7 +110,7 @@ class PlannerWiring : public ::testing::Test {
   ros::Subscriber trajectory_sub_, refused_sub_, contact_sub_, diag_sub_;
   std::vector<trajectory_msgs::MultiDOFJointTrajectory> trajectories_;
   std::vector<omav_inspection::ContactState> contacts_;
-  std::map<std::string, std::string> diag_, refused_diag_;
+  std::map<std::string, std::string> diag_, refused_diag_, lost_diag_;
   int refused_trajectories_ = 0;
 };
 
@@ -182,6 +188,87 @@ TEST_F(PlannerWiring, AnImpossibleMissionIsRefusedAtLoad) {
   EXPECT_EQ(refused_diag_["__level"], "2");
   EXPECT_NE(refused_diag_["__message"].find("refused"), std::string::npos) << refused_diag_["__message"];
   EXPECT_EQ(refused_trajectories_, 0);
+}
+
+// The planner's fault "estimate lost in contact" (Section IV-E safety; controller.yaml lost_hold_s 0.4 s,
+// lost_retreat_s 1.0 s). The test plays a level hover at (0, 0, 1) m, a wall 0.5 m ahead of the tip in every 5th
+// sample's surface estimate and a 3 N push in every sample's wrench estimate; surface_planner_lost approaches,
+// goes into contact and dwells; then the estimates stop.
+class PlannerFaults : public PlannerWiring {
+ protected:
+  void SetUp() override {
+    PlannerWiring::SetUp();
+    estimate_pub_ = nh_.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", 100);
+    status_sub_ = nh_.subscribe("lost/planner/status", 1000, &PlannerFaults::onStatus, this);
+    ASSERT_TRUE(test::waitFor([&] { return estimate_pub_.getNumSubscribers() > 0; }, kWait_s))
+        << "the planners did not subscribe to surface/estimate";
+    ros::WallDuration(0.3).sleep();
+  }
+  void onStatus(const omav_inspection::PlannerStatus::ConstPtr& m) { status_.push_back(*m); }
+  // Sample k: odometry, the push, and (if `seen`) every 5th sample the wall; at a planner update, its status.
+  void sample(int k, bool seen) {
+    const std::size_t before = status_.size();
+    odometry(k);
+    const ros::Time t = stampOf(kStart_ns + k * kSample_ns);
+    geometry_msgs::WrenchStamped w;
+    w.header.stamp = t;
+    w.header.frame_id = "base_link";
+    w.wrench.force.x = -3.0;  // pushing 3 N against z_t = x_b
+    wrench_pub_.publish(w);
+    if (seen && k % 5 == 0) {
+      omav_inspection::SurfaceEstimate e;
+      e.header.stamp = t;
+      e.header.frame_id = "tool";
+      e.valid = true;
+      e.reason = "ok";
+      e.contact_point.z = 0.5;  // [m] along z_t from the tip
+      e.mean_point.z = 0.5;
+      e.normal.z = -1.0;
+      e.distance = 0.5;
+      e.points = 2000;
+      e.radius = 0.1;
+      estimate_pub_.publish(e);
+    }
+    // the planner answers every 50th odometry sample: wait (never asserted) so no input queue overruns
+    test::waitFor([&] { return status_.size() > before; }, 0.002);
+  }
+  std::string step() const { return status_.empty() ? "" : status_.back().step; }
+
+  ros::Publisher estimate_pub_;
+  ros::Subscriber status_sub_;
+  std::vector<omav_inspection::PlannerStatus> status_;
+};
+
+TEST_F(PlannerFaults, EstimateLostInContactHoldsRetreatsAndAborts) {
+  int k = 5000;  // after the other tests' samples
+  for (; k < 5000 + 250 * 30 && step() != "dwell"; ++k) sample(k, true);
+  ASSERT_EQ(step(), "dwell") << "did not reach the dwell in contact: " << step();
+  for (int i = 0; i < 250; ++i, ++k) sample(k, true);  // 1 s of dwell in contact with the surface seen
+  ASSERT_EQ(step(), "dwell");
+  const double lost_at = stampOf(kStart_ns + k * kSample_ns).toSec();
+  double held_at = -1.0, retreat_at = -1.0;
+  for (int i = 0; i < 250 * 20 && step() != "aborted"; ++i, ++k) {
+    sample(k, false);
+    const auto& s = status_.back();
+    if (held_at < 0.0 && s.last_event.find("holding") != std::string::npos) held_at = s.header.stamp.toSec();
+    if (retreat_at < 0.0 && s.step == "retreat") retreat_at = s.header.stamp.toSec();
+  }
+  // the diagnostics catch up on the sim clock: WARN with the aborted mission
+  ASSERT_TRUE(clock_->advanceUntil([&] { return lost_diag_["__level"] == "1"; }, kWait_s))
+      << "level " << lost_diag_["__level"] << ": " << lost_diag_["__message"];
+  // The last estimate (stamped within an estimate period, 0.02 s, before lost_at) is used until it is older than
+  // max_estimate_age_s (0.5 s) at the trajectory's start t_k + start_delay_s (0.1 s): lost from the first update
+  // after last + 0.4 s; held lost_hold_s (0.4 s) later, at the first update after last + 0.8 s (updates every
+  // 0.2 s), retreating lost_retreat_s (1.0 s) after the loss, i.e. 0.6 s after the hold, on an update.
+  ASSERT_GT(held_at, 0.0) << "never held";
+  ASSERT_GT(retreat_at, 0.0) << "never retreated";
+  EXPECT_GE(held_at - lost_at, 0.8 - 0.02 - 1e-6);
+  EXPECT_LE(held_at - lost_at, 0.8 + 0.2 + 1e-6);
+  EXPECT_NEAR(retreat_at - held_at, 1.0 - 0.4, 1e-6);
+  EXPECT_TRUE(status_.back().aborted) << "the mission is aborted after the retreat";
+  EXPECT_EQ(step(), "aborted");
+  EXPECT_GE(std::stol(lost_diag_["lost_in_contact"]), 2);  // hold, then retreat
+  EXPECT_NE(lost_diag_["__message"].find("mission aborted"), std::string::npos) << lost_diag_["__message"];
 }
 
 }  // namespace
