@@ -12,7 +12,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
   diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure visualization_msgs cv_bridge
-  pcl_conversions)
+  pcl_conversions actionlib actionlib_msgs)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -22,7 +22,8 @@ find_package(OpenCV REQUIRED COMPONENTS core)
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_action_files(DIRECTORY action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 
 set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target

@@ -34,6 +34,8 @@
   <depend>visualization_msgs</depend>
   <depend>cv_bridge</depend>
   <depend>pcl_conversions</depend>
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
   <depend>libpcl-all-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>mujoco</depend>

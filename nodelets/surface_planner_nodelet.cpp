@@ -10,6 +10,7 @@
 // arrives before it is needed. No wall-clock timer is in the chain. The mission (~mission_yaml, the steps of
 // planning/mission.h) starts at the first update at or after ~mission_start_s; without one the planner only
 // reports contact.
+#include <actionlib/server/action_server.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -27,6 +28,7 @@
 
 #include "diagnostics_timer.h"
 #include "omav_inspection/ContactState.h"
+#include "omav_inspection/MissionAction.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/yaml_reader.h"
@@ -137,6 +139,11 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         nh.subscribe("wrench_estimate", 10, &SurfacePlannerNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     odometry_sub_ =
         nh.subscribe("odometry", 10, &SurfacePlannerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    // ~mission (omav_inspection/Mission action): an operator's mission at run time, taken at the next update
+    action_ = std::make_unique<MissionServer>(pnh, "mission", false);
+    action_->registerGoalCallback([this](MissionServer::GoalHandle g) { onGoal(g); });
+    action_->registerCancelCallback([this](MissionServer::GoalHandle g) { onCancel(g); });
+    action_->start();
     markWired(pnh);
     NODELET_INFO("surface_planner: %zu mission steps from t = %.2f s, every %d odometry samples", mission_.size(),
                  mission_start_s_, update_every_);
@@ -161,6 +168,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       return;
     }
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!have_wrench_ || msg->header.stamp > last_wrench_) last_wrench_ = msg->header.stamp;
+    have_wrench_ = true;
     const bool was = contact_->inContact();
     contact_->update(w, vehicle_.R_BT().col(2));
     auto out = boost::make_shared<omav_inspection::ContactState>();
@@ -176,6 +185,89 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
                    contact_->pushForce_n());
   }
 
+  using MissionServer = actionlib::ActionServer<omav_inspection::MissionAction>;
+
+  static omav_inspection::MissionResult result(const std::string& final_step, unsigned steps,
+                                               const std::string& message) {
+    omav_inspection::MissionResult r;
+    r.final_step = final_step;
+    r.steps_completed = steps;
+    r.message = message;
+    return r;
+  }
+
+  // A goal is checked at once (the loader's and the planner's bounds, like ~mission_yaml at load) and refused
+  // naming the step and field, or while another mission runs (cancel it first: a mission is never replaced in
+  // flight); an accepted one starts at the next update from where the reference is.
+  void onGoal(MissionServer::GoalHandle goal) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<MissionStep> steps;
+    try {
+      if (!initialized_) throw std::runtime_error("the planner refused its parameters: inert");
+      if (goal_ || have_pending_ || (mission_started_ && planner_->active()))
+        throw std::runtime_error("a mission is running: cancel it first");
+      steps = missionFromYaml(YAML::Load(goal.getGoal()->mission_yaml), "goal mission_yaml");
+      if (steps.empty()) throw std::invalid_argument("goal mission_yaml has no steps");
+      SurfacePlanner check(vehicle_, planner_->params());
+      check.setMission(steps, ControlReference(), 0.0);
+    } catch (const std::exception& e) {
+      ++goals_refused_;
+      NODELET_WARN("surface_planner: mission goal refused: %s", e.what());
+      goal.setRejected(result("refused", 0, e.what()), e.what());
+      return;
+    }
+    goal.setAccepted();
+    goal_ = std::make_unique<MissionServer::GoalHandle>(goal);
+    pending_ = steps;
+    have_pending_ = true;
+    ++goals_accepted_;
+  }
+  void onCancel(MissionServer::GoalHandle goal) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (goal_ && *goal_ == goal) cancel_pending_ = true;
+  }
+
+  // At an update: a pending goal's mission starts, a cancel ends it (the planner holds the reference), the
+  // running goal gets its feedback and, once the mission is over, its result.
+  void serveGoal(double t_k, double t_plan, const OdometryState& s) {
+    if (have_pending_) {
+      ControlReference start = planner_->reference(t_plan);
+      if (!mission_started_) {  // from where the vehicle is, at rest
+        start = ControlReference();
+        start.p_W = s.p_W;
+        start.q_WB = s.q_WB;
+      }
+      mission_ = pending_;
+      planner_->setMission(mission_, start, t_plan);
+      mission_started_ = true;
+      have_pending_ = false;
+      NODELET_INFO("surface_planner: goal mission of %zu steps started at t = %.3f s", mission_.size(), t_k);
+    }
+    if (cancel_pending_ && goal_) {
+      const unsigned done = static_cast<unsigned>(planner_->stepIndex());
+      planner_->setMission({}, planner_->reference(t_plan), t_plan);
+      goal_->setCanceled(result("preempted", done, "cancelled at t = " + std::to_string(t_k) + " s: holding"));
+      goal_.reset();
+      NODELET_INFO("surface_planner: goal mission cancelled at t = %.3f s: holding", t_k);
+    }
+    cancel_pending_ = false;
+  }
+  void reportGoal() {
+    if (!goal_) return;
+    omav_inspection::MissionFeedback feedback;
+    feedback.step = planner_->stepName();
+    feedback.step_index = static_cast<std::uint32_t>(planner_->stepIndex());
+    feedback.last_event = planner_->lastEvent();
+    goal_->publishFeedback(feedback);
+    if (planner_->active()) return;
+    const unsigned done = static_cast<unsigned>(planner_->stepIndex());
+    if (planner_->aborted())
+      goal_->setAborted(result("aborted", done, planner_->lastEvent()), planner_->lastEvent());
+    else
+      goal_->setSucceeded(result("done", done, planner_->lastEvent()));
+    goal_.reset();
+  }
+
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
     if (!initialized_) return;
     OdometryState s;
@@ -189,6 +281,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       if (msg->header.stamp < last_odometry_ - ros::Duration(1.0)) {  // the clock went back: start over
         ++time_resets_;
         samples_ = 0;
+        have_wrench_ = false;
         poses_.clear();
         estimates_.clear();
         mission_started_ = false;
@@ -202,9 +295,11 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     poses_.push(msg->header.stamp, Pose{s.p_W, s.q_WB});
     if (samples_++ % static_cast<unsigned long>(update_every_) != 0) return;
     const double t_k = msg->header.stamp.toSec();
-    if (mission_.empty() || t_k < mission_start_s_) return;
+    if (t_k < mission_start_s_) return;
     const double t_plan = t_k + start_delay_s_;
-    if (!mission_started_) {  // from where the vehicle is, at rest
+    serveGoal(t_k, t_plan, s);
+    if (mission_.empty()) return;  // no mission yet: nothing sent, the controller keeps its reference
+    if (!mission_started_) {       // from where the vehicle is, at rest
       ControlReference start;
       start.p_W = s.p_W;
       start.q_WB = s.q_WB;
@@ -213,13 +308,21 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       NODELET_INFO("surface_planner: mission started at t = %.3f s: %s", t_k, planner_->stepName().c_str());
     }
     const std::string step_before = planner_->stepName();
-    const Trajectory& trajectory = planner_->update(t_plan, observation(msg->header.stamp), contact_->inContact());
+    // Contact is what the newest wrench estimate says, only while it is fresh: a wrench estimator that stopped
+    // leaves the detector latched in its last state, and a latched contact would hold and retreat for nothing
+    // (or press on): stale is out of contact, counted.
+    const bool wrench_fresh = have_wrench_ && (msg->header.stamp - last_wrench_).toSec() <= kWrenchMaxAge_s &&
+                              last_wrench_ <= msg->header.stamp;
+    if (contact_->inContact() && !wrench_fresh) ++wrench_stale_;
+    const Trajectory& trajectory =
+        planner_->update(t_plan, observation(msg->header.stamp), contact_->inContact() && wrench_fresh);
     ++updates_;
     if (planner_->stepName() != step_before || planner_->lastEvent() != last_event_) {
       NODELET_INFO("surface_planner: t = %.2f s: %s", t_k, planner_->lastEvent().c_str());
       last_event_ = planner_->lastEvent();
     }
     trajectory_pub_.publish(toMsg(trajectory));
+    reportGoal();
     omav_inspection::PlannerStatus status;
     status.header.stamp = msg->header.stamp;
     status.header.frame_id = kWorldFrame;
@@ -304,7 +407,11 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("odometry_invalid", odometry_invalid_);
     stat.add("odometry_old", odometry_old_);
     stat.add("wrench_invalid", wrench_invalid_);
+    stat.add("wrench_stale", wrench_stale_);
     stat.add("time_resets", time_resets_);
+    stat.add("goals_accepted", goals_accepted_);
+    stat.add("goals_refused", goals_refused_);
+    stat.add("goal_running", goal_ != nullptr);
     stat.add("last_event", planner_->lastEvent());
   }
 
@@ -313,6 +420,16 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<SurfacePlanner> planner_;
   std::unique_ptr<ContactDetector> contact_;
   std::vector<MissionStep> mission_;
+  std::unique_ptr<MissionServer> action_;
+  std::unique_ptr<MissionServer::GoalHandle> goal_;  // the running goal, if any
+  std::vector<MissionStep> pending_;                 // an accepted goal's steps, started at the next update
+  bool have_pending_ = false, cancel_pending_ = false;
+  unsigned long goals_accepted_ = 0, goals_refused_ = 0, wrench_stale_ = 0;
+  bool have_wrench_ = false;
+  ros::Time last_wrench_;
+  // [s] a wrench estimate older than this at an update says nothing about contact (the failsafe's odometry
+  // timeout: 25 estimates at 250 Hz)
+  static constexpr double kWrenchMaxAge_s = 0.1;
   double mission_start_s_ = 0.0, start_delay_s_ = 0.1, estimate_lag_s_ = 0.05;
   int update_every_ = 50;
   bool mission_started_ = false, have_odometry_ = false;

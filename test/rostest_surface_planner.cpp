@@ -12,7 +12,11 @@
 //  - the planner given a 0.9 m deep contact refuses its parameters at load (ERROR, "refused") and sends nothing;
 //  - the planner's fault "estimate lost in contact" (a third planner, surface_planner_lost): in contact with a
 //    wall the test's estimates show, the estimates stop; after lost_hold_s it holds, after lost_retreat_s it
-//    retreats and the mission is aborted, each counted as lost_in_contact and reported on planner/status.
+//    retreats and the mission is aborted, each counted as lost_in_contact and reported on planner/status;
+//  - the planner's action (a fourth planner, surface_planner_action, no ~mission_yaml): a goal beyond the
+//    planner's bounds is rejected naming the field, a dwell runs with feedback and succeeds, a second goal while
+//    one runs is rejected, a running approach is cancelled (preempted) and the planner holds.
+#include <actionlib/client/simple_action_client.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
@@ -27,6 +31,7 @@
 #include <vector>
 
 #include "omav_inspection/ContactState.h"
+#include "omav_inspection/MissionAction.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "ros_test_helpers.h"
@@ -91,8 +96,9 @@ class PlannerWiring : public ::testing::Test {
     for (const auto& s : m->status) {
       const bool refused = s.name.find("surface_planner_refused") != std::string::npos;
       const bool lost = s.name.find("surface_planner_lost") != std::string::npos;
-      if (!refused && !lost && s.name.find("surface_planner") == std::string::npos) continue;
-      auto& d = refused ? refused_diag_ : lost ? lost_diag_ : diag_;
+      const bool action = s.name.find("surface_planner_action") != std::string::npos;
+      if (!refused && !lost && !action && s.name.find("surface_planner") == std::string::npos) continue;
+      auto& d = refused ? refused_diag_ : lost ? lost_diag_ : action ? action_diag_ : diag_;
       d.clear();
       d["__message"] = s.message;
       d["__level"] = std::to_string(static_cast<int>(s.level));
@@ -110,7 +116,7 @@ class PlannerWiring : public ::testing::Test {
   ros::Subscriber trajectory_sub_, refused_sub_, contact_sub_, diag_sub_;
   std::vector<trajectory_msgs::MultiDOFJointTrajectory> trajectories_;
   std::vector<omav_inspection::ContactState> contacts_;
-  std::map<std::string, std::string> diag_, refused_diag_, lost_diag_;
+  std::map<std::string, std::string> diag_, refused_diag_, lost_diag_, action_diag_;
   int refused_trajectories_ = 0;
 };
 
@@ -269,6 +275,96 @@ TEST_F(PlannerFaults, EstimateLostInContactHoldsRetreatsAndAborts) {
   EXPECT_EQ(step(), "aborted");
   EXPECT_GE(std::stol(lost_diag_["lost_in_contact"]), 2);  // hold, then retreat
   EXPECT_NE(lost_diag_["__message"].find("mission aborted"), std::string::npos) << lost_diag_["__message"];
+}
+
+class PlannerAction : public PlannerWiring {
+ protected:
+  using Client = actionlib::SimpleActionClient<omav_inspection::MissionAction>;
+  void SetUp() override {
+    PlannerWiring::SetUp();
+    status_sub_ = nh_.subscribe("action/planner/status", 1000, &PlannerAction::onStatus, this);
+    trajectory_sub_ = nh_.subscribe("action/command/trajectory", 1000, &PlannerAction::onActionTrajectory, this);
+    client_ = std::make_unique<Client>("surface_planner_action/mission", /*spin_thread=*/true);
+    // waitForServer sleeps on ROS time, which this test's clock holds still; the server's status goes out on its
+    // ROS-time timer: advance the clock until the client has seen it
+    ASSERT_TRUE(clock_->advanceUntil([&] { return client_->isServerConnected(); }, kWait_s))
+        << "no mission action server";
+  }
+  void onStatus(const omav_inspection::PlannerStatus::ConstPtr& m) { status_.push_back(*m); }
+  void onActionTrajectory(const trajectory_msgs::MultiDOFJointTrajectory::ConstPtr& m) { sent_.push_back(*m); }
+  // n odometry samples from k; at each planner update, wait (never asserted) for its status
+  int run(int k, int n) {
+    for (int i = 0; i < n; ++i, ++k) {
+      const std::size_t before = status_.size();
+      odometry(k);
+      test::waitFor([&] { return status_.size() > before; }, 0.002);
+    }
+    return k;
+  }
+  omav_inspection::MissionGoal goal(const std::string& yaml) {
+    omav_inspection::MissionGoal g;
+    g.mission_yaml = yaml;
+    return g;
+  }
+
+  ros::Subscriber status_sub_;
+  std::vector<omav_inspection::PlannerStatus> status_;
+  std::vector<trajectory_msgs::MultiDOFJointTrajectory> sent_;
+  std::unique_ptr<Client> client_;
+};
+
+TEST_F(PlannerAction, GoalsAreCheckedRunFeedbackAndCancel) {
+  int k = 20000;  // after the other tests' samples
+  k = run(k, 60);
+  EXPECT_TRUE(sent_.empty()) << "a planner without a mission sends nothing";
+  // beyond max_depth_m (0.6 m): rejected at once, naming the step and the field
+  client_->sendGoal(goal("[{step: contact, depth_m: 0.9}]"));
+  ASSERT_TRUE(test::waitFor([&] { return client_->getState().isDone(); }, kWait_s));
+  EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::REJECTED);
+  EXPECT_EQ(client_->getResult()->final_step, "refused");
+  EXPECT_NE(client_->getResult()->message.find("depth_m"), std::string::npos) << client_->getResult()->message;
+  // a dwell: accepted, started at the next update, feedback at each, succeeded once it has dwelt
+  std::vector<std::string> feedback;
+  client_->sendGoal(goal("[{step: dwell, duration_s: 0.6}]"), Client::SimpleDoneCallback(),
+                    Client::SimpleActiveCallback(),
+                    [&](const omav_inspection::MissionFeedbackConstPtr& f) { feedback.push_back(f->step); });
+  for (int i = 0; i < 20 && !client_->getState().isDone(); ++i) k = run(k, 50);
+  ASSERT_EQ(client_->getState(), actionlib::SimpleClientGoalState::SUCCEEDED) << client_->getState().toString();
+  EXPECT_EQ(client_->getResult()->final_step, "done");
+  EXPECT_EQ(client_->getResult()->steps_completed, 1u);
+  ASSERT_FALSE(feedback.empty());
+  EXPECT_EQ(feedback.front(), "dwell");
+  EXPECT_FALSE(sent_.empty()) << "the goal's mission was flown";
+  // the planner's input "wrench_estimate" went stale long ago (the last one, from the fault test above, said
+  // contact): out of contact, counted, so the dwell was not an estimate lost in contact
+  ASSERT_TRUE(clock_->advanceUntil([&] { return action_diag_.count("wrench_stale") > 0; }, kWait_s));
+  EXPECT_GT(std::stol(action_diag_["wrench_stale"]), 0);
+  EXPECT_EQ(action_diag_["lost_in_contact"], "0");
+  // an approach toward (0.3, 0, 1) with no surface in view runs until cancelled; a second goal meanwhile is
+  // rejected (a running mission is never replaced in flight)
+  client_->sendGoal(goal("[{step: approach, position_m: [0.3, 0.0, 1.0], standoff_m: 0.3}]"));
+  k = run(k, 150);
+  ASSERT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ACTIVE) << client_->getState().toString();
+  Client second("surface_planner_action/mission", true);
+  // the server's status goes out on its ROS-time timer: the clock must move for the new client to see it
+  for (int i = 0; i < 100 && !second.isServerConnected(); ++i) k = run(k, 5);
+  ASSERT_TRUE(second.isServerConnected());
+  second.sendGoal(goal("[{step: dwell, duration_s: 1.0}]"));
+  ASSERT_TRUE(test::waitFor([&] { return second.getState().isDone(); }, kWait_s));
+  EXPECT_EQ(second.getState(), actionlib::SimpleClientGoalState::REJECTED);
+  EXPECT_NE(second.getResult()->message.find("a mission is running"), std::string::npos);
+  client_->cancelGoal();
+  for (int i = 0; i < 5 && !client_->getState().isDone(); ++i) k = run(k, 50);
+  ASSERT_EQ(client_->getState(), actionlib::SimpleClientGoalState::PREEMPTED) << client_->getState().toString();
+  EXPECT_EQ(client_->getResult()->final_step, "preempted");
+  // holding: the trajectories after the cancel end at rest where the reference was
+  const std::size_t cancelled = sent_.size();
+  k = run(k, 250);
+  ASSERT_GT(sent_.size(), cancelled + 2);
+  const auto& last = sent_.back().points.back();
+  ASSERT_FALSE(last.velocities.empty());
+  EXPECT_LT(std::abs(last.velocities[0].linear.x), 1e-9);
+  EXPECT_LT(last.transforms[0].translation.x, 0.3) << "not flown on to the approach's pose";
 }
 
 }  // namespace

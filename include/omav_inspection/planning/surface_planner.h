@@ -82,6 +82,7 @@ class SurfacePlanner {
   enum class Refusal { kNoValidEstimate, kUnstableEstimate, kStaleEstimate, kTooDeep, kLostInContact, kCount };
 
   SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params);
+  const SurfacePlannerParams& params() const { return params_; }
 
   // A new mission, starting at the reference `start` at t_s. Throws std::invalid_argument for a step whose
   // values are impossible (naming the step and field); the previous mission is then kept.
