@@ -214,8 +214,9 @@ class PlannerFaults : public PlannerWiring {
   // Sample k: odometry, the push, and (if `seen`) every 5th sample the wall; at a planner update, its status.
   void sample(int k, bool seen) {
     const std::size_t before = status_.size();
-    odometry(k);
     const ros::Time t = stampOf(kStart_ns + k * kSample_ns);
+    // the push and the wall first, then the odometry sample that may trigger an update (separate topics have
+    // no delivery order: sent first, they are there first unless the machine is loaded)
     geometry_msgs::WrenchStamped w;
     w.header.stamp = t;
     w.header.frame_id = "base_link";
@@ -235,6 +236,7 @@ class PlannerFaults : public PlannerWiring {
       e.radius = 0.1;
       estimate_pub_.publish(e);
     }
+    odometry(k);
     // the planner answers every 50th odometry sample: wait (never asserted) so no input queue overruns
     test::waitFor([&] { return status_.size() > before; }, 0.002);
   }
@@ -265,11 +267,13 @@ TEST_F(PlannerFaults, EstimateLostInContactHoldsRetreatsAndAborts) {
   // The last estimate (stamped within an estimate period, 0.02 s, before lost_at) is used until it is older than
   // max_estimate_age_s (0.5 s) at the trajectory's start t_k + start_delay_s (0.1 s): lost from the first update
   // after last + 0.4 s; held lost_hold_s (0.4 s) later, at the first update after last + 0.8 s (updates every
-  // 0.2 s), retreating lost_retreat_s (1.0 s) after the loss, i.e. 0.6 s after the hold, on an update.
+  // 0.2 s), retreating lost_retreat_s (1.0 s) after the loss, i.e. 0.6 s after the hold, on an update. One
+  // more update of slack on the hold: on a loaded machine an estimate can reach the planner after the odometry
+  // sample of its update (seen: 1.04 s under ctest -j2), which shifts the loss, not the two timers after it.
   ASSERT_GT(held_at, 0.0) << "never held";
   ASSERT_GT(retreat_at, 0.0) << "never retreated";
   EXPECT_GE(held_at - lost_at, 0.8 - 0.02 - 1e-6);
-  EXPECT_LE(held_at - lost_at, 0.8 + 0.2 + 1e-6);
+  EXPECT_LE(held_at - lost_at, 0.8 + 0.2 + 0.2 + 1e-6);
   EXPECT_NEAR(retreat_at - held_at, 1.0 - 0.4, 1e-6);
   EXPECT_TRUE(status_.back().aborted) << "the mission is aborted after the retreat";
   EXPECT_EQ(step(), "aborted");
