@@ -41,6 +41,7 @@
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "ros_test_helpers.h"
+#include "tof_test_cloud.h"
 
 namespace omav_inspection {
 namespace fault_test {
@@ -446,27 +447,7 @@ class SurfaceMonitor {
 // for no return. width x height other than 224 x 171 make a wrongly sized one.
 inline sensor_msgs::PointCloud2 tofCloud(std::int64_t t_ns, int width, int height,
                                          const std::function<double(int, int)>& depth) {
-  sensor_msgs::PointCloud2 c;
-  c.header.stamp = stampOf(t_ns);
-  c.header.frame_id = "tof";
-  sensor_msgs::PointCloud2Modifier modifier(c);
-  modifier.setPointCloud2FieldsByString(1, "xyz");
-  modifier.resize(static_cast<std::size_t>(width) * height);
-  c.width = static_cast<std::uint32_t>(width);
-  c.height = static_cast<std::uint32_t>(height);
-  c.row_step = c.width * c.point_step;
-  c.is_dense = false;
-  if (width * height == 0) return c;
-  const double fx = 0.5 * width / std::tan(31.0 * M_PI / 180.0), fy = 0.5 * height / std::tan(22.5 * M_PI / 180.0);
-  sensor_msgs::PointCloud2Iterator<float> x(c, "x"), y(c, "y"), z(c, "z");
-  for (int v = 0; v < height; ++v)
-    for (int u = 0; u < width; ++u, ++x, ++y, ++z) {
-      const double d = depth(u, v);
-      *x = static_cast<float>(d * ((u + 0.5) - 0.5 * width) / fx);
-      *y = static_cast<float>(d * ((v + 0.5) - 0.5 * height) / fy);
-      *z = static_cast<float>(d);
-    }
-  return c;
+  return test::pinholeCloud(stampOf(t_ns), "tof", width, height, depth);
 }
 
 // ---- the fake plant and the operator: what this node publishes ----

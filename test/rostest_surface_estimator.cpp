@@ -23,6 +23,7 @@
 
 #include "omav_inspection/SurfaceEstimate.h"
 #include "ros_test_helpers.h"
+#include "tof_test_cloud.h"
 
 namespace omav_inspection {
 namespace {
@@ -36,29 +37,11 @@ constexpr double kFovX = 62.0 * M_PI / 180.0, kFovY = 45.0 * M_PI / 180.0;
 constexpr double kPlaneZ = 1.0;  // [m] in the camera frame
 constexpr double kTipZ = 0.43;   // [m] the tool tip in the camera frame (0.55 - 0.12)
 
-// An organised cloud: z(u, v) along each pixel's ray (pinhole with the fields of view; NaN where `z` says so).
+// An organised cloud: z(u, v) along each pixel's ray (the camera's pinhole; NaN where `z` says so).
 sensor_msgs::PointCloud2::Ptr cloud(int width, int height, const std::string& frame, double stamp_s,
                                     double (*z)(int, int)) {
-  auto c = boost::make_shared<sensor_msgs::PointCloud2>();
-  c->header.stamp = ros::Time(stamp_s);
-  c->header.frame_id = frame;
-  sensor_msgs::PointCloud2Modifier modifier(*c);
-  modifier.setPointCloud2FieldsByString(1, "xyz");
-  modifier.resize(static_cast<std::size_t>(width) * height);
-  c->width = static_cast<uint32_t>(width);
-  c->height = static_cast<uint32_t>(height);
-  c->row_step = c->width * c->point_step;
-  c->is_dense = false;
-  const double fx = 0.5 * width / std::tan(0.5 * kFovX), fy = 0.5 * height / std::tan(0.5 * kFovY);
-  sensor_msgs::PointCloud2Iterator<float> x(*c, "x"), y(*c, "y"), zi(*c, "z");
-  for (int v = 0; v < height; ++v)
-    for (int u = 0; u < width; ++u, ++x, ++y, ++zi) {
-      const double depth = z(u, v);
-      *x = static_cast<float>(depth * ((u + 0.5) - 0.5 * width) / fx);
-      *y = static_cast<float>(depth * ((v + 0.5) - 0.5 * height) / fy);
-      *zi = static_cast<float>(depth);
-    }
-  return c;
+  return boost::make_shared<sensor_msgs::PointCloud2>(
+      test::pinholeCloud(ros::Time(stamp_s), frame, width, height, z, kFovX, kFovY));
 }
 double plane(int, int) { return kPlaneZ; }
 double none(int, int) { return std::numeric_limits<double>::quiet_NaN(); }
