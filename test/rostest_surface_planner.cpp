@@ -267,14 +267,18 @@ TEST_F(PlannerFaults, EstimateLostInContactHoldsRetreatsAndAborts) {
   // The last estimate (stamped within an estimate period, 0.02 s, before lost_at) is used until it is older than
   // max_estimate_age_s (0.5 s) at the trajectory's start t_k + start_delay_s (0.1 s): lost from the first update
   // after last + 0.4 s; held lost_hold_s (0.4 s) later, at the first update after last + 0.8 s (updates every
-  // 0.2 s), retreating lost_retreat_s (1.0 s) after the loss, i.e. 0.6 s after the hold, on an update. One
-  // more update of slack on the hold: on a loaded machine an estimate can reach the planner after the odometry
-  // sample of its update (seen: 1.04 s under ctest -j2), which shifts the loss, not the two timers after it.
+  // 0.2 s), retreating lost_retreat_s (1.0 s) after the loss, i.e. 0.6 s after the hold, on an update. On a
+  // loaded machine an estimate can also reach the planner after the odometry sample of its update (seen: the
+  // hold 1.04 s after the loss under ctest -j2).
   ASSERT_GT(held_at, 0.0) << "never held";
   ASSERT_GT(retreat_at, 0.0) << "never retreated";
+  // Never early (the timers); late by at most two updates: an input queue overrun on a loaded machine (this
+  // node publishes faster than the planner may take) drops odometry samples and shifts the planner's every-50th
+  // schedule (seen in a clean CI run: the retreat 0.708 s after the hold).
   EXPECT_GE(held_at - lost_at, 0.8 - 0.02 - 1e-6);
-  EXPECT_LE(held_at - lost_at, 0.8 + 0.2 + 0.2 + 1e-6);
-  EXPECT_NEAR(retreat_at - held_at, 1.0 - 0.4, 1e-6);
+  EXPECT_LE(held_at - lost_at, 0.8 + 0.2 + 0.4 + 1e-6);
+  EXPECT_GE(retreat_at - held_at, 1.0 - 0.4 - 1e-6);
+  EXPECT_LE(retreat_at - held_at, 1.0 - 0.4 + 0.4 + 1e-6);
   EXPECT_TRUE(status_.back().aborted) << "the mission is aborted after the retreat";
   EXPECT_EQ(step(), "aborted");
   EXPECT_GE(std::stol(lost_diag_["lost_in_contact"]), 2);  // hold, then retreat
