@@ -229,19 +229,12 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
 
   // At an update: a pending goal's mission starts, a cancel ends it (the planner holds the reference), the
   // running goal gets its feedback and, once the mission is over, its result.
-  void serveGoal(double t_k, double t_plan, const OdometryState& s) {
-    if (have_pending_) {
-      ControlReference start = planner_->reference(t_plan);
-      if (!mission_started_) {  // from where the vehicle is, at rest
-        start = ControlReference();
-        start.p_W = s.p_W;
-        start.q_WB = s.q_WB;
-      }
+  void serveGoal(double t_k, double t_plan) {
+    if (have_pending_) {  // before any mission, onOdometry starts it from where the vehicle is, at rest
       mission_ = pending_;
-      planner_->setMission(mission_, start, t_plan);
-      mission_started_ = true;
+      if (mission_started_) planner_->setMission(mission_, planner_->reference(t_plan), t_plan);
       have_pending_ = false;
-      NODELET_INFO("surface_planner: goal mission of %zu steps started at t = %.3f s", mission_.size(), t_k);
+      NODELET_INFO("surface_planner: goal mission of %zu steps at t = %.3f s", mission_.size(), t_k);
     }
     if (cancel_pending_ && goal_) {
       const unsigned done = static_cast<unsigned>(planner_->stepIndex());
@@ -297,7 +290,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     const double t_k = msg->header.stamp.toSec();
     if (t_k < mission_start_s_) return;
     const double t_plan = t_k + start_delay_s_;
-    serveGoal(t_k, t_plan, s);
+    serveGoal(t_k, t_plan);
     if (mission_.empty()) return;  // no mission yet: nothing sent, the controller keeps its reference
     if (!mission_started_) {       // from where the vehicle is, at rest
       ControlReference start;
