@@ -48,7 +48,8 @@
   <!-- no bond: a clean-clone CI run lost the recorder 42 s (sim) into rope_pull_5 to "Bond broken, exiting" (its
        loader's heartbeat missed on a busy 2-core machine); the manager unloaded it and the run went on without
        results until the test's time limit. The recorder ends with its manager, so nothing outlives the run. -->
-  <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager --no-bond">
+  <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager --no-bond"
+        respawn="true" respawn_delay="2">
     <param name="experiment" value="$(arg name)"/>
     <param name="experiments_dir" value="$(arg experiments_dir)"/>
     <param name="results_dir" value="$(arg results_dir)"/>

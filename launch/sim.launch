@@ -20,8 +20,11 @@
   <arg name="mission_yaml" default=""/>              <!-- the surface planner's mission (stack.launch) -->
   <arg name="mission_start_s" default="0.0"/>        <!-- [s] sim time of its first update -->
   <arg name="min_truth_subscribers" default="0"/>  <!-- lockstep waits for this many ground-truth recorders -->
-  <arg name="lockstep_waits_for" default="[wrench_estimator, impedance_controller, allocator]"/>  <!-- lockstep
-       publishes its first sample once these nodelets of the stack have set ~wired (all their topics connected) -->
+  <arg name="lockstep_waits_for"
+       default="[wrench_estimator, impedance_controller, allocator, surface_estimator, surface_planner]"/>
+  <!-- lockstep publishes its first sample once these nodelets of the stack have set ~wired (all their topics
+       connected): the whole stack, so a nodelet that loads late on a busy machine cannot miss the start of a
+       mission (or its first clouds) and change the run -->
   <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample -->
 
   <param name="/use_sim_time" value="true"/>
@@ -41,7 +44,9 @@
     <arg name="mission_start_s" value="$(arg mission_start_s)"/>
   </include>
 
-  <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager)" output="screen">
+  <!-- no bond, and a failed load is retried, like the stack's nodelets (stack.launch) -->
+  <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager) --no-bond"
+        output="screen" respawn="true" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <param name="plant_config" value="$(arg plant_config)"/>

@@ -25,18 +25,32 @@
                                                   predictor starts from the hover command -->
 
   <arg name="load" value="$(eval 'standalone' if arg('standalone') else 'load')"/>
-  <arg name="into" value="$(eval '' if arg('standalone') else arg('manager'))"/>
+  <!-- Loaded without a bond: a flight nodelet lives as long as its manager (required), never less. With a bond the
+       manager unloads a nodelet whose loader goes silent past the bond's timeouts (4 s heartbeat, 10 s connect:
+       test/rostest_loader_stall stops the loaders for 15 s, which unloaded a bonded stack): on a loaded 2-core
+       CI machine that took
+       the wrench estimator and the surface estimator out of a push-and-slide run in contact (the controller's
+       failsafe caught it); on the vehicle it would take them out in flight. The cost: `rosnode kill` of a loader
+       no longer unloads its nodelet (restart the manager instead). -->
+  <arg name="into" value="$(eval '' if arg('standalone') else arg('manager') + ' --no-bond')"/>
+  <!-- Without a bond a loader exits only when its load fails, so respawning it retries the load (a CI run's plant
+       loader once got no answer from the manager's load service, and the run waited out its time limit). A
+       standalone nodelet is not respawned: it is there to be debugged. -->
+  <arg name="respawn" value="$(eval not arg('standalone'))"/>
 
-  <node pkg="nodelet" type="nodelet" name="frame_publisher" args="$(arg load) omav_inspection/FramePublisher $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="frame_publisher" args="$(arg load) omav_inspection/FramePublisher $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="$(arg load) omav_inspection/WrenchEstimator $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="$(arg load) omav_inspection/WrenchEstimator $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="impedance_controller" args="$(arg load) omav_inspection/ImpedanceController $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="impedance_controller" args="$(arg load) omav_inspection/ImpedanceController $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(arg presets_config)"/>
@@ -47,18 +61,21 @@
       initial_hold: {position_m: $(arg hold_position_m), yaw_deg: $(arg hold_yaw_deg)}
     </rosparam>
   </node>
-  <node pkg="nodelet" type="nodelet" name="allocator" args="$(arg load) omav_inspection/Allocator $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="allocator" args="$(arg load) omav_inspection/Allocator $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="start_in_flight" value="$(arg start_in_flight)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="surface_estimator" args="$(arg load) omav_inspection/SurfaceEstimator $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="surface_estimator" args="$(arg load) omav_inspection/SurfaceEstimator $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="perception_config" value="$(arg perception_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="surface_planner" args="$(arg load) omav_inspection/SurfacePlanner $(arg into)">
+  <node pkg="nodelet" type="nodelet" name="surface_planner" args="$(arg load) omav_inspection/SurfacePlanner $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>

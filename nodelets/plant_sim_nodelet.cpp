@@ -324,8 +324,13 @@ class PlantSimNodelet : public nodelet::Nodelet {
       return;
     }
     ++missed_steps_;
-    NODELET_ERROR_THROTTLE(1.0, "plant_sim: lockstep: no actuators for t = %.3f s within %.1f s (%lu missed)",
-                           stamp.toSec(), lockstep_timeout_s_, missed_steps_.load());
+    // Throttled on wall time: the *_THROTTLE macros count ROS time, which barely moves while the chain is stuck.
+    const ros::WallTime now = ros::WallTime::now();
+    if (missed_steps_ == 1 || now - last_missed_report_ > ros::WallDuration(1.0)) {
+      last_missed_report_ = now;
+      NODELET_ERROR("plant_sim: lockstep: no actuators for t = %.3f s within %.1f s (%lu missed)", stamp.toSec(),
+                    lockstep_timeout_s_, missed_steps_.load());
+    }
   }
 
   void addRequestedDisturbances() {
@@ -394,6 +399,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true;
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
+  ros::WallTime last_missed_report_;  // the last missed-step ERROR
   int min_truth_subscribers_ = 0;
   int min_odometry_subscribers_ = 0;
   std::vector<std::string> lockstep_waits_for_;

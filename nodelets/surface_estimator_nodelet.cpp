@@ -43,6 +43,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.setParam("wired", false);  // a restarted nodelet is not wired until it subscribes again
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("surface_estimator");
     diagnostics_->add("surface_estimator", this, &SurfaceEstimatorNodelet::diagnose);
@@ -63,6 +64,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("surface/markers", 2);
     points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("surface/points", 2);
     cloud_sub_ = nh.subscribe("tof/points", 2, &SurfaceEstimatorNodelet::onCloud, this);
+    markWired(pnh);
     NODELET_INFO("surface_estimator: %dx%d camera, tool tip at (%.3f, %.3f, %.3f) m in %s", config_.camera.width_px,
                  config_.camera.height_px, config_.camera.tool_tip_C_m.x(), config_.camera.tool_tip_C_m.y(),
                  config_.camera.tool_tip_C_m.z(), kTofFrame);

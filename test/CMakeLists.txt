@@ -50,6 +50,8 @@ omav_add_rostest(rostest_plant omav_flight_nodelets omav_sim_nodelets)
 omav_add_rostest(rostest_surface_estimator omav_flight_nodelets)
 omav_add_rostest(rostest_surface_planner omav_flight_nodelets)
 omav_add_rostest(rostest_surface_whiteboard omav_flight_nodelets omav_sim_nodelets)
+# the stack's nodelets outlive a stalled loader process (loaded without a bond: launch/stack.launch)
+omav_add_rostest(rostest_loader_stall omav_flight_nodelets)
 
 # closed-loop scenarios: one rostest per experiment file, instantiated from test/closed_loop.test.in. It runs
 # the experiment through the whole stack and the plant; closed_loop_check asserts the file's `checks:`. A

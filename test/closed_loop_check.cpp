@@ -8,9 +8,11 @@
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,17 +25,40 @@ using omav_inspection::Check;
 using omav_inspection::ExperimentResults;
 
 std::string g_done;  // the recorder's verdict: its results path, or "error: ..."
+// [s] wall time for the lockstep plant's first sample (the stack loads, every nodelet wires up: ~5 s here)
+constexpr double kClockStartLimit_s = 120.0;
 void onDone(const std_msgs::String::ConstPtr& m) { g_done = m->data; }
 
-// Waits (wall time, the run itself is on sim time) for the recorder to finish this run.
-bool waitForDone(double timeout_s) {
+// Waits (wall time, the run itself is on sim time) for the recorder to finish this run: at most timeout_s, and
+// at most grace_s once the sim clock is past the run's end (a recorder that died, a nodelet that was unloaded:
+// the plant runs on and the test fails in seconds, not at its time limit), at most kClockStartLimit_s for the
+// clock to start (a plant that never loaded). *why says which ended the wait.
+bool waitForDone(double timeout_s, double run_end_s, double grace_s, std::string* why) {
   ros::NodeHandle nh;
   const ros::Subscriber done = nh.subscribe("experiment/done", 1, onDone);
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  const ros::WallTime start = ros::WallTime::now(), end = start + ros::WallDuration(timeout_s);
+  std::optional<ros::WallTime> past_end;  // when the clock was first seen past the run's end
+  char text[160];
   while (ros::ok() && g_done.empty() && ros::WallTime::now() < end) {
     ros::spinOnce();
+    const double now_s = ros::Time::now().toSec();
+    if (now_s == 0.0 && (ros::WallTime::now() - start).toSec() > kClockStartLimit_s) {
+      std::snprintf(text, sizeof(text), "no sim clock after %.0f s (wall): the plant never started",
+                    kClockStartLimit_s);
+      *why = text;
+      return false;
+    }
+    if (!past_end && now_s > run_end_s) past_end = ros::WallTime::now();
+    if (past_end && (ros::WallTime::now() - *past_end).toSec() > grace_s) {
+      std::snprintf(text, sizeof(text), "the sim clock passed the run's end (%.1f s) %.0f s (wall) ago", run_end_s,
+                    grace_s);
+      *why = text;
+      return false;
+    }
     ros::WallDuration(0.1).sleep();
   }
+  std::snprintf(text, sizeof(text), "none within %.0f s (wall)", timeout_s);
+  if (g_done.empty()) *why = text;
   return !g_done.empty();
 }
 
@@ -111,9 +136,11 @@ int main(int argc, char** argv) {
   pnh.getParam("results_dir", results_dir);
 
   std::vector<Check> checks = omav_inspection::universalChecks();
+  double duration_s = 0.0;
   try {
     const std::string path = omav_inspection::resolveConfigPath(name, experiments_dir);
     omav_inspection::YamlReader reader = omav_inspection::YamlReader::fromFile(path, "experiment");
+    duration_s = reader.number("duration_s");
     const std::vector<Check> stated = omav_inspection::checksFromYaml(reader);
     reader.throwIfProblems();
     if (stated.empty()) throw std::invalid_argument(path + " states no checks: an experiment must assert something");
@@ -123,8 +150,10 @@ int main(int argc, char** argv) {
     return RUN_ALL_TESTS();
   }
 
-  if (!waitForDone(540.0)) {
-    registerFailure("Results", "no experiment/done from the recorder for " + name);
+  // 30 s of wall time past the run's end: the recorder writes its files in about one.
+  std::string why;
+  if (!waitForDone(540.0, duration_s, 30.0, &why)) {
+    registerFailure("Results", "no experiment/done from the recorder for " + name + ": " + why);
   } else if (g_done.rfind("error", 0) == 0) {
     registerFailure("Results", "the experiment recorder failed: " + g_done);
   } else {
