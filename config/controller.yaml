@@ -27,6 +27,10 @@ impedance_controller:                        # normalised gains of Eq. (6), D~ =
                                                     # 4x below the rotor bandwidth; one gain set for every preset
   max_position_error_m: 1.0                         # [m] assumption: clamp on the position error norm; the
                                                     # attitude error is bounded by pi (rotation vector)
+  max_bias_force_n: 10.0                            # [N] the largest tare (command/wrench_bias) accepted: the
+                                                    # vehicle's own model error (3 % of mass and thrust is
+                                                    # 2.8 N), never a contact force
+  max_bias_torque_nm: 3.0                           # [N m] likewise (a 5 cm CoM offset under 46 N is 2.3 N m)
 
 setpoint_shaping:                            # SetpointShaper: a set point (the take-off to the first hold pose, a
                                              # command/pose jump) is flown to on a minimum-jerk segment within:

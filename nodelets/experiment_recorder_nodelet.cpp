@@ -77,6 +77,8 @@ class ExperimentRecording {
           nh.subscribe("ground_truth/contact_wrench", 100000, &ExperimentRecording::onContactWrench, this);
       contact_state_sub_ = nh.subscribe("contact_state", 1000, &ExperimentRecording::onContactState, this);
       planner_status_sub_ = nh.subscribe("planner/status", 1000, &ExperimentRecording::onPlannerStatus, this);
+      // the stack's own odometry (onboard estimation: with its drift), against the truth at the first contact
+      stack_odometry_sub_ = nh.subscribe("odometry", 100000, &ExperimentRecording::onStackOdometry, this);
     }
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
@@ -109,6 +111,11 @@ class ExperimentRecording {
   void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
     if (done_) return;
     samples_[m->header.stamp].odometry = *m, samples_[m->header.stamp].have_odometry = true;
+  }
+  void onStackOdometry(const nav_msgs::Odometry::ConstPtr& m) {
+    if (done_) return;
+    const auto& p = m->pose.pose.position;
+    stack_positions_[m->header.stamp] = Vector3(p.x, p.y, p.z);
   }
   void onExternal(const geometry_msgs::WrenchStamped::ConstPtr& m) {
     if (done_) return;
@@ -284,6 +291,7 @@ class ExperimentRecording {
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "t_s" << YAML::Value << t << YAML::Key << "step"
           << YAML::Value << step << YAML::EndMap;
     out << YAML::EndSeq << YAML::EndMap;
+    if (spec_.has_servoing_evaluation) writeServoing(out);
     if (!spec_.has_evaluation) return;
     // the drawing: the first path step, from its first report to the next step's
     const MissionStep* path = nullptr;
@@ -332,6 +340,48 @@ class ExperimentRecording {
     for (const Vector3& r : m.trace) csv << r.x() << ',' << r.y() << ',' << r.z() << '\n';
   }
 
+  // ToF servoing (`servoing:`): the first slide step's line on the curved surface, z_t against its true normal,
+  // and the stack's odometry against the truth at the first contact (the onboard estimator's drift).
+  void writeServoing(YAML::Emitter& out) {
+    double from = -1.0, to = -1.0;
+    for (std::size_t i = 0; i < steps_.size(); ++i)
+      if (steps_[i].second == "slide" && from < 0.0) {
+        from = steps_[i].first;
+        to = i + 1 < steps_.size() ? steps_[i + 1].first : spec_.duration_s;
+      }
+    out << YAML::Key << "servoing" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "slid" << YAML::Value << (from >= 0.0 ? 1 : 0);
+    double drift = -1.0;  // [m] at the first sample with a contact force
+    for (const ContactSample& c : contact_samples_) {
+      if (!(c.contact_force_T.norm() > 0.0)) continue;
+      const auto it = stack_positions_.lower_bound(ros::Time(std::max(0.0, c.t_s - 1e-4)));  // the same stamp
+      if (it != stack_positions_.end() && std::abs(it->first.toSec() - c.t_s) < 1e-3)
+        drift = (it->second - c.p_W).norm();
+      out << YAML::Key << "first_contact_s" << YAML::Value << c.t_s;
+      break;
+    }
+    out << YAML::Key << "drift_at_contact_m" << YAML::Value << drift;
+    if (from < 0.0) {  // never reached the slide step: the checks on the metrics below fail as missing
+      out << YAML::EndMap;
+      return;
+    }
+    const ServoingMetrics m = computeServoingMetrics(contact_samples_, from, to, spec_.surface_cylinder, vehicle_);
+    out << YAML::Key << "line_from_s" << YAML::Value << from;
+    out << YAML::Key << "line_to_s" << YAML::Value << to;
+    out << YAML::Key << "line_samples" << YAML::Value << m.samples;
+    out << YAML::Key << "kept_fraction" << YAML::Value << m.kept_fraction;
+    out << YAML::Key << "traced_m" << YAML::Value << m.traced_m;
+    out << YAML::Key << "contact_time_s" << YAML::Value << m.contact_time_s;
+    out << YAML::Key << "mean_speed_m_s" << YAML::Value << m.mean_speed_m_s;
+    out << YAML::Key << "mean_normal_force_n" << YAML::Value << m.mean_normal_force_n;
+    out << YAML::Key << "worst_normal_angle_deg" << YAML::Value << m.worst_normal_angle_rad * 180.0 / M_PI;
+    out << YAML::Key << "mean_normal_angle_deg" << YAML::Value << m.mean_normal_angle_rad * 180.0 / M_PI;
+    out << YAML::Key << "episodes" << YAML::Value << m.episodes;
+    out << YAML::Key << "state_entries" << YAML::Value << contact_entries_;
+    out << YAML::Key << "state_exits" << YAML::Value << contact_exits_;
+    out << YAML::EndMap;
+  }
+
   VehicleModel vehicle_;
   ExperimentSpec spec_;
   ImpedancePreset preset_;
@@ -341,8 +391,9 @@ class ExperimentRecording {
   std::string results_dir_;
   ros::Publisher pose_pub_;
   ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
-      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_;
+      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_;
   std::vector<ContactSample> contact_samples_;
+  std::map<ros::Time, Vector3> stack_positions_;       // the stack's odometry (mission runs only)
   std::vector<std::pair<double, std::string>> steps_;  // (stamp, step) at each change
   double law_push_n_per_m_ = 0.0;                      // [N/m] m*_z K~_z
   unsigned contact_entries_ = 0, contact_exits_ = 0;

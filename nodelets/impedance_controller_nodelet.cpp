@@ -22,6 +22,7 @@
 #include "input_gate.h"
 #include "omav_inspection/ImpedanceControllerConfig.h"
 #include "omav_inspection/SetPreset.h"
+#include "omav_inspection/WrenchBias.h"
 #include "omav_inspection/common/envelope.h"
 #include "omav_inspection/common/failsafe.h"
 #include "omav_inspection/common/input_watchdog.h"
@@ -69,6 +70,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     // odometry last: the plant starts the lockstep chain once every stage subscribes to it.
     pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
     trajectory_sub_ = nh.subscribe("command/trajectory", 10, &ImpedanceControllerNodelet::onTrajectory, this);
+    bias_sub_ = nh.subscribe("command/wrench_bias", 2, &ImpedanceControllerNodelet::onBias, this);
     estimate_sub_ = nh.subscribe("wrench_estimate", 10, &ImpedanceControllerNodelet::onEstimate, this,
                                  ros::TransportHints().tcpNoDelay());
     odometry_sub_ =
@@ -109,6 +111,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     estimate_watchdog_ = std::make_unique<InputWatchdog>("estimate", samples);
     reference_watchdog_ = std::make_unique<InputWatchdog>(
         "reference", inputWatchdogParamsFromYaml(config_yaml, InputKind::kReference, config));
+    bias_watchdog_ = std::make_unique<InputWatchdog>(
+        "bias", inputWatchdogParamsFromYaml(config_yaml, InputKind::kReference, config));
     presets_ = loadImpedancePresets(presets);
     controller_ =
         std::make_unique<ImpedanceController>(vehicle_, impedanceControllerParamsFromYaml(config_yaml, config),
@@ -182,6 +186,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       estimate_watchdog_->reset();
       odometry_.clear();
       pending_estimate_.reset();
+      pending_bias_.reset();  // a tare belongs to its timeline (a bag loop replays the flight without it)
+      controller_->setWrenchBias(Wrench::Zero());
       ++time_resets_;
     }
     if (!admitted) {
@@ -242,8 +248,43 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     return point_reference_ ? reference_ : shaper_->sample(t_s);
   }
 
+  // command/wrench_bias (omav_inspection/WrenchBias): a tare from the planner, checked at once (frame, finite,
+  // the controller's bounds, a fresh stamp, apply_from within 1 s after it) and applied from the first sample
+  // stamped >= apply_from, so a lockstep run does not depend on when it arrived. A refused one changes nothing.
+  void onBias(const omav_inspection::WrenchBias::ConstPtr& msg) {
+    if (!initialized_) return;
+    const Wrench b = toWrench(msg->bias);
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto& p = controller_->params();
+    MsgCheck check = msg->header.frame_id != kBodyFrame ? MsgCheck::kFrame : MsgCheck::kOk;
+    const double lead_s = (msg->apply_from - msg->header.stamp).toSec();
+    if (check == MsgCheck::kOk && !(b.allFinite() && b.head<3>().norm() <= p.max_bias_force_n &&
+                                    b.tail<3>().norm() <= p.max_bias_torque_nm && lead_s >= 0.0 && lead_s <= 1.0))
+      check = MsgCheck::kInvalid;
+    bool new_timeline = false;
+    if (!admit(*bias_watchdog_, check, msg->header.stamp, &new_timeline)) {
+      NODELET_WARN(
+          "impedance_controller: refused a wrench bias (%lu so far): not in %s, not finite, beyond "
+          "%.1f N / %.1f N m, apply_from not within 1 s after its stamp, or its stamp old or off the clock",
+          bias_watchdog_->refused(), kBodyFrame, p.max_bias_force_n, p.max_bias_torque_nm);
+      return;
+    }
+    pending_bias_ = PendingBias{msg->apply_from, b};
+  }
+
   // One matched sample: the impedance law, then what FailsafePolicy allows (normal, failsafe or nothing).
   void answer(const Sample& sample, const Wrench& tau_hat_B) {
+    if (pending_bias_ && sample.stamp >= pending_bias_->apply_from) {
+      if (controller_->setWrenchBias(pending_bias_->bias_B)) {
+        ++biases_applied_;
+        const Wrench& b = pending_bias_->bias_B;
+        NODELET_INFO(
+            "impedance_controller: t = %.3f s: wrench bias (%.2f, %.2f, %.2f) N, (%.2f, %.2f, %.2f) N m "
+            "cancelled from here on",
+            sample.stamp.toSec(), b[0], b[1], b[2], b[3], b[4], b[5]);
+      }
+      pending_bias_.reset();
+    }
     Wrench wrench_B;
     // the reference at this sample's own stamp (a later odometry sample may already have arrived)
     const ControlReference reference = referenceAt(sample.stamp.toSec());
@@ -492,8 +533,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     // ERROR while engaged, and once after an episode shorter than the diagnostics period (latched).
-    const unsigned long refused =
-        odometry_watchdog_->refused() + estimate_watchdog_->refused() + reference_watchdog_->refused();
+    const unsigned long refused = odometry_watchdog_->refused() + estimate_watchdog_->refused() +
+                                  reference_watchdog_->refused() + bias_watchdog_->refused();
     if (policy_->engaged() || policy_->engagements() != reported_engagements_)
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, policy_->engaged()
                                                                  ? "no fresh odometry + estimate: failsafe descent"
@@ -509,6 +550,10 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     reportInput(*odometry_watchdog_, stat);
     reportInput(*estimate_watchdog_, stat);
     reportInput(*reference_watchdog_, stat);
+    reportInput(*bias_watchdog_, stat);
+    stat.add("biases_applied", biases_applied_);
+    stat.add("bias_force_n", controller_->wrenchBias_B().head<3>().norm());
+    stat.add("bias_torque_nm", controller_->wrenchBias_B().tail<3>().norm());
     stat.add("unmatched_estimate", unmatched_estimate_);
     stat.add("refused_implausible", refused_implausible_);
     stat.add("reference_timeouts", reference_timeouts_);
@@ -530,7 +575,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   boost::recursive_mutex reconfigure_mutex_;
   ros::Timer diagnostics_timer_, watchdog_;
   ros::Publisher wrench_pub_;
-  ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_;
+  ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_, bias_sub_;
   ros::ServiceServer preset_srv_;
   OdometryRing odometry_;
   ControlState last_state_;
@@ -544,7 +589,13 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   bool point_reference_ = false;     // the reference is a one-point trajectory (it can go stale), not a set point
   bool reference_held_ = false;      // ... and went stale (or the timeline reset): held still
   TrajectoryFollower trajectories_;  // multi-point trajectories: override both while one is followed
-  std::unique_ptr<InputWatchdog> odometry_watchdog_, estimate_watchdog_, reference_watchdog_;
+  std::unique_ptr<InputWatchdog> odometry_watchdog_, estimate_watchdog_, reference_watchdog_, bias_watchdog_;
+  struct PendingBias {
+    ros::Time apply_from;
+    Wrench bias_B;
+  };
+  std::optional<PendingBias> pending_bias_;  // a tare waiting for its first sample
+  unsigned long biases_applied_ = 0;
   struct Pending {
     ros::Time stamp;
     Wrench tau_hat_B;

@@ -20,8 +20,10 @@
 #include <visualization_msgs/MarkerArray.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,7 +33,9 @@
 #include "omav_inspection/MissionAction.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
+#include "omav_inspection/WrenchBias.h"
 #include "omav_inspection/common/yaml_reader.h"
+#include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/planning/contact_state.h"
 #include "omav_inspection/planning/mission.h"
 #include "omav_inspection/planning/surface_planner.h"
@@ -118,6 +122,9 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         throw std::invalid_argument(pnh.resolveName("start_delay_s") + " must be < surface_planner.horizon_s");
       planner_ = std::make_unique<SurfacePlanner>(vehicle_, planner_params);
       contact_ = std::make_unique<ContactDetector>(contactDetectorParamsFromYaml(config_yaml, config));
+      const ImpedanceController::Params gains = impedanceControllerParamsFromYaml(config_yaml, config);
+      max_bias_force_n_ = gains.max_bias_force_n;  // a tare the controller would refuse is not sent
+      max_bias_torque_nm_ = gains.max_bias_torque_nm;
       if (!mission_yaml.empty()) {
         mission_ = missionFromYaml(YAML::Load(mission_yaml), pnh.resolveName("mission_yaml"));
         // the steps' bounds are the planner's: checked now, not at the first update
@@ -132,6 +139,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     trajectory_pub_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("command/trajectory", 10);
     contact_pub_ = nh.advertise<omav_inspection::ContactState>("contact_state", 100);
     status_pub_ = nh.advertise<omav_inspection::PlannerStatus>("planner/status", 10);
+    bias_pub_ = nh.advertise<omav_inspection::WrenchBias>("command/wrench_bias", 2);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
     initialized_ = true;
     estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
@@ -170,8 +178,14 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!have_wrench_ || msg->header.stamp > last_wrench_) last_wrench_ = msg->header.stamp;
     have_wrench_ = true;
+    wrenches_.emplace_back(msg->header.stamp, w);  // for a tare: the last kTareHistory_s
+    // (in seconds: a ros::Time before 0 would throw)
+    while (!wrenches_.empty() && wrenches_.front().first.toSec() < msg->header.stamp.toSec() - kTareHistory_s)
+      wrenches_.pop_front();
     const bool was = contact_->inContact();
-    contact_->update(w, vehicle_.R_BT().col(2));
+    // After a tare only the rest is external: the detector sees what the controller treats as contact.
+    const bool tared = have_bias_ && msg->header.stamp >= bias_from_;
+    contact_->update(tared ? Wrench(w - bias_B_) : w, vehicle_.R_BT().col(2));
     auto out = boost::make_shared<omav_inspection::ContactState>();
     out->header = msg->header;
     out->header.frame_id = kToolFrame;
@@ -271,10 +285,13 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     if (have_odometry_ && msg->header.stamp <= last_odometry_) {
-      if (msg->header.stamp < last_odometry_ - ros::Duration(1.0)) {  // the clock went back: start over
+      // the clock went back: start over (in seconds: a ros::Time before 0 would throw)
+      if (msg->header.stamp.toSec() < last_odometry_.toSec() - 1.0) {
         ++time_resets_;
         samples_ = 0;
         have_wrench_ = false;
+        have_bias_ = false;  // the controller drops its tare on a new timeline too
+        wrenches_.clear();
         poses_.clear();
         estimates_.clear();
         mission_started_ = false;
@@ -315,6 +332,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       last_event_ = planner_->lastEvent();
     }
     trajectory_pub_.publish(toMsg(trajectory));
+    if (planner_->tareRequest()) tare(*planner_->tareRequest(), msg->header.stamp, ros::Time(t_plan));
     reportGoal();
     omav_inspection::PlannerStatus status;
     status.header.stamp = msg->header.stamp;
@@ -327,10 +345,45 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(markers(trajectory, msg->header.stamp));
   }
 
+  // The planner's tare: the mean wrench estimate over its window (planner time, the odometry stamps shifted by
+  // start_delay_s), of estimates stamped before t_k only — all of them are in, whatever the threads did, so a
+  // lockstep run stays bit-identical. Sent to the controller from t_plan on; the detector uses it from then too.
+  // A mean beyond the controller's bounds is not a model error (something touches already): not sent, counted.
+  void tare(const SurfacePlanner::TareWindow& window, const ros::Time& t_k, const ros::Time& t_plan) {
+    const ros::Time from(std::max(0.0, window.from_s - start_delay_s_));
+    Wrench sum = Wrench::Zero();
+    int n = 0;
+    for (const auto& [stamp, w] : wrenches_)
+      if (stamp >= from && stamp < t_k) sum += w, ++n;
+    const Wrench b = n > 0 ? Wrench(sum / n) : Wrench::Zero();
+    if (n < 10 || !(b.head<3>().norm() <= max_bias_force_n_ && b.tail<3>().norm() <= max_bias_torque_nm_)) {
+      ++tares_refused_;
+      NODELET_WARN(
+          "surface_planner: t = %.2f s: tare refused: %d estimates, |f| = %.2f N, |tau| = %.2f N m "
+          "(bounds %.1f N, %.1f N m): going in without it",
+          t_k.toSec(), n, b.head<3>().norm(), b.tail<3>().norm(), max_bias_force_n_, max_bias_torque_nm_);
+      return;
+    }
+    omav_inspection::WrenchBias out;
+    out.header.stamp = t_k;
+    out.header.frame_id = kBodyFrame;
+    out.apply_from = t_plan;
+    out.bias = toMsg(b);
+    bias_pub_.publish(out);
+    bias_B_ = b;
+    bias_from_ = t_plan;
+    have_bias_ = true;
+    ++tares_;
+    NODELET_INFO(
+        "surface_planner: t = %.2f s: tare of %d estimates: (%.2f, %.2f, %.2f) N, (%.2f, %.2f, %.2f) N m, "
+        "cancelled from t = %.2f s",
+        t_k.toSec(), n, b[0], b[1], b[2], b[3], b[4], b[5], t_plan.toSec());
+  }
+
   // The newest estimate stamped <= t_k - estimate_lag_s, in world with the odometry pose at its stamp.
   SurfaceObservation observation(const ros::Time& t_k) {
     SurfaceObservation o;
-    const ros::Time upto = t_k - ros::Duration(estimate_lag_s_);
+    const ros::Time upto(std::max(0.0, t_k.toSec() - estimate_lag_s_));  // not before 0: that would throw
     const auto* e = estimates_.newestUpTo(upto, /*strict=*/false);
     if (e == nullptr) return o;
     const auto* pose = poses_.newestUpTo(e->stamp, /*strict=*/false);
@@ -401,6 +454,9 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("odometry_old", odometry_old_);
     stat.add("wrench_invalid", wrench_invalid_);
     stat.add("wrench_stale", wrench_stale_);
+    stat.add("tares", tares_);
+    stat.add("tares_refused", tares_refused_);
+    stat.add("bias_force_n", have_bias_ ? bias_B_.head<3>().norm() : 0.0);
     stat.add("time_resets", time_resets_);
     stat.add("goals_accepted", goals_accepted_);
     stat.add("goals_refused", goals_refused_);
@@ -420,6 +476,13 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long goals_accepted_ = 0, goals_refused_ = 0, wrench_stale_ = 0;
   bool have_wrench_ = false;
   ros::Time last_wrench_;
+  static constexpr double kTareHistory_s = 10.0;               // [s] wrench estimates kept for a tare (>= tare_s)
+  std::deque<std::pair<ros::Time, Wrench>> wrenches_;          // stamp, estimate in base_link
+  double max_bias_force_n_ = 10.0, max_bias_torque_nm_ = 3.0;  // the controller's bounds (controller_config)
+  bool have_bias_ = false;
+  Wrench bias_B_ = Wrench::Zero();
+  ros::Time bias_from_;
+  unsigned long tares_ = 0, tares_refused_ = 0;
   // [s] a wrench estimate older than this at an update says nothing about contact (the failsafe's odometry
   // timeout: 25 estimates at 250 Hz)
   static constexpr double kWrenchMaxAge_s = 0.1;
@@ -435,7 +498,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_;
+  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_;
   std::mutex mutex_;
 };

@@ -478,6 +478,20 @@ FAULT_TEST(frozen_stamps) {
   expectEngagements(1, "after the frozen stamps");
 }
 
+// 17b. A bag or a simulator restarted near t = 0: the clock jumps back to 0.5 s and one odometry stamp repeats
+//      there. The surface planner once subtracted 1 s from such a stamp as a ros::Time, which throws below 0 and
+//      took the whole manager down; now it is a repeated stamp like any other: dropped, and the flight goes on.
+FAULT_TEST(early_clock) {
+  ASSERT_NO_FATAL_FAILURE(takeOff());
+  answeredSample();
+  h_->jumpBack(h_->now() - 500 * kMs_ns);
+  for (int k = 0; k < 50; ++k) h_->step();  // the new timeline: 0.5 .. 0.7 s
+  const std::int64_t t = answeredSample();
+  h_->stepIdle([&](nav_msgs::Odometry& m) { m.header.stamp = stampOf(t); });  // repeated, before t = 1 s
+  spinFor(0.05);
+  expectNormalFlight(25, "after a repeated stamp before t = 1 s");
+}
+
 // 18. Odometry stamps lag the clock by 0.2 s for 0.5 s.
 FAULT_TEST(stamp_lag) {
   ASSERT_NO_FATAL_FAILURE(takeOff());

@@ -35,6 +35,7 @@
 
 #include "../nodelets/ros_conversions.h"  // toWrench / toMsg, as the nodelets convert
 #include "omav_inspection/SetPreset.h"
+#include "omav_inspection/WrenchBias.h"
 #include "omav_inspection/common/failsafe.h"
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -255,6 +256,50 @@ TEST(ImpedanceControllerWiring, HoversAtTheReferenceAndPullsBackAnOffset) {
   ASSERT_TRUE(cmd.has_value());
   EXPECT_EQ(cmd->header.stamp, stampOf(t_ns));
   expectWrench(g_h->step(kOffset_W), offsetCommand(kStiffness_n_m), 1e-6, "0.1 m along x_W");
+}
+
+// command/wrench_bias: one not in base_link and one beyond max_bias_force_n are refused and counted; an accepted
+// one is cancelled from its apply_from sample on. rope_pull_5 is body-frame m* = 5: by hand, an estimate b of
+// -2 N along z_b is all external before (hover + (1/5 - 1) b = +1.6 N), the model's own from apply_from
+// (hover - b = +2.0 N), and with no estimate afterwards hover - M~^-1 b = +0.4 N.
+TEST(ImpedanceControllerWiring, AWrenchBiasIsCheckedThenCancelledFromItsSample) {
+  ros::Publisher pub = g_h->nh_.advertise<omav_inspection::WrenchBias>("command/wrench_bias", 10);
+  ASSERT_TRUE(g_h->waitFor([&] { return pub.getNumSubscribers() > 0; }, 10.0));
+  ros::WallDuration(0.3).sleep();
+  const auto bias = [&](const char* frame, const Wrench& w, std::int64_t stamp_ns, std::int64_t from_ns) {
+    omav_inspection::WrenchBias m;
+    m.header.stamp = stampOf(stamp_ns);
+    m.header.frame_id = frame;
+    m.apply_from = stampOf(from_ns);
+    m.bias = toMsg(w);
+    pub.publish(m);
+  };
+  const Diagnostics before = g_h->freshDiagnostics();
+  Wrench b = Wrench::Zero();
+  b[2] = -2.0;
+  Wrench big = Wrench::Zero();
+  big[2] = -20.0;
+  bias("world", b, g_h->now_ns_, g_h->now_ns_);
+  bias("base_link", big, g_h->now_ns_, g_h->now_ns_);
+  EXPECT_TRUE(g_h->waitForDiagnostics([&](const Diagnostics& d) {
+    return d.count("bias_frame") >= before.count("bias_frame") + 1 &&
+           d.count("bias_invalid") >= before.count("bias_invalid") + 1;
+  })) << "the refusals are counted";
+  Wrench external = g_h->hover(), cancelled = g_h->hover(), after = g_h->hover();
+  external[2] += 1.6, cancelled[2] += 2.0, after[2] += 0.4;
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), b), external, 1e-6, "refused biases: all external");
+
+  bias("base_link", b, g_h->now_ns_, g_h->now_ns_ + 2 * kSample_ns);
+  ros::WallDuration(0.3).sleep();  // delivered before its sample: the test drives the clock
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), b), external, 1e-6, "before apply_from");
+  expectWrench(g_h->step(kReference_W, Quaternion::Identity(), b), cancelled, 1e-6, "from apply_from");
+  expectWrench(g_h->step(), after, 1e-6, "no estimate, the bias cancelled");
+  EXPECT_TRUE(g_h->waitForDiagnostics([](const Diagnostics& d) { return d.count("biases_applied") >= 1; }));
+
+  bias("base_link", Wrench::Zero(), g_h->now_ns_, g_h->now_ns_ + kSample_ns);  // back to the paper's law
+  ros::WallDuration(0.3).sleep();
+  g_h->step();
+  expectWrench(g_h->step(), g_h->hover(), 1e-9, "the zero bias");
 }
 
 TEST(ImpedanceControllerWiring, DropsANanEstimateAndANanOdometry) {

@@ -92,3 +92,63 @@ TEST(ContactMetrics, AnEmptyWindowIsRefused) {
 
 }  // namespace
 }  // namespace omav_inspection
+
+namespace omav_inspection {
+namespace {
+
+// The vault of config/scenes/ceiling_vault.yaml: axis along y_W through (0, 0, 7), radius 3 m; its underside at
+// angle theta is (3 sin theta, 0, 7 - 3 cos theta) with normal (sin theta, 0, -cos theta).
+TEST(ServoingMetrics, TheVaultsNormalByHand) {
+  const SurfaceCylinder vault{Vector3(0.0, 0.0, 7.0), Vector3::UnitY(), 3.0};
+  EXPECT_LT((vault.normalAt(Vector3(0.0, 1.0, 4.0)) - Vector3(0.0, 0.0, -1.0)).norm(), 1e-12);
+  const double th = 0.3;
+  EXPECT_LT((vault.normalAt(Vector3(3.0 * std::sin(th), -2.0, 7.0 - 3.0 * std::cos(th))) -
+             Vector3(std::sin(th), 0.0, -std::cos(th)))
+                .norm(),
+            1e-12);
+  EXPECT_THROW(vault.normalAt(Vector3(0.0, 5.0, 7.0)), std::invalid_argument);
+}
+
+// A line traced along the vault at 0.2 m/s over [1, 3] s with the tool at phi_t = 30 deg normal to it (z_t =
+// -n), a 50 ms gap in contact at 2.00 s and a 2 deg tilt about y from 2.5 s on. By hand: 201 window samples,
+// 196 touching; 194 sample pairs touching at both ends, 2 mm and 10 ms each: 0.388 m in 1.94 s, 0.2 m/s; the
+// worst angle 2 deg, its mean over the touching samples 51 * 2 / 196 deg; the push 196 * 2 N / 201; one episode
+// (the gap is shorter than kEpisodeGap_s).
+TEST(ServoingMetrics, LengthSpeedKeptAndAngleByHand) {
+  const VehicleModel v = vehicle(30.0);
+  const SurfaceCylinder vault{Vector3(0.0, 0.0, 7.0), Vector3::UnitY(), 3.0};
+  std::vector<ContactSample> samples;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.01 * k;
+    const double th = t < 1.0 ? 0.0 : 0.2 * (std::min(t, 3.0) - 1.0) / 3.0;  // arc 3 th at 0.2 m/s
+    const Vector3 tip(3.0 * std::sin(th), 0.0, 7.0 - 3.0 * std::cos(th));
+    // z_t in base_link is at 150 deg from +z_b toward +x_b; -n at -th: pitch by -th - 150 deg about y
+    double pitch = -th - 150.0 * M_PI / 180.0;
+    if (t >= 2.5 - 1e-9) pitch += 2.0 * M_PI / 180.0;
+    ContactSample s;
+    s.t_s = t;
+    s.q_WB = Quaternion(Eigen::AngleAxisd(pitch, Vector3::UnitY()));
+    s.p_W = tip - s.q_WB * v.toolTip_B();
+    const bool gap = k >= 200 && k <= 204;
+    if (t >= 1.0 - 1e-9 && t <= 3.0 + 1e-9 && !gap) s.contact_force_T = Vector3(0.0, 0.0, -2.0);
+    samples.push_back(s);
+  }
+  // the construction itself: z_t against the normal before the tilt
+  EXPECT_LT((samples[150].q_WB * v.R_BT().col(2) + vault.normalAt(samples[150].p_W + samples[150].q_WB * v.toolTip_B()))
+                .norm(),
+            1e-9);
+  const ServoingMetrics m = computeServoingMetrics(samples, 0.995, 3.005, vault, v);
+  EXPECT_EQ(m.samples, 201);
+  EXPECT_NEAR(m.kept_fraction, 196.0 / 201.0, 1e-12);
+  EXPECT_NEAR(m.traced_m, 0.388, 1e-6);
+  EXPECT_NEAR(m.contact_time_s, 1.94, 1e-9);
+  EXPECT_NEAR(m.mean_speed_m_s, 0.2, 1e-5);
+  EXPECT_NEAR(m.worst_normal_angle_rad, 2.0 * M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(m.mean_normal_angle_rad, 51.0 * 2.0 / 196.0 * M_PI / 180.0, 1e-7);  // acos near 0
+  EXPECT_NEAR(m.mean_normal_force_n, 196.0 * 2.0 / 201.0, 1e-12);
+  EXPECT_EQ(m.episodes, 1);
+  EXPECT_THROW(computeServoingMetrics(samples, 2.0, 2.0, vault, v), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace omav_inspection

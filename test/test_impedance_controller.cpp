@@ -360,15 +360,58 @@ TEST(ImpedanceController, DefaultsAndControllerYaml) {
   EXPECT_EQ(y.stiffness_rotational_nm_rad, d.stiffness_rotational_nm_rad);
   EXPECT_EQ(y.damping_rotational_nm_s_rad, d.damping_rotational_nm_s_rad);
   EXPECT_DOUBLE_EQ(y.max_position_error_m, d.max_position_error_m);
+  EXPECT_DOUBLE_EQ(y.max_bias_force_n, d.max_bias_force_n);
+  EXPECT_DOUBLE_EQ(y.max_bias_torque_nm, d.max_bias_torque_nm);
   try {
     omav_inspection::impedanceControllerParamsFromYaml(
         YAML::Load("{impedance_controller: {stiffness_translational_n_m: [1, 2]}}"), "broken.yaml");
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();  // every problem at once
-    for (const char* key : {"stiffness_translational_n_m", "damping_translational_n_s_m", "stiffness_rotational_nm_rad",
-                            "damping_rotational_nm_s_rad", "max_position_error_m"})
+    for (const char* key :
+         {"stiffness_translational_n_m", "damping_translational_n_s_m", "stiffness_rotational_nm_rad",
+          "damping_rotational_nm_s_rad", "max_position_error_m", "max_bias_force_n", "max_bias_torque_nm"})
       EXPECT_NE(what.find(std::string("impedance_controller.") + key), std::string::npos) << key << " in " << what;
     EXPECT_NE(what.find("broken.yaml"), std::string::npos) << what;
   }
+}
+
+// The tare (setWrenchBias): a bias b taken in free flight is cancelled like a model term and only tau_hat - b is
+// external. Hand computation at phi_t = 90 deg, tool-frame preset m_z = 0.5 (z_t = +x_b: M~^-1 = 2 along x_b,
+// 0.2 on the other axes), level hover exactly on the set point, so only g = [0, 0, m g, 0, 0, 0] and the
+// estimate terms remain:
+//   tau_hat = b      -> g - b                         (the command of the tare's moment, no sag afterwards)
+//   tau_hat = b + f  -> g - b + (M~^-1 - I) f = g - b + (2 - 1) f   for f along z_t
+TEST(ImpedanceController, AWrenchBiasIsCancelledAndOnlyTheRestIsExternal) {
+  const VehicleModel vehicle = vehicleAt(90.0);
+  Vector6 m;
+  m << 5.0, 5.0, 0.5, 5.0, 5.0, 5.0;
+  ImpedanceController c(vehicle, roundGains(), toolPreset(90.0, m));
+  ControlState s;
+  ControlReference r;
+  const Wrench b = wrench(1.0, 0.0, -2.8, 0.1, 0.0, 0.0);
+  ASSERT_TRUE(c.setWrenchBias(b));
+  EXPECT_TRUE(near(c.wrenchBias_B(), b, 0.0));
+  const Wrench g = wrench(0.0, 0.0, kMg, 0.0, 0.0, 0.0);
+  EXPECT_TRUE(near(computeOrFail(c, s, r, b), wrench(-1.0, 0.0, kMg + 2.8, -0.1, 0.0, 0.0), 1e-9));
+  const Wrench f = wrench(2.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  EXPECT_TRUE(near(computeOrFail(c, s, r, b + f), wrench(1.0, 0.0, kMg + 2.8, -0.1, 0.0, 0.0), 1e-9));
+  // Without the bias the same estimate is all external and amplified: (M~^-1 - I) b on every axis.
+  ASSERT_TRUE(c.setWrenchBias(Wrench::Zero()));
+  EXPECT_TRUE(near(computeOrFail(c, s, r, b), g + wrench(1.0, 0.0, 2.8 * 0.8, -0.1 * 0.8, 0.0, 0.0), 1e-9));
+}
+
+// A bias that is not the vehicle's own small model error is refused and the old one kept.
+TEST(ImpedanceController, AnAbsurdWrenchBiasIsRefusedAndChangesNothing) {
+  ImpedanceController c(vehicleAt(90.0), roundGains(), preset("push_and_slide"));
+  const Wrench b = wrench(0.0, 0.0, 2.0, 0.0, 0.0, 0.0);
+  ASSERT_TRUE(c.setWrenchBias(b));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Wrench& bad : {wrench(nan, 0, 0, 0, 0, 0), wrench(0, 0, 10.5, 0, 0, 0), wrench(6, 6, 6, 0, 0, 0),
+                            wrench(0, 0, 0, 0, 0, 3.5), wrench(0, 0, 0, 2.0, 2.0, 2.0)}) {
+    EXPECT_FALSE(c.setWrenchBias(bad));
+    EXPECT_TRUE(near(c.wrenchBias_B(), b, 0.0));
+  }
+  c.reset();  // a flight segment's errors go, the vehicle's bias stays
+  EXPECT_TRUE(near(c.wrenchBias_B(), b, 0.0));
 }

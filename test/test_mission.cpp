@@ -326,7 +326,7 @@ TEST(MissionFromYaml, EachRefusalNamesSourceStepKindKeyAndValue) {
       {"[{depth_m: 0.1}]", "step 0 (?).step (= (absent): unknown step"},
       {"[{step: dwell}, {step: dwell}, 5]", "step 2 (= 5: must be a map with `step: approach |"},
       {"[{step: contact, length_m: 0.1}]",
-       "step 0 (contact).length_m (= 0.1: unknown key (contact takes depth_m, speed_m_s))"},
+       "step 0 (contact).length_m (= 0.1: unknown key (contact takes depth_m, speed_m_s, tare_s))"},
       {"[{step: dwell, duration_s: long}]", "step 0 (dwell).duration_s (= long: not a finite number)"},
       {"[{step: dwell, duration_s: '2'}]", "step 0 (dwell).duration_s (= 2: not a finite number)"},
       {"[{step: contact, depth_m: .nan}]", "step 0 (contact).depth_m (= .nan: not a finite number)"},

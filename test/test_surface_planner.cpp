@@ -274,6 +274,54 @@ TEST(SurfacePlannerMission, PushAndSlideOnTheWall) {
   EXPECT_EQ(changes, 2);
 }
 
+// A contact step with tare_s = 1 s: the reference rests at the stand-off through the first second of the step
+// (the estimate then shows only the vehicle's own model error), the update that ends it asks for a tare over
+// the second half of it, exactly once, and only then does the tool go in.
+TEST(SurfacePlannerMission, AContactTareHoldsAtTheStandOffThenGoesIn) {
+  const VehicleModel v = vehicle(90.0);
+  SurfacePlanner planner(v, SurfacePlannerParams());
+  std::vector<MissionStep> mission = pushAndSlide(0.1, 0.2);
+  mission[1].tare_s = 1.0;
+  const ControlReference start = hoverAt(Vector3(0.0, 0.0, 1.2));
+  planner.setMission(mission, start, 0.0);
+  const auto tip = [&](const ControlReference& r) -> Vector3 { return r.p_W + r.q_WB * v.toolTip_B(); };
+  const auto zt = [&](const ControlReference& r) -> Vector3 { return r.q_WB * v.R_BT().col(2); };
+  double contact_from = NAN, hold_distance = NAN, worst_hold_move = 0.0;
+  int tares = 0;
+  SurfacePlanner::TareWindow window;
+  double tare_at = NAN, first_in = NAN;
+  for (double t = 0.0; t < 40.0 && planner.active(); t += kUpdate_s) {
+    const ControlReference now = planner.reference(t);
+    planner.update(t, observe(kWall, tip(now), zt(now), t), false);
+    if (planner.tareRequest()) {
+      ++tares;
+      window = *planner.tareRequest();
+      tare_at = t;
+    }
+    if (planner.stepName() != "contact") continue;
+    if (std::isnan(contact_from)) contact_from = t;
+    const double d = kWall.signedDistance(tip(planner.reference(t + kUpdate_s)));
+    if (std::isnan(tare_at)) {  // holding
+      if (std::isnan(hold_distance)) hold_distance = d;
+      worst_hold_move = std::max(worst_hold_move, std::abs(d - hold_distance));
+    } else if (std::isnan(first_in) && d < hold_distance - 0.005) {
+      first_in = t;
+    }
+  }
+  ASSERT_FALSE(std::isnan(contact_from)) << "never reached the contact step";
+  EXPECT_EQ(tares, 1);
+  EXPECT_NEAR(hold_distance, 0.3 + kTipRadius_m, 0.011) << "the hold is at the stand-off";
+  EXPECT_LE(worst_hold_move, 0.001) << "and the reference rests there";
+  // the step's first update is the one after the approach's last: it starts one update after contact_from - 0.2
+  EXPECT_NEAR(tare_at - window.from_s, 0.5, 1e-9);
+  EXPECT_NEAR(window.to_s, tare_at, 1e-9);
+  EXPECT_GE(tare_at - contact_from + 1e-9, 1.0) << "held for tare_s";
+  EXPECT_LE(tare_at - contact_from, 1.0 + kUpdate_s + 1e-9);
+  ASSERT_FALSE(std::isnan(first_in)) << "never went in after the tare";
+  EXPECT_GE(first_in, tare_at);
+  EXPECT_FALSE(planner.aborted());
+}
+
 // The vehicle 3 cm below its reference: the measured contact point is 3 cm low too. Targets placed from it
 // would follow the vehicle down at every update (found in the closed loop: 4 cm/s of descent in the approach);
 // placed from the reference's axis, the reference stays at 1.2 m on a vertical wall.
@@ -485,6 +533,16 @@ TEST(SurfacePlannerParams, ImpossibleValuesAreRefusedNamingTheField) {
     EXPECT_NE(std::string(e.what()).find("step 1 (contact): depth_m = 0.7"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(planner.active());  // the previous (empty) mission kept
+  for (const double tare_s : {0.1, -1.0, 11.0, double(NAN)}) {
+    mission = pushAndSlide(0.1, 0.3);
+    mission[1].tare_s = tare_s;
+    try {
+      planner.setMission(mission, hoverAt(Vector3::Zero()), 0.0);
+      ADD_FAILURE() << "tare_s = " << tare_s << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("step 1 (contact): tare_s"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

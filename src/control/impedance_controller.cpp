@@ -39,6 +39,10 @@ void ImpedanceController::Params::validate() const {
   requirePositive(r, "damping_rotational_nm_s_rad", damping_rotational_nm_s_rad);
   if (!std::isfinite(max_position_error_m) || max_position_error_m <= 0.0)
     r.refuse("max_position_error_m", max_position_error_m, "must be finite and > 0");
+  if (!std::isfinite(max_bias_force_n) || max_bias_force_n <= 0.0)
+    r.refuse("max_bias_force_n", max_bias_force_n, "must be finite and > 0");
+  if (!std::isfinite(max_bias_torque_nm) || max_bias_torque_nm <= 0.0)
+    r.refuse("max_bias_torque_nm", max_bias_torque_nm, "must be finite and > 0");
   r.throwIfAny();
 }
 
@@ -87,6 +91,14 @@ bool ImpedanceController::plausible(const ControlState& s, const ControlReferenc
          e.wrench(tau_hat_B);
 }
 
+bool ImpedanceController::setWrenchBias(const Wrench& b_B) {
+  if (!b_B.allFinite() || b_B.head<3>().norm() > params_.max_bias_force_n ||
+      b_B.tail<3>().norm() > params_.max_bias_torque_nm)
+    return false;
+  bias_B_ = b_B;
+  return true;
+}
+
 void ImpedanceController::reset() {
   x_err_B_.setZero();
   v_err_B_.setZero();
@@ -122,13 +134,14 @@ bool ImpedanceController::compute(const ControlState& state, const ControlRefere
   Twist v_B;
   v_B << state.v_B, state.omega_B;
   const Wrench out_B =
-      (inv_apparent_inertia_B_ - Matrix6::Identity()) * tau_hat_B  // Eq. (6): (R^T M~^-1 R - I) tau_hat
-      - damping_.cwiseProduct(v_err_B)                             // Eq. (6): - D~ v~
-      - stiffness_.cwiseProduct(x_err_B)                           // Eq. (6): - K~ x~
-      + dynamics_.coriolis_B(v_B)                                  // Eq. (6): + C v
-      + dynamics_.gravity_B(R_WB)                                  // Eq. (6): + g
-      + dynamics_.momentum_B(v_dot_ref_B);                         // M v_dot_ref (Eq. 4 with a reference)
-  if (!out_B.allFinite()) return false;                            // checked before anything is published or stored
+      (inv_apparent_inertia_B_ - Matrix6::Identity()) * (tau_hat_B - bias_B_)  // Eq. (6): (R^T M~^-1 R - I) tau_hat
+      - bias_B_                                                                // the tare's model term (zero: Eq. 6)
+      - damping_.cwiseProduct(v_err_B)                                         // Eq. (6): - D~ v~
+      - stiffness_.cwiseProduct(x_err_B)                                       // Eq. (6): - K~ x~
+      + dynamics_.coriolis_B(v_B)                                              // Eq. (6): + C v
+      + dynamics_.gravity_B(R_WB)                                              // Eq. (6): + g
+      + dynamics_.momentum_B(v_dot_ref_B);                                     // M v_dot_ref (Eq. 4 with a reference)
+  if (!out_B.allFinite()) return false;  // checked before anything is published or stored
   wrench_B = out_B;
   x_err_B_ = x_err_B;
   v_err_B_ = v_err_B;
@@ -143,6 +156,8 @@ ImpedanceController::Params impedanceControllerParamsFromYaml(const YAML::Node& 
   p.stiffness_rotational_nm_rad = y.vector3("impedance_controller.stiffness_rotational_nm_rad");
   p.damping_rotational_nm_s_rad = y.vector3("impedance_controller.damping_rotational_nm_s_rad");
   p.max_position_error_m = y.number("impedance_controller.max_position_error_m");
+  p.max_bias_force_n = y.number("impedance_controller.max_bias_force_n");
+  p.max_bias_torque_nm = y.number("impedance_controller.max_bias_torque_nm");
   return y.checked(p);
 }
 

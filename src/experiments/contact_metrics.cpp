@@ -72,4 +72,52 @@ ContactMetrics computeContactMetrics(const std::vector<ContactSample>& samples, 
   return m;
 }
 
+Vector3 SurfaceCylinder::normalAt(const Vector3& p_W) const {
+  const Vector3 a = axis_W.normalized();
+  const Vector3 r = (p_W - axis_point_W) - (p_W - axis_point_W).dot(a) * a;  // from the axis to p, across it
+  if (!(r.norm() > 1e-3)) throw std::invalid_argument("SurfaceCylinder::normalAt: a point on the axis");
+  return r.normalized();
+}
+
+ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples, double from_s, double to_s,
+                                       const SurfaceCylinder& surface, const VehicleModel& vehicle) {
+  if (!(to_s > from_s)) throw std::invalid_argument("computeServoingMetrics: an empty window");
+  ServoingMetrics m;
+  double force_sum = 0.0, angle_sum = 0.0, last_touch = -1.0;
+  int kept = 0, angles = 0;
+  const ContactSample* previous = nullptr;  // the window's previous sample
+  for (const ContactSample& s : samples) {
+    const bool touching = s.contact_force_T.norm() > 0.0;
+    const Vector3 tip_W = s.p_W + s.q_WB * vehicle.toolTip_B();
+    const Vector3 z_t = s.q_WB * vehicle.R_BT().col(2);
+    double angle = 0.0;
+    if (touching) {
+      if (last_touch < 0.0 || s.t_s - last_touch > kEpisodeGap_s) ++m.episodes;
+      last_touch = s.t_s;
+      angle = std::acos(std::clamp(z_t.dot(-surface.normalAt(tip_W)), -1.0, 1.0));
+      m.worst_normal_angle_rad = std::max(m.worst_normal_angle_rad, angle);
+    }
+    if (s.t_s < from_s || s.t_s > to_s) continue;
+    ++m.samples;
+    force_sum += -s.contact_force_T.z();
+    if (touching) {
+      ++kept;
+      angle_sum += angle;
+      ++angles;
+      if (previous != nullptr && previous->contact_force_T.norm() > 0.0) {
+        m.traced_m += (tip_W - (previous->p_W + previous->q_WB * vehicle.toolTip_B())).norm();
+        m.contact_time_s += s.t_s - previous->t_s;
+      }
+    }
+    previous = &s;
+  }
+  if (m.samples > 0) {
+    m.kept_fraction = static_cast<double>(kept) / m.samples;
+    m.mean_normal_force_n = force_sum / m.samples;
+  }
+  if (angles > 0) m.mean_normal_angle_rad = angle_sum / angles;
+  if (m.contact_time_s > 0.0) m.mean_speed_m_s = m.traced_m / m.contact_time_s;
+  return m;
+}
+
 }  // namespace omav_inspection

@@ -100,7 +100,18 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
     e.mission_yaml = text.c_str();
     if (y.has("mission_start_s")) e.mission_start_s = y.number("mission_start_s");
   }
-  if (y.has("evaluation")) {
+  if (y.has("evaluation.surface_cylinder")) {  // ToF servoing on a curved surface: the slide step's line
+    e.has_servoing_evaluation = true;
+    e.surface_cylinder.axis_point_W = y.vector3("evaluation.surface_cylinder.axis_point_m");
+    e.surface_cylinder.axis_W = y.vector3("evaluation.surface_cylinder.axis_direction");
+    e.surface_cylinder.radius_m = y.number("evaluation.surface_cylinder.radius_m");
+    if (!(std::abs(e.surface_cylinder.axis_W.norm() - 1.0) < 1e-6))
+      y.fail("evaluation.surface_cylinder.axis_direction", "must be a unit vector");
+    if (!(e.surface_cylinder.radius_m > 0.0)) y.fail("evaluation.surface_cylinder.radius_m", "must be > 0");
+    bool slid = false;
+    for (const MissionStep& step : e.mission) slid = slid || step.kind == MissionStep::Kind::kSlide;
+    if (!slid) y.fail("evaluation", "needs a mission with a slide step (the line it evaluates)");
+  } else if (y.has("evaluation")) {
     e.has_evaluation = true;
     e.surface_normal_W = y.vector3("evaluation.surface_normal");
     e.drawing_origin_W = y.vector3("evaluation.drawing_origin_m");

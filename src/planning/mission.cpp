@@ -52,7 +52,7 @@ struct StepSchema {
 const std::vector<StepSchema>& stepSchemas() {
   static const std::vector<StepSchema> kSchemas = {
       {"approach", MissionStep::Kind::kApproach, {"position_m", "yaw_deg", "attitude_rpy_deg", "standoff_m"}},
-      {"contact", MissionStep::Kind::kContact, {"depth_m", "speed_m_s"}},
+      {"contact", MissionStep::Kind::kContact, {"depth_m", "speed_m_s", "tare_s"}},
       {"slide", MissionStep::Kind::kSlide, {"depth_m", "direction_t", "speed_m_s", "length_m"}},
       {"path", MissionStep::Kind::kPath, {"depth_m", "speed_m_s", "points_t_m"}},
       {"dwell", MissionStep::Kind::kDwell, {"duration_s"}},
@@ -147,6 +147,7 @@ void readStepFields(StepReader& r, MissionStep* s) {
     case MissionStep::Kind::kContact:
       r.number("depth_m", &s->depth_m);
       r.number("speed_m_s", &s->speed_m_s);
+      r.number("tare_s", &s->tare_s);
       break;
     case MissionStep::Kind::kSlide:
       r.number("depth_m", &s->depth_m);

@@ -162,6 +162,8 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const Con
       for (const auto& p : s.path_T)
         if (!(p.allFinite() && p.norm() <= 5.0)) bad("path point norm", p.norm(), "must be finite and <= 5 m");
     }
+    if (!(std::isfinite(s.tare_s) && (s.tare_s == 0.0 || (s.tare_s >= 0.4 && s.tare_s <= 10.0))))
+      bad("tare_s", s.tare_s, "must be 0 (no tare) or in [0.4, 10] s");
     if (!(std::isfinite(s.duration_s) && s.duration_s >= 0.0 && s.duration_s <= 600.0))
       bad("duration_s", s.duration_s, "must be in [0, 600] s");
     if (!(std::isfinite(s.land_height_m) && s.land_height_m >= 0.0 && s.land_height_m <= 2.0))
@@ -305,6 +307,7 @@ const Trajectory& SurfacePlanner::update(double t_s, const SurfaceObservation& o
   const double dt = std::max(0.0, t_s - last_update_s_);
   last_update_s_ = t_s;
   const ControlReference from = reference(t_s);
+  tare_request_.reset();  // one update's answer
 
   // The observation this update may use: valid and fresh.
   SurfaceObservation s = observed;
@@ -378,6 +381,7 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
     step_fresh_ = false;
     step_start_s_ = t_s;
     hold_ = {from.p_W, from.q_WB};
+    tare_taken_ = false;
   }
   switch (step.kind) {
     case MissionStep::Kind::kApproach: {
@@ -398,6 +402,15 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       break;
     }
     case MissionStep::Kind::kContact: {
+      if (step.tare_s > 0.0 && !tare_taken_) {  // at rest at the stand-off first: the estimate shows the model error
+        trajectory_ = transfer(from, t_s, hold_);
+        if (t_s - step_start_s_ + 1e-6 >= step.tare_s) {
+          tare_taken_ = true;
+          tare_request_ = TareWindow{step_start_s_ + 0.5 * step.tare_s, t_s};
+          last_event_ = "tare taken at the stand-off: going in";
+        }
+        break;
+      }
       if (!is_stable) {
         refuse(s.valid ? Refusal::kUnstableEstimate : Refusal::kNoValidEstimate,
                "no contact without a stable estimate");

@@ -72,6 +72,10 @@ class ImpedanceController {
     Vector3 stiffness_rotational_nm_rad = Vector3::Constant(5.5);     // [N m/rad] K~_r
     Vector3 damping_rotational_nm_s_rad = Vector3(1.19, 1.19, 1.59);  // [N m s/rad] D~_r, 2*0.8*sqrt(5.5 J)
     double max_position_error_m = 1.0;                                // [m] clamp on |R^T (p - p_ref)|
+    // [N], [N m] the largest wrench bias (setWrenchBias) accepted: the vehicle's own model error, a few per cent
+    // of its weight and a CoM offset of a few cm, never a contact force
+    double max_bias_force_n = 10.0;
+    double max_bias_torque_nm = 3.0;
     // Throws std::invalid_argument naming the field and value: every entry finite and > 0.
     void validate() const;
   };
@@ -97,7 +101,17 @@ class ImpedanceController {
   // (dynamic_reconfigure calls them). setPreset also refuses a preset for another arm.
   void setGains(const Params& params);
   void setPreset(const ImpedancePreset& preset);
-  // Clears the stored errors (the controller has no other state).
+  // The wrench bias b_B [N; N m] in base_link: what the wrench estimate shows in free flight, at rest, out of
+  // contact (a tare: the vehicle's own model error — mass, thrust, CoM — which the observer cannot tell from an
+  // external wrench). compute() then treats tau_hat - b as the external wrench of Eq. (6) and cancels b like a
+  // model term:  (R^T M~^-1 R - I)(tau_hat - b) - b  in place of  (R^T M~^-1 R - I) tau_hat.  In free flight
+  // (tau_hat = b) the command is unchanged at the moment of the tare; afterwards a compliant axis no longer sags
+  // by M~^-1 b / K~, and a contact force f gives the law's m* K~ d exactly. b is held in base_link: valid near
+  // the attitude it was taken at. Returns false and keeps the old bias if b is not finite or exceeds
+  // max_bias_force_n / max_bias_torque_nm. Zero (the default) is the paper's law.
+  bool setWrenchBias(const Wrench& b_B);
+  const Wrench& wrenchBias_B() const { return bias_B_; }
+  // Clears the stored errors (the wrench bias stays: it belongs to the vehicle, not to a flight segment).
   void reset();
 
   const Params& params() const { return params_; }
@@ -122,6 +136,7 @@ class ImpedanceController {
   Matrix6 inv_apparent_inertia_B_ = Matrix6::Identity();
   Vector6 x_err_B_ = Vector6::Zero();
   Vector6 v_err_B_ = Vector6::Zero();
+  Wrench bias_B_ = Wrench::Zero();
 };
 
 // Reads ImpedanceController::Params from the `impedance_controller` section of a controller config

@@ -56,4 +56,31 @@ ContactMetrics computeContactMetrics(const std::vector<ContactSample>& samples, 
 // Distance from p to the polyline (at least two points).
 double distanceToPolyline(const Vector2& p, const std::vector<Vector2>& line);
 
+// A solid cylinder (the ceiling vault as the scene file builds it: a 3 m cylinder whose underside the vehicle
+// touches), stated in the experiment's `evaluation:`: its true normal at a point, from the geometry alone.
+struct SurfaceCylinder {
+  Vector3 axis_point_W = Vector3::Zero();  // [m] a point on the axis
+  Vector3 axis_W = Vector3::UnitY();       // [-] unit, the axis direction
+  double radius_m = 1.0;                   // [m]
+  // [-] unit normal of the surface nearest to p, out of the solid (away from the axis, across it); throws
+  // std::invalid_argument within 1 mm of the axis
+  Vector3 normalAt(const Vector3& p_W) const;
+};
+
+// ToF servoing on a curved surface (Section VI-D), over the line's window [from_s, to_s] (the slide step as the
+// planner reported it) and, for the angle, over every sample with a contact force.
+struct ServoingMetrics {
+  int samples = 0;                      // in the window
+  double kept_fraction = 0.0;           // [-] of the window's samples with a contact force
+  double traced_m = 0.0;                // [m] length of the tip's path between consecutive touching samples
+  double contact_time_s = 0.0;          // [s] time in contact over the window (those same sample pairs)
+  double mean_speed_m_s = 0.0;          // [m/s] traced_m / contact_time_s
+  double mean_normal_force_n = 0.0;     // [N] -f . z_t over the window
+  double worst_normal_angle_rad = 0.0;  // [rad] angle between z_t and -n(tip) over every touching sample
+  double mean_normal_angle_rad = 0.0;   // [rad] its mean over the window's touching samples
+  int episodes = 0;                     // as ContactMetrics
+};
+ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples, double from_s, double to_s,
+                                       const SurfaceCylinder& surface, const VehicleModel& vehicle);
+
 }  // namespace omav_inspection

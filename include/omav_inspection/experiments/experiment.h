@@ -7,6 +7,7 @@
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/experiments/checks.h"
+#include "omav_inspection/experiments/contact_metrics.h"
 #include "omav_inspection/planning/surface_planner.h"
 
 namespace YAML {
@@ -63,6 +64,10 @@ struct ExperimentSpec {
   bool has_evaluation = false;
   Vector3 surface_normal_W = -Vector3::UnitX();
   Vector3 drawing_origin_W = Vector3::Zero();  // [m]
+  // or, `evaluation: {surface_cylinder: {axis_point_m, axis_direction, radius_m}}`: a curved surface (the vault),
+  // what the recorder measures the slide step's line and z_t against (experiments/contact_metrics.h)
+  bool has_servoing_evaluation = false;
+  SurfaceCylinder surface_cylinder;
   std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
 };
 

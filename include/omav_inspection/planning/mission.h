@@ -23,7 +23,8 @@ ContactDetectorParams contactDetectorParamsFromYaml(const YAML::Node& root, cons
 // A mission: a YAML sequence of steps, each a map with `step:` (approach | contact | slide | path | dwell |
 // retreat | land) and that step's fields, with units in the names:
 //   - {step: approach, position_m: [0, 0, 1.2], yaw_deg: 0, attitude_rpy_deg: [0, 0, 0], standoff_m: 0.3}
-//   - {step: contact, depth_m: 0.1, speed_m_s: 0.05}   (the speed at which the tool goes in)
+//   - {step: contact, depth_m: 0.1, speed_m_s: 0.05, tare_s: 1.0}   (the speed at which the tool goes in;
+//     tare_s: hold at the stand-off first and tare the wrench estimate, SurfacePlanner::tareRequest())
 //   - {step: slide, depth_m: 0.1, direction_t: [0, 1], speed_m_s: 0.1, length_m: 0.5}
 //   - {step: path, depth_m: 0.1, speed_m_s: 0.1, points_t_m: [[0, 0], [0, 0.2], ...]}
 //   - {step: dwell, duration_s: 2.0}

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,10 +55,13 @@ struct MissionStep {
   double depth_m = 0.1;                             // [m] target behind the surface along -n_t (contact, slide, path)
   Vector2 direction_T = Vector2(-1.0, 0.0);         // slide: in (x_t, y_t)
   double speed_m_s = 0.1;                           // [m/s] slide, path; contact: the peak speed going in
-  double length_m = 0.5;                            // [m] slide
-  std::vector<Vector2> path_T;                      // [m] path: points in the plane, (x_t, y_t) from the contact point
-  double duration_s = 1.0;                          // [s] dwell
-  double land_height_m = 0.25;                      // [m] land: base_link height at touch-down
+  // [s] contact: first hold at the stand-off this long and take a tare over its second half (tareRequest());
+  // 0: no tare, go in at once
+  double tare_s = 0.0;
+  double length_m = 0.5;        // [m] slide
+  std::vector<Vector2> path_T;  // [m] path: points in the plane, (x_t, y_t) from the contact point
+  double duration_s = 1.0;      // [s] dwell
+  double land_height_m = 0.25;  // [m] land: base_link height at touch-down
 };
 
 const char* kindName(MissionStep::Kind kind);
@@ -101,6 +105,13 @@ class SurfacePlanner {
   unsigned long refusals(Refusal r) const { return refusals_[static_cast<int>(r)]; }
   static const char* refusalName(Refusal r);
   const std::string& lastEvent() const { return last_event_; }  // the last step change or refusal, for the log
+  // A contact step's tare window [from_s, to_s] (planner time, the update's t_s), set by the update that ended
+  // the hold and cleared by the next update: the caller averages the wrench estimate over it and has it
+  // cancelled as the vehicle's own model error (command/wrench_bias) before the tool goes in.
+  struct TareWindow {
+    double from_s = 0.0, to_s = 0.0;
+  };
+  const std::optional<TareWindow>& tareRequest() const { return tare_request_; }
 
   // Geometry, public for tests: the base_link attitude with z_t = -n_W, y_b level and nearest to q_near, and
   // the base_link position that puts the tool tip at tip_W in that attitude.
@@ -142,6 +153,8 @@ class SurfacePlanner {
   int step_ = 0;
   bool step_fresh_ = true;          // the current step has not had an update yet
   bool at_commanded_pose_ = false;  // approach: its commanded pose has been reached
+  bool tare_taken_ = false;         // contact: its hold for the tare is over
+  std::optional<TareWindow> tare_request_;
   bool aborted_ = false;
   double step_start_s_ = 0.0;
   double last_update_s_ = 0.0;
