@@ -351,6 +351,11 @@ class ExperimentRecording {
       }
     out << YAML::Key << "servoing" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "slid" << YAML::Value << (from >= 0.0 ? 1 : 0);
+    for (const MissionStep& step : spec_.mission)
+      if (step.kind == MissionStep::Kind::kSlide) {  // the law's push for the first slide's depth
+        out << YAML::Key << "law_force_n" << YAML::Value << law_push_n_per_m_ * step.depth_m;
+        break;
+      }
     double drift = -1.0;  // [m] at the first sample with a contact force
     for (const ContactSample& c : contact_samples_) {
       if (!(c.contact_force_T.norm() > 0.0)) continue;
@@ -376,6 +381,8 @@ class ExperimentRecording {
     out << YAML::Key << "mean_normal_force_n" << YAML::Value << m.mean_normal_force_n;
     out << YAML::Key << "worst_normal_angle_deg" << YAML::Value << m.worst_normal_angle_rad * 180.0 / M_PI;
     out << YAML::Key << "mean_normal_angle_deg" << YAML::Value << m.mean_normal_angle_rad * 180.0 / M_PI;
+    out << YAML::Key << "worst_angle_before_line_deg" << YAML::Value << m.worst_angle_before_line_rad * 180.0 / M_PI;
+    out << YAML::Key << "worst_tilt_about_x_t_deg" << YAML::Value << m.worst_tilt_about_x_t_rad * 180.0 / M_PI;
     out << YAML::Key << "episodes" << YAML::Value << m.episodes;
     out << YAML::Key << "state_entries" << YAML::Value << contact_entries_;
     out << YAML::Key << "state_exits" << YAML::Value << contact_exits_;

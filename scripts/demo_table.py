@@ -7,7 +7,7 @@ paper's statement, the law's prediction and ours. Law checks (clean body-fixed p
 against the independent law K~^-1 M~^-1 tau_e, with its deviation.
 
 Contact experiments (the surface planner's missions): the paper's figure beside ours, from the results'
-`contact:` block (ground truth over the path step).
+`contact:` block (ground truth over the path step) or, on a curved surface, `servoing:` (over the slide step).
 
 Usage: demo_table.py <results_dir> <experiments_dir> --rope name [...] --law name [...] [--contact name [...]]
 """
@@ -75,7 +75,29 @@ def law_rows(name, result):
     return rows
 
 
+def servoing_rows(name, result):
+    s = result["servoing"]
+    if not s.get("slid"):
+        return [(name, "mission: %s" % result.get("mission", {}).get("final_step", "?"), "no line", "", "")]
+    return [
+        (name, "0.53 m traced in contact (paper)", "%.3f m in %.2f s" % (s["traced_m"], s["contact_time_s"]), "", ""),
+        ("", "at about 0.17 m/s on average (paper)", "%.3f m/s" % s["mean_speed_m_s"], "", ""),
+        ("", "contact kept >= 98 % of the line", "%.1f %%" % (100.0 * s["kept_fraction"]), "", ""),
+        ("", "z_t to the true normal <= 3 deg (static contact)",
+         "%.2f deg before the line; along it mean %.2f, worst %.2f deg" % (
+             s["worst_angle_before_line_deg"], s["mean_normal_angle_deg"], s["worst_normal_angle_deg"]), "", ""),
+        ("", "translation only rotates about y_t (paper)", "about x_t at most %.2f deg" % s["worst_tilt_about_x_t_deg"],
+         "", ""),
+        ("", "one contact; onboard drift 'several cm' (paper)",
+         "%d ground-truth contact(s), contact_state %d in / %d out; drift %.3f m at the first contact, push %.2f N"
+         % (s["episodes"], s["state_entries"], s["state_exits"], s["drift_at_contact_m"], s["mean_normal_force_n"]),
+         "", ""),
+    ]
+
+
 def contact_rows(name, result):
+    if "servoing" in result:
+        return servoing_rows(name, result)
     c = result.get("contact", {})
     if not c.get("drawn"):
         return [(name, "mission: %s" % result.get("mission", {}).get("final_step", "?"), "no drawing", "", "")]
@@ -136,7 +158,7 @@ def main():
             print(s)
         print()
     if contact:
-        print("Contact (Section VI-C): the surface planner's missions, ground truth over the drawing")
+        print("Contact (Sections VI-C, VI-D): the surface planner's missions, ground truth over the drawing or line")
         lines = [("experiment", "paper / issue", "ours", "", "")]
         for name in contact:
             experiment, result = load(name)

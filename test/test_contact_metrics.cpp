@@ -110,7 +110,8 @@ TEST(ServoingMetrics, TheVaultsNormalByHand) {
 }
 
 // A line traced along the vault at 0.2 m/s over [1, 3] s with the tool at phi_t = 30 deg normal to it (z_t =
-// -n), a 50 ms gap in contact at 2.00 s and a 2 deg tilt about y from 2.5 s on. By hand: 201 window samples,
+// -n), a 50 ms gap in contact at 2.00 s and a 2 deg tilt about y from 2.5 s on; before it, from 0.5 s, a static
+// contact rolled 1 deg about x_t (worst before the line and about x_t: 1 deg). By hand: 201 window samples,
 // 196 touching; 194 sample pairs touching at both ends, 2 mm and 10 ms each: 0.388 m in 1.94 s, 0.2 m/s; the
 // worst angle 2 deg, its mean over the touching samples 51 * 2 / 196 deg; the push 196 * 2 N / 201; one episode
 // (the gap is shorter than kEpisodeGap_s).
@@ -131,6 +132,11 @@ TEST(ServoingMetrics, LengthSpeedKeptAndAngleByHand) {
     s.p_W = tip - s.q_WB * v.toolTip_B();
     const bool gap = k >= 200 && k <= 204;
     if (t >= 1.0 - 1e-9 && t <= 3.0 + 1e-9 && !gap) s.contact_force_T = Vector3(0.0, 0.0, -2.0);
+    if (k >= 50 && k < 100) {  // the static contact before the line, rolled 1 deg about x_t
+      s.q_WB = s.q_WB * Quaternion(Eigen::AngleAxisd(1.0 * M_PI / 180.0, v.R_BT().col(0)));
+      s.p_W = tip - s.q_WB * v.toolTip_B();
+      s.contact_force_T = Vector3(0.0, 0.0, -2.0);
+    }
     samples.push_back(s);
   }
   // the construction itself: z_t against the normal before the tilt
@@ -147,6 +153,8 @@ TEST(ServoingMetrics, LengthSpeedKeptAndAngleByHand) {
   EXPECT_NEAR(m.mean_normal_angle_rad, 51.0 * 2.0 / 196.0 * M_PI / 180.0, 1e-7);  // acos near 0
   EXPECT_NEAR(m.mean_normal_force_n, 196.0 * 2.0 / 201.0, 1e-12);
   EXPECT_EQ(m.episodes, 1);
+  EXPECT_NEAR(m.worst_angle_before_line_rad, 1.0 * M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(m.worst_tilt_about_x_t_rad, 1.0 * M_PI / 180.0, 1e-9);  // the 2 deg tilt is about y_t
   EXPECT_THROW(computeServoingMetrics(samples, 2.0, 2.0, vault, v), std::invalid_argument);
 }
 

@@ -196,7 +196,7 @@ TEST(MjcfBuilder, ConcreteBlockAndVaultSurfaces) {
   Matrix3 roll90;  // rpy (90, 0, 0) deg: y -> z, z -> -y
   roll90 << 1, 0, 0, 0, 0, -1, 0, 1, 0;
   EXPECT_TRUE(near(geomRotation(m.get(), vault), roll90, 1e-12));
-  EXPECT_NEAR(m->geom_friction[3 * vault], 0.8, 1e-15);
+  EXPECT_NEAR(m->geom_friction[3 * vault], 0.5, 1e-15);  // the scene file's
 }
 
 TEST(MjcfBuilder, GroundPlanePresentIffTheSceneHasGround) {

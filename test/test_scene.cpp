@@ -96,9 +96,9 @@ TEST(Scene, CeilingVaultIsACylinderWithTwoSizes) {
   EXPECT_EQ(v.name, "vault");
   EXPECT_EQ(v.type, SceneSurface::Type::kCylinder);
   EXPECT_TRUE(near(v.position_W_m, Vector3(0.0, 0.0, 7.0), 0.0));
-  EXPECT_TRUE(near(v.rpy_rad, Vector3(kPi / 2.0, 0.0, 0.0), 1e-15));  // 90 deg
-  EXPECT_TRUE(near(v.size_m, Vector3(3.0, 6.0, 0.0), 0.0));           // [radius, half length], padded
-  EXPECT_EQ(v.friction, 0.8);
+  EXPECT_TRUE(near(v.rpy_rad, Vector3(kPi / 2.0, 0.0, 0.0), 1e-15));   // 90 deg
+  EXPECT_TRUE(near(v.size_m, Vector3(3.0, 6.0, 0.0), 0.0));            // [radius, half length], padded
+  EXPECT_EQ(v.friction, 0.5);                                          // the file's value (why 0.5: its comment)
   EXPECT_TRUE(near(v.R_WS().col(2), Vector3(0.0, -1.0, 0.0), 1e-15));  // the axis along world -y (file comment)
 }
 

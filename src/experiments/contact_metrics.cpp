@@ -94,8 +94,13 @@ ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples
     if (touching) {
       if (last_touch < 0.0 || s.t_s - last_touch > kEpisodeGap_s) ++m.episodes;
       last_touch = s.t_s;
-      angle = std::acos(std::clamp(z_t.dot(-surface.normalAt(tip_W)), -1.0, 1.0));
+      const Vector3 n = surface.normalAt(tip_W);
+      angle = std::acos(std::clamp(z_t.dot(-n), -1.0, 1.0));
       m.worst_normal_angle_rad = std::max(m.worst_normal_angle_rad, angle);
+      if (s.t_s < from_s) m.worst_angle_before_line_rad = std::max(m.worst_angle_before_line_rad, angle);
+      const Vector3 x_t = s.q_WB * vehicle.R_BT().col(0);
+      const double about_x = std::asin(std::clamp(z_t.cross(-n).dot(x_t), -1.0, 1.0));
+      m.worst_tilt_about_x_t_rad = std::max(m.worst_tilt_about_x_t_rad, std::abs(about_x));
     }
     if (s.t_s < from_s || s.t_s > to_s) continue;
     ++m.samples;

@@ -78,7 +78,12 @@ struct ServoingMetrics {
   double mean_normal_force_n = 0.0;     // [N] -f . z_t over the window
   double worst_normal_angle_rad = 0.0;  // [rad] angle between z_t and -n(tip) over every touching sample
   double mean_normal_angle_rad = 0.0;   // [rad] its mean over the window's touching samples
-  int episodes = 0;                     // as ContactMetrics
+  // [rad] the same angle over the touching samples before the window: the static contact the ToF servoing set
+  double worst_angle_before_line_rad = 0.0;
+  // [rad] the worst |component about x_t| of the rotation from z_t to -n over every touching sample: the tilt
+  // across the line (the paper: translation only rotates about y_t)
+  double worst_tilt_about_x_t_rad = 0.0;
+  int episodes = 0;  // as ContactMetrics
 };
 ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples, double from_s, double to_s,
                                        const SurfaceCylinder& surface, const VehicleModel& vehicle);
