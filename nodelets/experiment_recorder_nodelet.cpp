@@ -19,6 +19,7 @@
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/ContactState.h"
 #include "omav_inspection/PlannerStatus.h"
+#include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
@@ -79,6 +80,8 @@ class ExperimentRecording {
       planner_status_sub_ = nh.subscribe("planner/status", 1000, &ExperimentRecording::onPlannerStatus, this);
       // the stack's own odometry (onboard estimation: with its drift), against the truth at the first contact
       stack_odometry_sub_ = nh.subscribe("odometry", 100000, &ExperimentRecording::onStackOdometry, this);
+      if (spec_.has_servoing_evaluation)  // the ToF estimates, against the surface's true normal
+        surface_sub_ = nh.subscribe("surface/estimate", 10000, &ExperimentRecording::onSurface, this);
     }
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
@@ -116,6 +119,11 @@ class ExperimentRecording {
     if (done_) return;
     const auto& p = m->pose.pose.position;
     stack_positions_[m->header.stamp] = Vector3(p.x, p.y, p.z);
+  }
+  void onSurface(const SurfaceEstimate::ConstPtr& m) {
+    if (done_ || !m->valid || m->header.frame_id != kToolFrame) return;
+    surface_estimates_.push_back({m->header.stamp.toSec(), Vector3(m->normal.x, m->normal.y, m->normal.z),
+                                  Vector3(m->contact_point.x, m->contact_point.y, m->contact_point.z)});
   }
   void onExternal(const geometry_msgs::WrenchStamped::ConstPtr& m) {
     if (done_) return;
@@ -366,6 +374,7 @@ class ExperimentRecording {
       break;
     }
     out << YAML::Key << "drift_at_contact_m" << YAML::Value << drift;
+    writeNormalErrors(out);
     if (from < 0.0) {  // never reached the slide step: the checks on the metrics below fail as missing
       out << YAML::EndMap;
       return;
@@ -389,6 +398,40 @@ class ExperimentRecording {
     out << YAML::EndMap;
   }
 
+  // The valid ToF estimates from the contact step to the retreat (the vault, not the floor of the approach),
+  // each placed with the true pose of its stamp (the newest truth sample at most 20 ms older: the ToF frame is
+  // stamped when it goes out, its pose measured one latency earlier) against the vault's normal there.
+  void writeNormalErrors(YAML::Emitter& out) {
+    double from = -1.0, to = spec_.duration_s;
+    for (std::size_t i = 0; i < steps_.size(); ++i) {
+      if (steps_[i].second == "contact" && from < 0.0) from = steps_[i].first;
+      if (steps_[i].second == "retreat" && from >= 0.0) {
+        to = steps_[i].first;
+        break;
+      }
+    }
+    double sum = 0.0, worst = 0.0;
+    int n = 0;
+    for (const SurfaceSeen& e : surface_estimates_) {
+      if (from < 0.0 || e.t_s < from || e.t_s > to) continue;
+      auto it = samples_.upper_bound(ros::Time(e.t_s));
+      if (it == samples_.begin()) continue;
+      --it;
+      if (!it->second.have_odometry || e.t_s - it->first.toSec() > 0.02) continue;
+      const auto& pose = it->second.odometry.pose.pose;
+      const double err = normalEstimateError(
+          Vector3(pose.position.x, pose.position.y, pose.position.z),
+          Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z).normalized(),
+          e.normal_T, e.point_T, spec_.surface_cylinder, vehicle_);
+      sum += err;
+      worst = std::max(worst, err);
+      ++n;
+    }
+    out << YAML::Key << "normal_estimates" << YAML::Value << n;
+    out << YAML::Key << "normal_error_mean_deg" << YAML::Value << (n > 0 ? sum / n * 180.0 / M_PI : -1.0);
+    out << YAML::Key << "normal_error_worst_deg" << YAML::Value << (n > 0 ? worst * 180.0 / M_PI : -1.0);
+  }
+
   VehicleModel vehicle_;
   ExperimentSpec spec_;
   ImpedancePreset preset_;
@@ -398,9 +441,14 @@ class ExperimentRecording {
   std::string results_dir_;
   ros::Publisher pose_pub_;
   ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
-      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_;
+      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_, surface_sub_;
   std::vector<ContactSample> contact_samples_;
-  std::map<ros::Time, Vector3> stack_positions_;       // the stack's odometry (mission runs only)
+  std::map<ros::Time, Vector3> stack_positions_;  // the stack's odometry (mission runs only)
+  struct SurfaceSeen {
+    double t_s;
+    Vector3 normal_T, point_T;
+  };
+  std::vector<SurfaceSeen> surface_estimates_;         // valid ToF estimates (servoing runs only)
   std::vector<std::pair<double, std::string>> steps_;  // (stamp, step) at each change
   double law_push_n_per_m_ = 0.0;                      // [N/m] m*_z K~_z
   unsigned contact_entries_ = 0, contact_exits_ = 0;

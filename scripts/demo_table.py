@@ -88,6 +88,9 @@ def servoing_rows(name, result):
              s["worst_angle_before_line_deg"], s["mean_normal_angle_deg"], s["worst_normal_angle_deg"]), "", ""),
         ("", "translation only rotates about y_t (paper)", "about x_t at most %.2f deg" % s["worst_tilt_about_x_t_deg"],
          "", ""),
+        ("", "ToF normal estimate against the true normal (report)",
+         "mean %.2f deg, worst %.2f deg over %d estimates (contact to retreat)" % (
+             s["normal_error_mean_deg"], s["normal_error_worst_deg"], s["normal_estimates"]), "", ""),
         ("", "one contact; onboard drift 'several cm' (paper)",
          "%d ground-truth contact(s), contact_state %d in / %d out; drift %.3f m at the first contact, push %.2f N"
          % (s["episodes"], s["state_entries"], s["state_exits"], s["drift_at_contact_m"], s["mean_normal_force_n"]),

@@ -109,6 +109,28 @@ TEST(ServoingMetrics, TheVaultsNormalByHand) {
   EXPECT_THROW(vault.normalAt(Vector3(0.0, 5.0, 7.0)), std::invalid_argument);
 }
 
+// The tool at phi_t = 30 deg under the vault at theta = 0.1 rad, z_t against the normal, 0.3 m from the surface:
+// an estimate at (0, 0, 0.3) in the tool frame with normal -z_t is exact (0); the same normal turned 2 deg about
+// x_t is off by 2 deg; the same estimate placed 0.5 m along x_t is off by atan(0.5 / 3).
+TEST(ServoingMetrics, NormalEstimateErrorByHand) {
+  const VehicleModel v = vehicle(30.0);
+  const SurfaceCylinder vault{Vector3(0.0, 0.0, 7.0), Vector3::UnitY(), 3.0};
+  const double th = 0.1;
+  const Quaternion q(Eigen::AngleAxisd(-th - 150.0 * M_PI / 180.0, Vector3::UnitY()));
+  const Vector3 surface_point(3.0 * std::sin(th), 0.0, 7.0 - 3.0 * std::cos(th));
+  const Vector3 n(std::sin(th), 0.0, -std::cos(th));
+  const Vector3 tip = surface_point + 0.3 * n;  // 0.3 m below the surface along its normal
+  const Vector3 p = tip - q * v.toolTip_B();
+  const Vector3 normal_T(0.0, 0.0, -1.0), point_T(0.0, 0.0, 0.3);
+  EXPECT_NEAR(normalEstimateError(p, q, normal_T, point_T, vault, v), 0.0, 1e-7);
+  const Vector3 tilted = Eigen::AngleAxisd(2.0 * M_PI / 180.0, Vector3::UnitX()) * normal_T;
+  EXPECT_NEAR(normalEstimateError(p, q, tilted, point_T, vault, v), 2.0 * M_PI / 180.0, 1e-7);
+  // 0.5 m along x_t: on the tangent plane, 0.5 m from the touching point, where the radial direction (the true
+  // normal) has turned by atan(0.5 / 3) from the estimate's
+  EXPECT_NEAR(normalEstimateError(p, q, normal_T, point_T + Vector3(0.5, 0.0, 0.0), vault, v), std::atan(0.5 / 3.0),
+              1e-9);
+}
+
 // A line traced along the vault at 0.2 m/s over [1, 3] s with the tool at phi_t = 30 deg normal to it (z_t =
 // -n), a 50 ms gap in contact at 2.00 s and a 2 deg tilt about y from 2.5 s on; before it, from 0.5 s, a static
 // contact rolled 1 deg about x_t (worst before the line and about x_t: 1 deg). By hand: 201 window samples,

@@ -85,6 +85,12 @@ struct ServoingMetrics {
   double worst_tilt_about_x_t_rad = 0.0;
   int episodes = 0;  // as ContactMetrics
 };
+// [rad] The angle between a surface estimate's normal and the true one: the estimate in the tool frame (origin at
+// the tip; `normal_T` out of the surface, `point_T` where z_t meets the fitted plane) placed in the world with the
+// true pose of its stamp, against the cylinder's normal at that point.
+double normalEstimateError(const Vector3& p_W, const Quaternion& q_WB, const Vector3& normal_T, const Vector3& point_T,
+                           const SurfaceCylinder& surface, const VehicleModel& vehicle);
+
 ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples, double from_s, double to_s,
                                        const SurfaceCylinder& surface, const VehicleModel& vehicle);
 
