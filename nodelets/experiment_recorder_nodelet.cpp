@@ -46,6 +46,14 @@ class ExperimentRecording {
     const std::string presets_config = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
     vehicle_ = loadVehicle(params, /*reads_experiment=*/true);
     spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
+    // <results_dir>/<name>.yaml is where the results go: never onto the experiment file itself (results_dir its
+    // own directory and the file named as its `name:`), which a run would silently replace with its results.
+    const std::filesystem::path file = resolveConfigPath(experiment, experiments_dir);
+    const std::filesystem::path results = std::filesystem::path(results_dir_) / (spec_.name + ".yaml");
+    std::error_code same_error;
+    if (std::filesystem::exists(results) && std::filesystem::equivalent(results, file, same_error))
+      throw std::invalid_argument("results_dir '" + results_dir_ + "': the results " + results.string() +
+                                  " would overwrite the experiment file itself; choose another results_dir");
     checkArmPitch(spec_, vehicle_);
     preset_ = selectPreset(loadImpedancePresets(presets_config), spec_.preset, vehicle_.tool_pitch_rad);
     const ImpedanceController::Params gains =

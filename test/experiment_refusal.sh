@@ -5,7 +5,8 @@
 # lockstep plant would wait for its ~wired forever. experiment_runner must end the run, name the controller and
 # its reason, and write "failed: ..." to its ~status_file — roslaunch itself exits 0 whatever a required node
 # returns, so the status file is what a script can check. Then the wall-time bound (~max_wall_s) ends a run
-# that is too slow, and a normal run reports "ok <results yaml>".
+# that is too slow, results_dir pointing at the experiment file itself is refused before it is overwritten, and
+# a normal run reports "ok <results yaml>".
 # Usage: experiment_refusal.sh <build dir> (ctest: test/CMakeLists.txt). Its own master on a free port.
 build=$1
 export PATH=/usr/bin:$PATH
@@ -25,10 +26,11 @@ cat > "$work/run.launch" <<LAUNCH
 <launch>
   <arg name="name"/>
   <arg name="max_wall_s" default="300"/>
+  <arg name="results_dir" default="$work/results"/>
   <include file="\$(find omav_inspection)/launch/experiment.launch">
     <arg name="name" value="\$(arg name)"/>
     <arg name="experiments_dir" value="$work/experiments"/>
-    <arg name="results_dir" value="$work/results"/>
+    <arg name="results_dir" value="\$(arg results_dir)"/>
   </include>
   <param name="experiment_runner/status_file" value="$work/status"/>
   <param name="experiment_runner/max_wall_s" value="\$(arg max_wall_s)"/>
@@ -42,7 +44,7 @@ run() {
   rm -f "$work/status"
   local start=$SECONDS
   timeout -s INT 400 roslaunch -p "$port" "$work/run.launch" name:="$1" max_wall_s:="${2:-300}" \
-    > "$work/$1.log" 2>&1
+    results_dir:="${3:-$work/results}" > "$work/$1.log" 2>&1
   local rc=$?
   elapsed=$((SECONDS - start))
   status=$(head -n 1 "$work/status" 2>/dev/null)
@@ -56,6 +58,11 @@ run refused_preset
 [[ $status == *impedance_controller*refusing* || $status == *recorder*error* ]] || fail "no refusing nodelet named: $status"
 ((elapsed < 200)) || fail "the refused run took $elapsed s: the runner did not end it"
 grep -q "the run FAILED" "$work/refused_preset.log" || fail "the runner printed no failure"
+
+run rope_pull_1 300 "$work/experiments"  # results_dir = the file's own directory: it would overwrite the file
+[[ $status == failed:*overwrite\ the\ experiment\ file* ]] || fail "results onto the experiment file not refused: $status"
+cmp -s "$experiments/rope_pull_1.yaml" "$work/experiments/rope_pull_1.yaml" || fail "the experiment file was changed"
+((elapsed < 200)) || fail "the refused run took $elapsed s: the runner did not end it"
 
 run rope_pull_1 2
 [[ $status == "failed: not finished within"* ]] || fail "the wall-time bound did not end the run: $status"
