@@ -294,6 +294,15 @@ class ExperimentRecording {
     result_ = base + ".yaml";
   }
 
+  // [s] The first report of step `name` on planner/status at or after after_s, and the next step's (the run's end
+  // after the last); (-1, -1) if the planner never reported it.
+  std::pair<double, double> stepWindow(const std::string& name, double after_s = 0.0) const {
+    for (std::size_t i = 0; i < steps_.size(); ++i)
+      if (steps_[i].second == name && steps_[i].first >= after_s)
+        return {steps_[i].first, i + 1 < steps_.size() ? steps_[i + 1].first : spec_.duration_s};
+    return {-1.0, -1.0};
+  }
+
   // The mission's outcome (the planner's steps as it reported them) and, with an `evaluation:`, the contact
   // metrics of its path step (experiments/contact_metrics.h) under `contact:`; the tip's trace on the surface
   // goes to <name>_drawing.csv (t, u, v: the tip in the surface plane, x_t and y_t of the ideal attitude).
@@ -313,12 +322,7 @@ class ExperimentRecording {
     const MissionStep* path = nullptr;
     for (const MissionStep& step : spec_.mission)
       if (step.kind == MissionStep::Kind::kPath && path == nullptr) path = &step;
-    double from = -1.0, to = -1.0;
-    for (std::size_t i = 0; i < steps_.size(); ++i)
-      if (steps_[i].second == "path" && from < 0.0) {
-        from = steps_[i].first;
-        to = i + 1 < steps_.size() ? steps_[i + 1].first : spec_.duration_s;
-      }
+    const auto [from, to] = stepWindow("path");
     out << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
     ContactEvaluationSpec eval;
     eval.surface_normal_W = spec_.surface_normal_W;
@@ -359,12 +363,7 @@ class ExperimentRecording {
   // ToF servoing (`servoing:`): the first slide step's line on the curved surface, z_t against its true normal,
   // and the stack's odometry against the truth at the first contact (the onboard estimator's drift).
   void writeServoing(YAML::Emitter& out) {
-    double from = -1.0, to = -1.0;
-    for (std::size_t i = 0; i < steps_.size(); ++i)
-      if (steps_[i].second == "slide" && from < 0.0) {
-        from = steps_[i].first;
-        to = i + 1 < steps_.size() ? steps_[i + 1].first : spec_.duration_s;
-      }
+    const auto [from, to] = stepWindow("slide");
     out << YAML::Key << "servoing" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "slid" << YAML::Value << (from >= 0.0 ? 1 : 0);
     for (const MissionStep& step : spec_.mission)
@@ -410,14 +409,9 @@ class ExperimentRecording {
   // each placed with the true pose of its stamp (the newest truth sample at most 20 ms older: the ToF frame is
   // stamped when it goes out, its pose measured one latency earlier) against the vault's normal there.
   void writeNormalErrors(YAML::Emitter& out) {
-    double from = -1.0, to = spec_.duration_s;
-    for (std::size_t i = 0; i < steps_.size(); ++i) {
-      if (steps_[i].second == "contact" && from < 0.0) from = steps_[i].first;
-      if (steps_[i].second == "retreat" && from >= 0.0) {
-        to = steps_[i].first;
-        break;
-      }
-    }
+    const double from = stepWindow("contact").first;
+    const double retreat = from >= 0.0 ? stepWindow("retreat", from).first : -1.0;
+    const double to = retreat >= 0.0 ? retreat : spec_.duration_s;
     double sum = 0.0, worst = 0.0;
     int n = 0;
     for (const SurfaceSeen& e : surface_estimates_) {

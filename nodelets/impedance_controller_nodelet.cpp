@@ -258,8 +258,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     const auto& p = controller_->params();
     MsgCheck check = msg->header.frame_id != kBodyFrame ? MsgCheck::kFrame : MsgCheck::kOk;
     const double lead_s = (msg->apply_from - msg->header.stamp).toSec();
-    if (check == MsgCheck::kOk && !(b.allFinite() && b.head<3>().norm() <= p.max_bias_force_n &&
-                                    b.tail<3>().norm() <= p.max_bias_torque_nm && lead_s >= 0.0 && lead_s <= 1.0))
+    if (check == MsgCheck::kOk && !(p.biasWithinBounds(b) && lead_s >= 0.0 && lead_s <= 1.0))
       check = MsgCheck::kInvalid;
     bool new_timeline = false;
     if (!admit(*bias_watchdog_, check, msg->header.stamp, &new_timeline)) {

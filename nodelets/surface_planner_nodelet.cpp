@@ -122,9 +122,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         throw std::invalid_argument(pnh.resolveName("start_delay_s") + " must be < surface_planner.horizon_s");
       planner_ = std::make_unique<SurfacePlanner>(vehicle_, planner_params);
       contact_ = std::make_unique<ContactDetector>(contactDetectorParamsFromYaml(config_yaml, config));
-      const ImpedanceController::Params gains = impedanceControllerParamsFromYaml(config_yaml, config);
-      max_bias_force_n_ = gains.max_bias_force_n;  // a tare the controller would refuse is not sent
-      max_bias_torque_nm_ = gains.max_bias_torque_nm;
+      gains_ = impedanceControllerParamsFromYaml(config_yaml, config);  // a tare it would refuse is not sent
       if (!mission_yaml.empty()) {
         mission_ = missionFromYaml(YAML::Load(mission_yaml), pnh.resolveName("mission_yaml"));
         // the steps' bounds are the planner's: checked now, not at the first update
@@ -356,12 +354,12 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     for (const auto& [stamp, w] : wrenches_)
       if (stamp >= from && stamp < t_k) sum += w, ++n;
     const Wrench b = n > 0 ? Wrench(sum / n) : Wrench::Zero();
-    if (n < 10 || !(b.head<3>().norm() <= max_bias_force_n_ && b.tail<3>().norm() <= max_bias_torque_nm_)) {
+    if (n < 10 || !gains_.biasWithinBounds(b)) {
       ++tares_refused_;
       NODELET_WARN(
           "surface_planner: t = %.2f s: tare refused: %d estimates, |f| = %.2f N, |tau| = %.2f N m "
           "(bounds %.1f N, %.1f N m): going in without it",
-          t_k.toSec(), n, b.head<3>().norm(), b.tail<3>().norm(), max_bias_force_n_, max_bias_torque_nm_);
+          t_k.toSec(), n, b.head<3>().norm(), b.tail<3>().norm(), gains_.max_bias_force_n, gains_.max_bias_torque_nm);
       return;
     }
     omav_inspection::WrenchBias out;
@@ -476,9 +474,9 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long goals_accepted_ = 0, goals_refused_ = 0, wrench_stale_ = 0;
   bool have_wrench_ = false;
   ros::Time last_wrench_;
-  static constexpr double kTareHistory_s = 10.0;               // [s] wrench estimates kept for a tare (>= tare_s)
-  std::deque<std::pair<ros::Time, Wrench>> wrenches_;          // stamp, estimate in base_link
-  double max_bias_force_n_ = 10.0, max_bias_torque_nm_ = 3.0;  // the controller's bounds (controller_config)
+  static constexpr double kTareHistory_s = 10.0;       // [s] wrench estimates kept for a tare (>= tare_s)
+  std::deque<std::pair<ros::Time, Wrench>> wrenches_;  // stamp, estimate in base_link
+  ImpedanceController::Params gains_;                  // the controller's, for its bias bounds (controller_config)
   bool have_bias_ = false;
   Wrench bias_B_ = Wrench::Zero();
   ros::Time bias_from_;

@@ -92,9 +92,7 @@ bool ImpedanceController::plausible(const ControlState& s, const ControlReferenc
 }
 
 bool ImpedanceController::setWrenchBias(const Wrench& b_B) {
-  if (!b_B.allFinite() || b_B.head<3>().norm() > params_.max_bias_force_n ||
-      b_B.tail<3>().norm() > params_.max_bias_torque_nm)
-    return false;
+  if (!params_.biasWithinBounds(b_B)) return false;
   bias_B_ = b_B;
   return true;
 }

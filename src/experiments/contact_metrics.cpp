@@ -93,7 +93,8 @@ ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples
   ServoingMetrics m;
   double force_sum = 0.0, angle_sum = 0.0, last_touch = -1.0;
   int kept = 0, angles = 0;
-  const ContactSample* previous = nullptr;  // the window's previous sample
+  const ContactSample* previous = nullptr;   // the window's previous sample
+  Vector3 previous_tip_W = Vector3::Zero();  // its tip
   for (const ContactSample& s : samples) {
     const bool touching = s.contact_force_T.norm() > 0.0;
     const Vector3 tip_W = s.p_W + s.q_WB * vehicle.toolTip_B();
@@ -118,11 +119,12 @@ ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples
       angle_sum += angle;
       ++angles;
       if (previous != nullptr && previous->contact_force_T.norm() > 0.0) {
-        m.traced_m += (tip_W - (previous->p_W + previous->q_WB * vehicle.toolTip_B())).norm();
+        m.traced_m += (tip_W - previous_tip_W).norm();
         m.contact_time_s += s.t_s - previous->t_s;
       }
     }
     previous = &s;
+    previous_tip_W = tip_W;
   }
   if (m.samples > 0) {
     m.kept_fraction = static_cast<double>(kept) / m.samples;

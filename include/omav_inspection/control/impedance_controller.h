@@ -76,6 +76,11 @@ class ImpedanceController {
     // of its weight and a CoM offset of a few cm, never a contact force
     double max_bias_force_n = 10.0;
     double max_bias_torque_nm = 3.0;
+    // A bias setWrenchBias accepts: finite and within max_bias_force_n / max_bias_torque_nm (the one check, also
+    // for the nodelets that send or receive one).
+    bool biasWithinBounds(const Wrench& b_B) const {
+      return b_B.allFinite() && b_B.head<3>().norm() <= max_bias_force_n && b_B.tail<3>().norm() <= max_bias_torque_nm;
+    }
     // Throws std::invalid_argument naming the field and value: every entry finite and > 0.
     void validate() const;
   };
