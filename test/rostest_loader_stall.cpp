@@ -14,7 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "ros_test_helpers.h"
+
 namespace {
+
+namespace test = omav_inspection::test;
 
 std::string g_manager;
 std::vector<std::string> g_nodelets;
@@ -68,14 +72,14 @@ class Stopped {
 
 TEST(LoaderStall, EveryNodeletOutlivesItsStalledLoader) {
   // All six loaded (their loaders exit only if a load fails).
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(40.0);
   std::vector<std::string> before;
-  while (ros::WallTime::now() < deadline) {
-    before = listed();
-    if (std::all_of(g_nodelets.begin(), g_nodelets.end(), [&](const std::string& n) { return isListed(before, n); }))
-      break;
-    ros::WallDuration(0.2).sleep();
-  }
+  test::waitFor(
+      [&] {
+        before = listed();
+        return std::all_of(g_nodelets.begin(), g_nodelets.end(),
+                           [&](const std::string& n) { return isListed(before, n); });
+      },
+      40.0, 0.2);
   for (const std::string& n : g_nodelets) ASSERT_TRUE(isListed(before, n)) << n << " never loaded";
 
   std::vector<int> pids;
@@ -103,8 +107,6 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "rostest_loader_stall");
   ros::NodeHandle pnh("~");
   pnh.param<std::string>("manager", g_manager, "stall_manager");
-  pnh.getParam("nodelets", g_nodelets);
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
+  pnh.getParam("nodelets", g_nodelets);  // service calls only: nothing to spin
   return RUN_ALL_TESTS();
 }
