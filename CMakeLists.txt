@@ -18,7 +18,7 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(PCL REQUIRED COMPONENTS common sample_consensus segmentation)
-find_package(OpenCV REQUIRED COMPONENTS core)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_message_files(DIRECTORY msg)
 add_service_files(DIRECTORY srv)
@@ -29,7 +29,7 @@ generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES omav_core omav_perception omav_planning omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+  LIBRARIES omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
   CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime
   DEPENDS EIGEN3 YAML_CPP mujoco)
 
@@ -47,6 +47,7 @@ add_library(omav_core
   src/allocation/forward_model.cpp
   src/allocation/allocator.cpp
   src/allocation/actuator_predictor.cpp
+  src/allocation/force_envelope.cpp
   src/estimation/wrench_estimator.cpp
   src/control/impedance_presets.cpp
   src/control/impedance_controller.cpp
@@ -68,7 +69,8 @@ add_library(omav_planning
   src/planning/trajectory.cpp
   src/planning/surface_planner.cpp
   src/planning/contact_state.cpp
-  src/planning/mission.cpp)
+  src/planning/mission.cpp
+  src/planning/ndt_gate.cpp)
 target_link_libraries(omav_planning PUBLIC omav_core)
 
 # omav_sim: + MuJoCo. The simulated machine: plant, scenes, MJCF, odometry noise, the ToF ray-caster.
@@ -76,10 +78,20 @@ add_library(omav_sim
   src/sim/odometry_noise.cpp
   src/sim/tof_raycaster.cpp
   src/sim/plant_params.cpp
+  src/sim/ndt_field.cpp
+  src/sim/ndt_sensor.cpp
   src/sim/scene.cpp
   src/sim/mjcf_builder.cpp
   src/sim/plant_sim.cpp)
 target_link_libraries(omav_sim PUBLIC omav_core mujoco::mujoco)
+
+# omav_ndt: + OpenCV. The inspection's result (Section VI-E): half-cell potential classes (ASTM C876) and the
+# potential map image drawn onboard from the measured points.
+add_library(omav_ndt
+  src/inspection/half_cell.cpp
+  src/inspection/potential_map.cpp)
+target_link_libraries(omav_ndt PUBLIC omav_core ${OpenCV_LIBRARIES})
+target_include_directories(omav_ndt SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # omav_experiments: experiment files, metrics, checks (no MuJoCo: the plant reads its part itself).
 add_library(omav_experiments
@@ -88,8 +100,9 @@ add_library(omav_experiments
   src/experiments/contact_metrics.cpp
   src/experiments/experiment.cpp
   src/experiments/experiment_metrics.cpp
-  src/experiments/impedance_law.cpp)
-target_link_libraries(omav_experiments PUBLIC omav_core omav_planning)
+  src/experiments/impedance_law.cpp
+  src/experiments/ndt_metrics.cpp)
+target_link_libraries(omav_experiments PUBLIC omav_core omav_planning omav_ndt)
 
 # ---- nodelets: thin ROS wrappers, one per file. Flight nodelets link no MuJoCo and read no experiment. ----
 add_library(omav_flight_nodelets
@@ -98,12 +111,13 @@ add_library(omav_flight_nodelets
   nodelets/allocator_nodelet.cpp
   nodelets/frame_publisher_nodelet.cpp
   nodelets/surface_estimator_nodelet.cpp
-  nodelets/surface_planner_nodelet.cpp)
+  nodelets/surface_planner_nodelet.cpp
+  nodelets/ndt_mapper_nodelet.cpp)
 add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)
-target_link_libraries(omav_flight_nodelets omav_core omav_perception omav_planning ${catkin_LIBRARIES})
-target_link_libraries(omav_sim_nodelets omav_sim omav_experiments ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
+target_link_libraries(omav_flight_nodelets omav_core omav_perception omav_planning omav_ndt ${catkin_LIBRARIES})
+target_link_libraries(omav_sim_nodelets omav_sim omav_experiments omav_ndt ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
 foreach(lib omav_flight_nodelets omav_sim_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
   add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
@@ -114,7 +128,7 @@ add_executable(experiment_runner tools/experiment_runner.cpp)
 target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(experiment_runner ${catkin_LIBRARIES})
 
-install(TARGETS omav_core omav_perception omav_planning omav_sim omav_experiments omav_flight_nodelets omav_sim_nodelets
+install(TARGETS omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -34,7 +34,7 @@ bench: build
 
 ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5
 LAW_CHECKS := law_body_translation law_body_rotation law_tool_frame
-CONTACT := push_and_slide tof_servoing
+CONTACT := push_and_slide tof_servoing contact_ndt contact_ndt_force
 RESULTS ?= $(CURDIR)/results
 
 # The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors), the law

@@ -14,7 +14,10 @@
       <description>ToF surface estimation (Section IV-D): tof/points to surface/estimate (contact point, normal, distance in the tool frame), surface/markers, surface/points.</description>
     </class>
     <class name="omav_inspection/SurfacePlanner" type="omav_inspection::SurfacePlannerNodelet" base_class_type="nodelet::Nodelet">
-      <description>5 Hz surface pure-pursuit planner (Section IV-E): a mission of approach, contact, slide, path, dwell, retreat, land on the surface estimate, to command/trajectory; contact_state from the wrench estimate.</description>
+      <description>5 Hz surface pure-pursuit planner (Section IV-E): a mission of approach, contact, slide, path, dwell, measure, retreat, land on the surface estimate, to command/trajectory; contact_state from the wrench estimate; NDT readings gated by contact to ndt/points.</description>
+    </class>
+    <class name="omav_inspection/NdtMapper" type="omav_inspection::NdtMapperNodelet" base_class_type="nodelet::Nodelet">
+      <description>NDT inspection result (Section VI-E): ndt/points to the half-cell potential map (ndt/map image, PNG) and ndt/markers, classes by ASTM C876.</description>
     </class>
     <class name="omav_inspection/FramePublisher" type="omav_inspection::FramePublisherNodelet" base_class_type="nodelet::Nodelet">
       <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>

@@ -86,3 +86,14 @@ tof:                               # pmd picoflexx-like (Section IV-D)
                                    # assumption: the amplitude there falls below the camera's validity threshold
   see_own_body: true               # the tool arm and tool tip are in view (the camera sits 6 cm off the arm and
                                    # looks along it); hull, rotor groups and landing gear are not seen
+
+ndt_sensor:                        # the tool's NDT contact electrode (Section VI-E): half-cell potential vs a saturated
+                                   # Cu/CuSO4 electrode [mV] and electrical resistance to the reinforcement [kOhm]
+  min_force_n: 0.8                 # [N] reads only while pressed at least this hard (normal force); assumption, below
+                                   # the 1.8 N of the contact_ndt impedance preset
+  dwell_s: 0.5                     # [s] in such contact before the first reading (the electrode settles); assumption
+  period_s: 0.5                    # [s] then one reading per period while the contact lasts; assumption
+  noise_potential_mv: 4.0          # [mV] 1 sigma at reference_force_n and above; assumption
+  noise_resistance_kohm: 0.5       # [kOhm] 1 sigma at reference_force_n and above; assumption
+  reference_force_n: 1.5           # [N] below it the noise grows as reference_force_n / force (a lighter contact, a
+                                   # worse electrode coupling); assumption

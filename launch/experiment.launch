@@ -35,6 +35,7 @@
   <param name="surface_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/preset" type="str" command="$(arg resolve) text preset"/>
+  <param name="surface_planner/preset" type="str" command="$(arg resolve) text preset"/>
   <!-- start: hover (the predictor starts at the hover command) or ground (landed, idle, shaped take-off) -->
   <param name="allocator/start_in_flight" type="bool" command="$(arg resolve) is start hover hover"/>
   <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) numbers reference.position_m"/>
@@ -57,6 +58,7 @@
     <param name="arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
     <param name="controller_config" value="$(find omav_inspection)/config/controller.yaml"/>
     <param name="presets_config" value="$(find omav_inspection)/config/impedance_presets.yaml"/>
+    <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
   </node>
   <node pkg="omav_inspection" type="experiment_runner" name="experiment_runner" output="screen" required="$(arg required)">
     <param name="status_file" type="str" value="$(arg status_file)"/>

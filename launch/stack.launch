@@ -1,6 +1,6 @@
 <launch>
   <!-- The onboard stack: frames, wrench estimator, impedance controller, allocator, surface estimator, surface
-       planner, loaded into an existing nodelet manager. sim.launch adds the plant; vehicle.launch the real drivers. It reads no
+       planner, NDT mapper, loaded into an existing nodelet manager. sim.launch adds the plant; vehicle.launch the real drivers. It reads no
        experiment file: what a run chooses arrives as plain arguments.
        Configuration files: vehicle.yaml (what the stack believes about the vehicle), controller.yaml (gains,
        failsafe, allocator), impedance_presets.yaml (Table III), perception.yaml (ToF camera, surface estimator). -->
@@ -20,6 +20,8 @@
   <arg name="mission_yaml" default=""/>      <!-- the planner's mission: a YAML list of steps (planning/mission.h);
                                                   empty: no mission, the controller holds its set point -->
   <arg name="mission_start_s" default="0.0"/>  <!-- [s] ROS time of the mission's first update -->
+  <arg name="ndt_map_path" default=""/>     <!-- the NDT potential map as a PNG, rewritten after every point (the
+                                                  ndt_mapper); empty: on ndt/map only -->
   <arg name="start_in_flight" default="false"/>  <!-- false: the vehicle starts landed, rotors at idle; true: the
                                                   stack is engaged in hover (a pilot placed it): the actuator
                                                   predictor starts from the hover command -->
@@ -81,5 +83,12 @@
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <param name="mission_yaml" value="$(arg mission_yaml)"/>
     <param name="mission_start_s" value="$(arg mission_start_s)" type="double"/>
+    <!-- the impedance law along z_t (a contact step's force_n, the expected push): the controller's preset -->
+    <param name="presets_config" value="$(arg presets_config)"/>
+    <param if="$(eval arg('preset') != '')" name="preset" value="$(arg preset)"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="ndt_mapper" args="$(arg load) omav_inspection/NdtMapper $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2">
+    <param name="map_path" value="$(arg ndt_map_path)"/>
   </node>
 </launch>

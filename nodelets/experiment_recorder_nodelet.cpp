@@ -2,12 +2,14 @@
 // Experiment recorder nodelet: sends the experiment's reference, records ground truth and estimates on sim
 // time, and at the end writes <results_dir>/<name>.yaml (metrics) and .csv (time series). The pulls are
 // scripted in the plant; experiment_runner (a plain node) ends the run when this reports done.
+#include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
+#include <sensor_msgs/Image.h>
 #include <std_msgs/String.h>
 #include <yaml-cpp/yaml.h>
 
@@ -18,6 +20,7 @@
 
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/ContactState.h"
+#include "omav_inspection/NdtPoint.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/vehicle_model.h"
@@ -28,6 +31,9 @@
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/experiments/experiment_metrics.h"
 #include "omav_inspection/experiments/impedance_law.h"
+#include "omav_inspection/experiments/ndt_metrics.h"
+#include "omav_inspection/inspection/potential_map.h"
+#include "omav_inspection/sim/scene.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
 
@@ -37,13 +43,15 @@ class ExperimentRecording {
  public:
   ExperimentRecording(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     // ~experiment, ~experiments_dir, ~results_dir, ~vehicle_config, ~arm_pitch_deg, ~controller_config,
-    // ~presets_config: the run's file and what the law of its checks is computed from.
+    // ~presets_config: the run's file and what the law of its checks is computed from; ~scenes_dir (the NDT
+    // mission's corrosion field).
     ParamLoader params(pnh);
     const std::string experiment = params.required<std::string>("experiment", "name or path of the experiment file");
     const std::string experiments_dir = params.optional<std::string>("experiments_dir", ".");
     results_dir_ = params.optional<std::string>("results_dir", "results");
     const std::string controller_config = params.required<std::string>("controller_config", "path to controller.yaml");
     const std::string presets_config = params.required<std::string>("presets_config", "path to impedance_presets.yaml");
+    const std::string scenes_dir = params.optional<std::string>("scenes_dir", ".");
     vehicle_ = loadVehicle(params, /*reads_experiment=*/true);
     spec_ = loadExperiment(experiment, experiments_dir, vehicle_.tool_length_m);
     // <results_dir>/<name>.yaml is where the results go: never onto the experiment file itself (results_dir its
@@ -90,6 +98,14 @@ class ExperimentRecording {
       stack_odometry_sub_ = nh.subscribe("odometry", 100000, &ExperimentRecording::onStackOdometry, this);
       if (spec_.has_servoing_evaluation)  // the ToF estimates, against the surface's true normal
         surface_sub_ = nh.subscribe("surface/estimate", 10000, &ExperimentRecording::onSurface, this);
+      if (spec_.has_ndt_evaluation) {  // the accepted NDT points and the onboard map, against the scene's field
+        const Scene scene = loadScene(resolveConfigPath(spec_.scene, scenes_dir));
+        if (!scene.ndt_field.present)
+          throw std::invalid_argument("evaluation.ndt: scene '" + scene.name + "' has no ndt_field to measure against");
+        ndt_field_ = scene.ndt_field;
+        ndt_points_sub_ = nh.subscribe("ndt/points", 100, &ExperimentRecording::onNdtPoint, this);
+        ndt_map_sub_ = nh.subscribe("ndt/map", 2, &ExperimentRecording::onNdtMap, this);
+      }
     }
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
@@ -161,6 +177,22 @@ class ExperimentRecording {
     const auto& f = m->wrench.force;
     samples_[m->header.stamp].contact_force_T = Vector3(f.x, f.y, f.z);
     samples_[m->header.stamp].have_contact = true;
+  }
+  void onNdtPoint(const NdtPoint::ConstPtr& m) {
+    if (done_) return;
+    NdtReadingRecord r;
+    r.number = static_cast<int>(m->number);
+    r.attempt = static_cast<int>(m->attempt);
+    r.t_s = m->header.stamp.toSec();
+    r.position_W = Vector3(m->position.x, m->position.y, m->position.z);
+    r.estimated_force_n = m->contact_force_n;
+    r.potential_mv = m->potential_mv;
+    r.resistance_kohm = m->resistance_kohm;
+    r.corrosion_class = m->corrosion_class;
+    ndt_readings_.push_back(r);
+  }
+  void onNdtMap(const sensor_msgs::Image::ConstPtr& m) {
+    if (!done_) ndt_map_ = m;
   }
   void onContactState(const ContactState::ConstPtr& m) {
     contact_entries_ = m->entries;
@@ -317,6 +349,7 @@ class ExperimentRecording {
           << YAML::Value << step << YAML::EndMap;
     out << YAML::EndSeq << YAML::EndMap;
     if (spec_.has_servoing_evaluation) writeServoing(out);
+    if (spec_.has_ndt_evaluation) writeNdt(out, base);
     if (!spec_.has_evaluation) return;
     // the drawing: the first path step, from its first report to the next step's
     const MissionStep* path = nullptr;
@@ -358,6 +391,63 @@ class ExperimentRecording {
     std::ofstream csv(base + "_drawing.csv");
     csv << "t,u,v\n";
     for (const Vector3& r : m.trace) csv << r.x() << ',' << r.y() << ',' << r.z() << '\n';
+  }
+
+  // The NDT mission (`ndt:`): the table of its points (experiments/ndt_metrics.h) with the law's push of each
+  // point's contact step (m*_z K~_z d from the preset's and gains' numbers, or the step's force_n) and the scene
+  // field's class at the planned point; the onboard map (ndt/map) as <name>_ndt_map.png.
+  void writeNdt(YAML::Emitter& out, const std::string& base) {
+    std::vector<double> law, expected;
+    for (std::size_t i = 1; i < spec_.mission.size(); ++i)
+      if (spec_.mission[i].kind == MissionStep::Kind::kMeasure) {
+        const MissionStep& c = spec_.mission[i - 1];
+        law.push_back(c.force_n > 0.0 ? c.force_n : law_push_n_per_m_ * c.depth_m);
+      }
+    for (const Vector3& p : spec_.ndt_points_W) expected.push_back(ndt_field_.potentialAt_mv(p));
+    const NdtMetrics m = computeNdtMetrics(ndt_readings_, contact_samples_, spec_.ndt_points_W, law, expected,
+                                           spec_.surface_normal_W, vehicle_);
+    out << YAML::Key << "ndt" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "points" << YAML::Value << m.points;
+    out << YAML::Key << "measured" << YAML::Value << m.measured;
+    out << YAML::Key << "readings" << YAML::Value << ndt_readings_.size();
+    out << YAML::Key << "classified_correctly" << YAML::Value << m.classified_correctly;
+    out << YAML::Key << "misclassified" << YAML::Value << m.measured - m.classified_correctly;
+    out << YAML::Key << "corroded_measured" << YAML::Value << m.corroded_measured;
+    out << YAML::Key << "corroded_expected" << YAML::Value << m.corroded_expected;
+    out << YAML::Key << "readings_without_contact" << YAML::Value << m.readings_without_contact;
+    out << YAML::Key << "mean_true_force_n" << YAML::Value << m.mean_true_force_n;
+    out << YAML::Key << "worst_force_rel_error" << YAML::Value << m.worst_force_rel_error;
+    out << YAML::Key << "worst_along_face_error_m" << YAML::Value << m.worst_along_face_error_m;
+    out << YAML::Key << "table" << YAML::Value << YAML::BeginSeq;
+    for (const NdtPointResult& r : m.rows) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "number" << YAML::Value << r.number;
+      out << YAML::Key << "measured" << YAML::Value << r.measured;
+      out << YAML::Key << "planned_m" << YAML::Value
+          << std::vector<double>{r.planned_W.x(), r.planned_W.y(), r.planned_W.z()};
+      if (r.measured) {
+        out << YAML::Key << "t_s" << YAML::Value << r.reading.t_s;
+        out << YAML::Key << "attempt" << YAML::Value << r.reading.attempt;
+        out << YAML::Key << "position_m" << YAML::Value
+            << std::vector<double>{r.true_point_W.x(), r.true_point_W.y(), r.true_point_W.z()};
+        out << YAML::Key << "along_face_error_m" << YAML::Value << r.along_face_error_m;
+        out << YAML::Key << "force_n" << YAML::Value << r.true_force_n;
+        out << YAML::Key << "estimated_force_n" << YAML::Value << r.reading.estimated_force_n;
+        out << YAML::Key << "law_force_n" << YAML::Value << r.law_force_n;
+        out << YAML::Key << "potential_mv" << YAML::Value << r.reading.potential_mv;
+        out << YAML::Key << "resistance_kohm" << YAML::Value << r.reading.resistance_kohm;
+        out << YAML::Key << "class" << YAML::Value << r.reading.corrosion_class;
+      }
+      out << YAML::Key << "expected_class" << YAML::Value << r.expected_class;
+      out << YAML::Key << "class_correct" << YAML::Value << r.class_correct << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+    std::string map_file = "none";
+    if (ndt_map_) {
+      map_file = base + "_ndt_map.png";
+      writePng(cv_bridge::toCvCopy(ndt_map_, "bgr8")->image, map_file);
+    }
+    out << YAML::Key << "map_png" << YAML::Value << map_file;
+    out << YAML::EndMap;
   }
 
   // ToF servoing (`servoing:`): the first slide step's line on the curved surface, z_t against its true normal,
@@ -443,7 +533,11 @@ class ExperimentRecording {
   std::string results_dir_;
   ros::Publisher pose_pub_;
   ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
-      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_, surface_sub_;
+      model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_, surface_sub_,
+      ndt_points_sub_, ndt_map_sub_;
+  NdtField ndt_field_;
+  std::vector<NdtReadingRecord> ndt_readings_;
+  sensor_msgs::Image::ConstPtr ndt_map_;
   std::vector<ContactSample> contact_samples_;
   std::map<ros::Time, Vector3> stack_positions_;  // the stack's odometry (mission runs only)
   struct SurfaceSeen {

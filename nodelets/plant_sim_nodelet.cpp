@@ -19,9 +19,11 @@
 #include <vector>
 
 #include "omav_inspection/ApplyDisturbance.h"
+#include "omav_inspection/NdtMeasurement.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/sim/mjcf_builder.h"
+#include "omav_inspection/sim/ndt_sensor.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/scene.h"
 #include "omav_inspection/sim/tof_raycaster.h"
@@ -57,6 +59,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
     publishers_ = std::make_unique<PlantPublishers>(nh);
+    ndt_pub_ = nh.advertise<NdtMeasurement>("ndt/measurement", 20);
     actuators_sub_ =
         nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
@@ -129,6 +132,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     start_ = start;
     tof_ = std::make_unique<TofRaycaster>(plant.tof, plant.seed + 17);
+    if (scene_spec.ndt_field.present)  // the specimen's corrosion field under the tool's electrode
+      ndt_ = std::make_unique<NdtSensor>(plant.ndt_sensor, scene_spec.ndt_field, plant.seed + 29);
+    vehicle_ = vehicle;
     const double period_steps = 1.0 / (plant.odometry_rate_hz * sim_->physicsDt());
     period_steps_ = std::lround(period_steps);
     if (std::abs(period_steps - static_cast<double>(period_steps_)) > 1e-6 || period_steps_ < 1)
@@ -292,6 +298,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     waitForClock(now);
     addRequestedDisturbances();
     publishers_->publish(snap);
+    if (ndt_) measureNdt(snap);
     if (publish_tof_ && sim_->time() >= next_tof_s_) {
       Vector3 p_WC;
       Matrix3 R_WC;
@@ -310,6 +317,24 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     sim_time_s_ = sim_->time();
     ++samples_;
+  }
+
+  // The NDT electrode at the sample's measurement time: where the tip sphere touches (its centre + its radius along
+  // z_t, true pose) and the true normal force on it (-f_z of the tool's contact force). A reading, when the sensor
+  // gives one, goes out on ndt/measurement stamped with that time.
+  void measureNdt(const PlantSnapshot& snap) {
+    const Matrix3 R_WB = snap.truth.q_WB.normalized().toRotationMatrix();
+    const Vector3 z_W = R_WB * vehicle_.R_BT().col(2);
+    const Vector3 tip_W = snap.truth.position_W + R_WB * vehicle_.toolTip_B() + vehicle_.tool_tip_radius_m * z_W;
+    const std::optional<NdtReading> r = ndt_->update(snap.stamp.toSec(), tip_W, -snap.contact_T.z());
+    if (!r) return;
+    auto m = boost::make_shared<NdtMeasurement>();
+    m->header.stamp = snap.stamp;
+    m->header.frame_id = kToolFrame;
+    m->potential_mv = r->potential_mv;
+    m->resistance_kohm = r->resistance_kohm;
+    ndt_pub_.publish(m);
+    ++ndt_readings_;
   }
 
   // Lockstep: the actuators stamped `stamp`. A timeout is a missed step: the previous command stays.
@@ -354,6 +379,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
     stat.add("missed_steps", missed_steps_.load());
+    stat.add("ndt_readings", ndt_readings_.load());
     stat.add("dropped_actuators", dropped_actuators_.load());
     stat.add("samples", samples_.load());
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
@@ -388,6 +414,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<PlantSim> sim_;
   std::unique_ptr<TofRaycaster> tof_;
+  std::unique_ptr<NdtSensor> ndt_;  // only in a scene with an ndt_field
+  VehicleModel vehicle_;
+  ros::Publisher ndt_pub_;
+  std::atomic<unsigned long> ndt_readings_{0};  // the run thread counts, diagnostics read
   std::unique_ptr<PlantPublishers> publishers_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;

@@ -4,12 +4,17 @@
 // rviz.
 //
 // Deterministic on the odometry clock: the planner runs on every ~update_every-th odometry sample t_k (50:
-// 5 Hz at 250 Hz) and uses the newest surface estimate stamped <= t_k - ~estimate_lag_s, turned into world with
+// 5 Hz at ~odometry_rate_hz 250 Hz; the grid is on the stamps, so a dropped sample delays one update by a sample
+// and shifts none) and uses the newest surface estimate stamped <= t_k - ~estimate_lag_s, turned into world with
 // the odometry pose at the estimate's stamp; the trajectory it sends starts at t_k + ~start_delay_s, where the
 // previous one (still followed by the controller) says the reference is, so the replacement is continuous and
 // arrives before it is needed. No wall-clock timer is in the chain. The mission (~mission_yaml, the steps of
 // planning/mission.h) starts at the first update at or after ~mission_start_s; without one the planner only
 // reports contact.
+//
+// NDT (Section VI-E): ndt/measurement readings are gated (planning/ndt_gate.h: at a measure step, in contact for
+// ~ndt_min_contact_s) at the first update after their stamp; the first accepted one ends the measure step and goes
+// out on ndt/points with where and how hard the tool pressed; the rest are dropped and counted.
 #include <actionlib/server/action_server.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/WrenchStamped.h>
@@ -31,13 +36,19 @@
 #include "diagnostics_timer.h"
 #include "omav_inspection/ContactState.h"
 #include "omav_inspection/MissionAction.h"
+#include "omav_inspection/NdtMeasurement.h"
+#include "omav_inspection/NdtPoint.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/WrenchBias.h"
+#include "omav_inspection/allocation/force_envelope.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
+#include "omav_inspection/control/impedance_presets.h"
+#include "omav_inspection/inspection/half_cell.h"
 #include "omav_inspection/planning/contact_state.h"
 #include "omav_inspection/planning/mission.h"
+#include "omav_inspection/planning/ndt_gate.h"
 #include "omav_inspection/planning/surface_planner.h"
 #include "param_loader.h"
 #include "reference_conversions.h"
@@ -97,16 +108,26 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (`surface_planner`, `contact`),
       // ~mission_yaml (optional, a YAML list of steps), ~mission_start_s [s], ~update_every [samples],
-      // ~start_delay_s [s], ~estimate_lag_s [s]
+      // ~odometry_rate_hz [Hz], ~start_delay_s [s], ~estimate_lag_s [s], ~presets_config and ~preset (optional: the
+      // impedance law along z_t for force requests and the expected push), ~ndt_min_contact_s [s]
       ParamLoader params(pnh);
       const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
       vehicle_ = loadVehicle(params);
       const std::string mission_yaml = params.optional<std::string>("mission_yaml", "");
       mission_start_s_ = params.optional("mission_start_s", 0.0);
       update_every_ = params.optional("update_every", 50);
+      odometry_rate_hz_ = params.optional("odometry_rate_hz", 250.0);
       start_delay_s_ = params.optional("start_delay_s", 0.1);
       estimate_lag_s_ = params.optional("estimate_lag_s", 0.05);
+      const std::string presets_config = params.optional<std::string>("presets_config", "");
+      const std::string preset = params.optional<std::string>("preset", "");
+      NdtGate::Params gate;  // ~ndt_min_contact_s: 2 s, the estimate's step response has settled (see NdtGate)
+      gate.min_contact_s = params.optional("ndt_min_contact_s", gate.min_contact_s);
       params.throwIfProblems();
+      gate_ = std::make_unique<NdtGate>(gate);
+      if (!(std::isfinite(odometry_rate_hz_) && odometry_rate_hz_ >= 10.0 && odometry_rate_hz_ <= 10000.0))
+        throw std::invalid_argument(pnh.resolveName("odometry_rate_hz") + " = " + std::to_string(odometry_rate_hz_) +
+                                    " must be in [10, 10000] Hz");
       if (!(update_every_ >= 1 && update_every_ <= 1000))
         throw std::invalid_argument(pnh.resolveName("update_every") + " = " + std::to_string(update_every_) +
                                     " must be in [1, 1000] odometry samples");
@@ -120,13 +141,17 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       const SurfacePlannerParams planner_params = surfacePlannerParamsFromYaml(config_yaml, config);
       if (start_delay_s_ >= planner_params.horizon_s)
         throw std::invalid_argument(pnh.resolveName("start_delay_s") + " must be < surface_planner.horizon_s");
-      planner_ = std::make_unique<SurfacePlanner>(vehicle_, planner_params);
       contact_ = std::make_unique<ContactDetector>(contactDetectorParamsFromYaml(config_yaml, config));
       gains_ = impedanceControllerParamsFromYaml(config_yaml, config);  // a tare it would refuse is not sent
+      if (!preset.empty() && presets_config.empty())
+        throw std::invalid_argument(pnh.resolveName("preset") + " = " + preset + " needs ~presets_config");
+      if (!preset.empty())
+        law_ = contactLaw(selectPreset(loadImpedancePresets(presets_config), preset, vehicle_.tool_pitch_rad));
+      planner_ = std::make_unique<SurfacePlanner>(vehicle_, planner_params, law_);
       if (!mission_yaml.empty()) {
         mission_ = missionFromYaml(YAML::Load(mission_yaml), pnh.resolveName("mission_yaml"));
         // the steps' bounds are the planner's: checked now, not at the first update
-        SurfacePlanner check(vehicle_, planner_params);
+        SurfacePlanner check(vehicle_, planner_params, law_);
         check.setMission(mission_, ControlReference(), 0.0);
       }
     } catch (const std::exception& e) {
@@ -139,8 +164,10 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     status_pub_ = nh.advertise<omav_inspection::PlannerStatus>("planner/status", 10);
     bias_pub_ = nh.advertise<omav_inspection::WrenchBias>("command/wrench_bias", 2);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
+    ndt_points_pub_ = nh.advertise<omav_inspection::NdtPoint>("ndt/points", 20, /*latch=*/false);
     initialized_ = true;
     estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
+    ndt_sub_ = nh.subscribe("ndt/measurement", 20, &SurfacePlannerNodelet::onNdt, this);
     wrench_sub_ =
         nh.subscribe("wrench_estimate", 10, &SurfacePlannerNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     odometry_sub_ =
@@ -151,8 +178,37 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     action_->registerCancelCallback([this](MissionServer::GoalHandle g) { onCancel(g); });
     action_->start();
     markWired(pnh);
-    NODELET_INFO("surface_planner: %zu mission steps from t = %.2f s, every %d odometry samples", mission_.size(),
-                 mission_start_s_, update_every_);
+    NODELET_INFO(
+        "surface_planner: %zu mission steps from t = %.2f s, every %d odometry samples; contact law %.2f N/m"
+        " along z_t, %.1f N push at most",
+        mission_.size(), mission_start_s_, update_every_, law_.push_n_per_m,
+        planner_->params().max_push_fraction * law_.max_push_n);
+  }
+
+  // The impedance law's push per metre along z_t, m*_z K~_z (the preset's apparent mass along z_t: its z in the tool
+  // frame, the harmonic mix of its axes in the body frame; the gains' K~ along z_t), and the largest force along z_t
+  // the allocation adds to the weight at the level attitude.
+  ContactLaw contactLaw(const ImpedancePreset& preset) const {
+    const Vector3 z_B = vehicle_.R_BT().col(2);
+    const double k = z_B.dot(gains_.stiffness_translational_n_m.cwiseProduct(z_B));
+    const Vector3 m = preset.multipliers.head<3>();
+    const double m_z =
+        preset.frame == ImpedancePreset::Frame::kTool ? m.z() : 1.0 / z_B.dot(m.cwiseInverse().cwiseProduct(z_B));
+    ContactLaw law;
+    law.push_n_per_m = m_z * k;
+    law.max_push_n = maxForceAlong(vehicle_, z_B, Vector3::UnitZ());
+    return law;
+  }
+
+  // Kept until the first update after its stamp, when the gate decides (lockstep: all contact states up to it are in).
+  void onNdt(const NdtMeasurement::ConstPtr& msg) {
+    if (!initialized_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (msg->header.frame_id != kToolFrame || readings_.size() >= kMaxReadings) {
+      ++ndt_invalid_;
+      return;
+    }
+    readings_.push_back(*msg);
   }
 
   void onEstimate(const SurfaceEstimate::ConstPtr& msg) {
@@ -192,6 +248,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     out->entries = static_cast<std::uint32_t>(contact_->entries());
     out->exits = static_cast<std::uint32_t>(contact_->exits());
     contact_pub_.publish(out);
+    gate_->addContact(msg->header.stamp.toSec(), contact_->inContact(), contact_->pushForce_n());
     if (was != contact_->inContact())
       NODELET_INFO("surface_planner: %s contact (push %.2f N along z_t)", was ? "out of" : "in",
                    contact_->pushForce_n());
@@ -220,7 +277,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         throw std::runtime_error("a mission is running: cancel it first");
       steps = missionFromYaml(YAML::Load(goal.getGoal()->mission_yaml), "goal mission_yaml");
       if (steps.empty()) throw std::invalid_argument("goal mission_yaml has no steps");
-      SurfacePlanner check(vehicle_, planner_->params());
+      SurfacePlanner check(vehicle_, planner_->params(), law_);
       check.setMission(steps, ControlReference(), 0.0);
     } catch (const std::exception& e) {
       ++goals_refused_;
@@ -286,12 +343,15 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       // the clock went back: start over (in seconds: a ros::Time before 0 would throw)
       if (msg->header.stamp.toSec() < last_odometry_.toSec() - 1.0) {
         ++time_resets_;
-        samples_ = 0;
+        have_grid_ = false;
         have_wrench_ = false;
         have_bias_ = false;  // the controller drops its tare on a new timeline too
         wrenches_.clear();
         poses_.clear();
         estimates_.clear();
+        readings_.clear();
+        gate_->reset();
+        measuring_since_s_ = -1.0;
         mission_started_ = false;
       } else {
         ++odometry_old_;
@@ -301,7 +361,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     have_odometry_ = true;
     last_odometry_ = msg->header.stamp;
     poses_.push(msg->header.stamp, Pose{s.p_W, s.q_WB});
-    if (samples_++ % static_cast<unsigned long>(update_every_) != 0) return;
+    if (!onUpdateGrid(msg->header.stamp.toSec())) return;
     const double t_k = msg->header.stamp.toSec();
     if (t_k < mission_start_s_) return;
     const double t_plan = t_k + start_delay_s_;
@@ -322,8 +382,13 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     const bool wrench_fresh = have_wrench_ && (msg->header.stamp - last_wrench_).toSec() <= kWrenchMaxAge_s &&
                               last_wrench_ <= msg->header.stamp;
     if (contact_->inContact() && !wrench_fresh) ++wrench_stale_;
-    const Trajectory& trajectory =
-        planner_->update(t_plan, observation(msg->header.stamp), contact_->inContact() && wrench_fresh);
+    const SurfaceObservation seen = observation(msg->header.stamp);
+    if (seen.valid) last_normal_W_ = seen.normal_W;
+    gateReadings(msg->header.stamp);
+    const Trajectory& trajectory = planner_->update(t_plan, seen, contact_->inContact() && wrench_fresh);
+    const bool measuring = planner_->measurePoint() > 0;
+    if (measuring && measuring_since_s_ < 0.0) measuring_since_s_ = t_k;
+    if (!measuring) measuring_since_s_ = -1.0, point_sent_ = false;
     ++updates_;
     if (planner_->stepName() != step_before || planner_->lastEvent() != last_event_) {
       NODELET_INFO("surface_planner: t = %.2f s: %s", t_k, planner_->lastEvent().c_str());
@@ -339,6 +404,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     status.step_index = static_cast<std::uint32_t>(planner_->stepIndex());
     status.aborted = planner_->aborted();
     status.last_event = planner_->lastEvent();
+    status.expected_force_n = planner_->expectedForce_n(planner_->stepIndex());
     status_pub_.publish(status);
     if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(markers(trajectory, msg->header.stamp));
   }
@@ -376,6 +442,70 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         "surface_planner: t = %.2f s: tare of %d estimates: (%.2f, %.2f, %.2f) N, (%.2f, %.2f, %.2f) N m, "
         "cancelled from t = %.2f s",
         t_k.toSec(), n, b[0], b[1], b[2], b[3], b[4], b[5], t_plan.toSec());
+  }
+
+  // The 5 Hz grid on the stamps: every update_every-th odometry period from the first sample (of the timeline). A
+  // sample dropped at a grid time (an input queue overrun on a loaded machine) delays that update to the next
+  // sample and never shifts the later ones, as counting received samples did.
+  bool onUpdateGrid(double t_s) {
+    const double period_s = update_every_ / odometry_rate_hz_;
+    if (!have_grid_) grid_origin_s_ = t_s, next_update_ = 0, have_grid_ = true;
+    const double due_s = grid_origin_s_ + static_cast<double>(next_update_) * period_s;
+    if (t_s < due_s - 0.25 / odometry_rate_hz_) return false;  // a quarter period: the stamps' rounding
+    next_update_ = static_cast<long>(std::floor((t_s - grid_origin_s_) / period_s + 0.25 / update_every_)) + 1;
+    return true;
+  }
+
+  // The readings stamped before t_k, through the gate: the first accepted one at a measure step is the point's
+  // (ndt/points, reported to the planner); every other one is dropped, counted by the reason.
+  void gateReadings(const ros::Time& t_k) {
+    while (!readings_.empty() && readings_.front().header.stamp < t_k) {
+      const NdtMeasurement m = readings_.front();
+      readings_.pop_front();
+      const NdtGate::Decision d =
+          gate_->check(m.header.stamp.toSec(), m.potential_mv, m.resistance_kohm, measuring_since_s_);
+      if (d.verdict == NdtGate::Verdict::kAccepted && point_sent_) {
+        ++ndt_extra_;  // the point has its reading already
+        continue;
+      }
+      ++ndt_verdicts_[static_cast<int>(d.verdict)];
+      // the sensor reads whenever it touches: before the measure step and while the push settles, as expected
+      if (d.verdict == NdtGate::Verdict::kNotMeasuring || d.verdict == NdtGate::Verdict::kSettling) continue;
+      if (d.verdict != NdtGate::Verdict::kAccepted) {
+        NODELET_WARN(
+            "surface_planner: NDT reading at t = %.3f s dropped at point %d: %s (in contact %.2f s, push %.2f N)",
+            m.header.stamp.toSec(), planner_->measurePoint(), NdtGate::verdictName(d.verdict), d.contact_s, d.push_n);
+        continue;
+      }
+      publishPoint(m, d);
+      planner_->reportMeasurement();
+      point_sent_ = true;
+    }
+  }
+
+  void publishPoint(const NdtMeasurement& m, const NdtGate::Decision& d) {
+    omav_inspection::NdtPoint p;
+    p.header.stamp = m.header.stamp;
+    p.header.frame_id = kWorldFrame;
+    p.number = static_cast<std::uint32_t>(planner_->measurePoint());
+    p.attempt = static_cast<std::uint32_t>(planner_->measureAttempt());
+    const auto* pose = poses_.newestUpTo(m.header.stamp, /*strict=*/false);
+    if (pose != nullptr) {  // the tip sphere's touching point
+      const Vector3 z_W = pose->value.q_WB * vehicle_.R_BT().col(2);
+      p.position =
+          toPoint(pose->value.p_W + pose->value.q_WB * vehicle_.toolTip_B() + vehicle_.tool_tip_radius_m * z_W);
+    }
+    p.normal.x = last_normal_W_.x(), p.normal.y = last_normal_W_.y(), p.normal.z = last_normal_W_.z();
+    p.contact_force_n = d.push_n;
+    p.expected_force_n = planner_->expectedForce_n(planner_->stepIndex());
+    p.contact_s = d.contact_s;
+    p.potential_mv = m.potential_mv;
+    p.resistance_kohm = m.resistance_kohm;
+    p.corrosion_class = corrosionClassName(classifyHalfCell(m.potential_mv));
+    ndt_points_pub_.publish(p);
+    NODELET_INFO("surface_planner: NDT point %u (attempt %u): %.1f mV (%s), %.2f kOhm, push %.2f N (law %.2f N)",
+                 p.number, p.attempt, p.potential_mv, p.corrosion_class.c_str(), p.resistance_kohm, p.contact_force_n,
+                 p.expected_force_n);
   }
 
   // The newest estimate stamped <= t_k - estimate_lag_s, in world with the odometry pose at its stamp.
@@ -459,6 +589,12 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("goals_accepted", goals_accepted_);
     stat.add("goals_refused", goals_refused_);
     stat.add("goal_running", goal_ != nullptr);
+    stat.add("contact_law_n_per_m", law_.push_n_per_m);
+    stat.add("max_push_n", law_.max_push_n);
+    for (int v = 0; v < static_cast<int>(NdtGate::Verdict::kCount); ++v)
+      stat.add(std::string("ndt_") + NdtGate::verdictName(static_cast<NdtGate::Verdict>(v)), ndt_verdicts_[v]);
+    stat.add("ndt_extra", ndt_extra_);
+    stat.add("ndt_invalid_frame", ndt_invalid_);
     stat.add("last_event", planner_->lastEvent());
   }
 
@@ -466,6 +602,14 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   VehicleModel vehicle_;
   std::unique_ptr<SurfacePlanner> planner_;
   std::unique_ptr<ContactDetector> contact_;
+  ContactLaw law_;
+  std::unique_ptr<NdtGate> gate_;
+  static constexpr std::size_t kMaxReadings = 64;  // a sensor flooding faster than the planner decides: dropped
+  std::deque<NdtMeasurement> readings_;
+  double measuring_since_s_ = -1.0;  // [s] odometry stamp of the current measure step's first update
+  bool point_sent_ = false;          // the current measure step has its reading
+  Vector3 last_normal_W_ = Vector3::Zero();
+  unsigned long ndt_verdicts_[static_cast<int>(NdtGate::Verdict::kCount)] = {}, ndt_extra_ = 0, ndt_invalid_ = 0;
   std::vector<MissionStep> mission_;
   std::unique_ptr<MissionServer> action_;
   std::unique_ptr<MissionServer::GoalHandle> goal_;  // the running goal, if any
@@ -486,9 +630,13 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   static constexpr double kWrenchMaxAge_s = 0.1;
   double mission_start_s_ = 0.0, start_delay_s_ = 0.1, estimate_lag_s_ = 0.05;
   int update_every_ = 50;
+  double odometry_rate_hz_ = 250.0;  // [Hz] nominal: the update grid's sample period
+  bool have_grid_ = false;
+  double grid_origin_s_ = 0.0;  // [s] the timeline's first odometry stamp
+  long next_update_ = 0;        // the grid index of the next update
   bool mission_started_ = false, have_odometry_ = false;
   ros::Time last_odometry_;
-  unsigned long samples_ = 0, updates_ = 0;
+  unsigned long updates_ = 0;
   StampedRing<Pose, 128> poses_;  // 0.5 s at 250 Hz: an estimate is at most estimate_lag_s + a frame old
   StampedRing<SurfaceEstimate, 16> estimates_;
   std::string last_event_;
@@ -496,8 +644,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_;
-  ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_;
+  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_, ndt_points_pub_;
+  ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_, ndt_sub_;
   std::mutex mutex_;
 };
 

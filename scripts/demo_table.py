@@ -8,6 +8,7 @@ against the independent law K~^-1 M~^-1 tau_e, with its deviation.
 
 Contact experiments (the surface planner's missions): the paper's figure beside ours, from the results'
 `contact:` block (ground truth over the path step) or, on a curved surface, `servoing:` (over the slide step).
+NDT missions (`ndt:`): the rows, then the table of the points and the path of the potential map made onboard.
 
 Usage: demo_table.py <results_dir> <experiments_dir> --rope name [...] --law name [...] [--contact name [...]]
 """
@@ -98,9 +99,41 @@ def servoing_rows(name, result):
     ]
 
 
+def ndt_rows(name, result):
+    n = result["ndt"]
+    return [
+        (name, "9/9 points measured, 5 cm apart (paper)", "%d/%d (%d readings recorded)"
+         % (n["measured"], n["points"], n["readings"]), "", ""),
+        ("", "force at each point near the law's %.2f N (paper: about 1.8 N)" % n["table"][0]["law_force_n"],
+         "mean %.2f N, worst %.1f %% off" % (n["mean_true_force_n"], 100.0 * n["worst_force_rel_error"]), "", ""),
+        ("", "point position along the face <= 1 cm", "worst %.4f m" % n["worst_along_face_error_m"], "", ""),
+        ("", "corrosion at points 2 and 3 (paper), ASTM C876", "%d corroded found (%d in the field), %d misclassified"
+         % (n["corroded_measured"], n["corroded_expected"], n["misclassified"]), "", ""),
+        ("", "no reading taken out of contact", "%d" % n["readings_without_contact"], "", ""),
+    ]
+
+
+def ndt_table(name, result):
+    n = result["ndt"]
+    print("%s: the inspection (ground truth position and force at each reading; potential map %s)"
+          % (name, n["map_png"]))
+    lines = [("point", "y [m]", "force [N] (est.)", "potential [mV CSE]", "resistance [kOhm]", "class (field)")]
+    for r in n["table"]:
+        if not r["measured"]:
+            lines.append((r["number"], "%.3f" % r["planned_m"][1], "not measured", "", "", r["expected_class"]))
+            continue
+        lines.append((r["number"], "%.3f" % r["position_m"][1], "%.2f (%.2f)" % (r["force_n"], r["estimated_force_n"]),
+                      "%.0f" % r["potential_mv"], "%.1f" % r["resistance_kohm"],
+                      "%s (%s)" % (r["class"], r["expected_class"])))
+    table(lines)
+    print()
+
+
 def contact_rows(name, result):
     if "servoing" in result:
         return servoing_rows(name, result)
+    if "ndt" in result:
+        return ndt_rows(name, result)
     c = result.get("contact", {})
     if not c.get("drawn"):
         return [(name, "mission: %s" % result.get("mission", {}).get("final_step", "?"), "no drawing", "", "")]
@@ -161,7 +194,7 @@ def main():
             print(s)
         print()
     if contact:
-        print("Contact (Sections VI-C, VI-D): the surface planner's missions, ground truth over the drawing or line")
+        print("Contact (Sections VI-C, VI-D, VI-E): the surface planner's missions, ground truth over the drawing or line")
         lines = [("experiment", "paper / issue", "ours", "", "")]
         for name in contact:
             experiment, result = load(name)
@@ -169,6 +202,10 @@ def main():
             notes.append((name, result))
         table([l[:3] for l in lines])
         print()
+        for name in contact:
+            result = load(name)[1]
+            if "ndt" in result:
+                ndt_table(name, result)
     for name, result in notes:
         rmse = result["estimate_rmse"]
         print("%s: %d missed lockstep steps, estimate RMSE (from t = %.1f s, vs truth + model error) "

@@ -264,6 +264,17 @@ FAULT_TEST(odometry_dropout) {
   EXPECT_EQ(e.normal, 0u) << "normal commands without odometry";
   // The failsafe must reach the motors, not only command/wrench: every failsafe command was allocated, and
   // its actuators give 0.9 m g of vertical force (level, tilts settled after a few samples).
+  // (the allocator's answer to the last one may still be on its way on a loaded machine: waited for, 2 s at most;
+  // seen once under ctest -j2: 24 of 25 after the 50 ms spin)
+  waitFor(
+      [&] {
+        for (std::size_t i = from; i < to; ++i) {
+          const StampedWrench& c = h_->commands.all()[i];
+          if (h_->isFailsafe(c) && h_->actuators.at(c.stamp_ns) == nullptr) return false;
+        }
+        return true;
+      },
+      2.0);
   std::size_t allocated = 0, failsafe = 0;
   double last_vertical = 0.0;
   for (std::size_t i = from; i < to; ++i) {

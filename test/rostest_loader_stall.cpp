@@ -71,7 +71,7 @@ class Stopped {
 };
 
 TEST(LoaderStall, EveryNodeletOutlivesItsStalledLoader) {
-  // All six loaded (their loaders exit only if a load fails).
+  // All seven loaded (their loaders exit only if a load fails).
   std::vector<std::string> before;
   test::waitFor(
       [&] {

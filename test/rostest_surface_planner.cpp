@@ -3,7 +3,8 @@
 // odometry: a level hover at (0, 0, 1) m, 250 Hz from t = 100.004 s (sample 0). It checks:
 //  - the planner runs on every 50th odometry sample (0, 50, 100, ... at 100.004 + 0.2 k s) from the first one
 //    at or after ~mission_start_s = 100.5 s (sample 150, t_k = 100.604 s), and each command/trajectory starts
-//    at t_k + 0.1 s (~start_delay_s), in `world`, 61 points 20 ms apart (1.2 s, controller.yaml);
+//    at t_k + 0.1 s (~start_delay_s), in `world`, 61 points 20 ms apart (1.2 s, controller.yaml); the grid is on
+//    the stamps: with sample 250 missing, that update comes with sample 251 and the next one still with 300;
 //  - the first one starts at the odometry pose at rest; each next one starts where the previous one is at that
 //    time (continuous), and without a surface the approach flies toward its commanded pose (+x);
 //  - diagnostics: step `approach`, `waiting_for_surface` counted; a mis-framed odometry counted, not used;
@@ -123,11 +124,12 @@ class PlannerWiring : public ::testing::Test {
 TEST_F(PlannerWiring, FiveHertzOnTheOdometryClockContinuousAndCounted) {
   // samples 0 .. 400 (1.6 s); a mis-framed sample at k = 7 (counted, and not counted as a sample)
   std::vector<int> answered_at;  // the sample after which each trajectory had arrived
+  // sample 250 never arrives (a queue overrun): that update comes with sample 251, the next still with 300
   for (int k = 0; k <= 400; ++k) {
     const std::size_t before = trajectories_.size();
-    odometry(k);
+    if (k != 250) odometry(k);
     if (k == 7) odometry(7, "base_link");
-    if (k % 50 == 0 && k >= 150) {
+    if ((k % 50 == 0 && k >= 150 && k != 250) || k == 251) {
       ASSERT_TRUE(test::waitFor([&] { return trajectories_.size() == before + 1; }, kWait_s))
           << "no trajectory for the update at sample " << k;
       answered_at.push_back(k);
@@ -151,8 +153,10 @@ TEST_F(PlannerWiring, FiveHertzOnTheOdometryClockContinuousAndCounted) {
   EXPECT_NEAR(first.transforms[0].translation.x, 0.0, 1e-9);
   EXPECT_NEAR(first.transforms[0].translation.z, 1.0, 1e-9);
   EXPECT_NEAR(first.velocities[0].linear.x, 0.0, 1e-9);
-  // each next one starts where the previous one is 0.2 s (10 points) later
+  EXPECT_EQ(answered_at, (std::vector<int>{150, 200, 251, 300, 350, 400})) << "the grid is on the stamps";
+  // each next one starts where the previous one is 0.2 s (10 points) later (around the late one: not on a knot)
   for (std::size_t i = 1; i < trajectories_.size(); ++i) {
+    if (answered_at[i] - answered_at[i - 1] != 50) continue;
     const auto& a = trajectories_[i - 1].points[10];
     const auto& b = trajectories_[i].points.front();
     EXPECT_NEAR(b.transforms[0].translation.x, a.transforms[0].translation.x, 1e-9) << i;

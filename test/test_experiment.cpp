@@ -347,6 +347,32 @@ TEST(Experiment, MissionAndEvaluationReadBackAndAreRefusedWhenWrong) {
   EXPECT_NE(why.find("mission_start_s must be in [0, duration_s)"), std::string::npos) << why;
 }
 
+// evaluation.ndt: one planned point per measure step, in the order of the steps.
+TEST(Experiment, NdtEvaluationNeedsOnePointPerMeasureStep) {
+  YAML::Node root = YAML::Load(kValid);
+  root["mission"] = YAML::Load(
+      "[{step: approach, position_m: [0.25, 0, 1.2]}, {step: contact, depth_m: 0.1}, {step: measure},"
+      " {step: retreat}, {step: approach, position_m: [0.25, 0.05, 1.2]}, {step: contact, force_n: 2.5},"
+      " {step: measure}, {step: retreat}]");
+  root["evaluation"] = YAML::Load(
+      "{ndt: {surface_normal: [-1, 0, 0], points: [{position_m: [1.0, 0.0, 1.2]}, {position_m: [1.0, 0.05, 1.2]}]}}");
+  const ExperimentSpec e = experimentFromYaml(root, "ndt.yaml", kToolLength);
+  EXPECT_TRUE(e.has_ndt_evaluation);
+  EXPECT_FALSE(e.has_evaluation);
+  ASSERT_EQ(e.ndt_points_W.size(), 2u);
+  EXPECT_TRUE(e.ndt_points_W[1].isApprox(Vector3(1.0, 0.05, 1.2)));
+  EXPECT_DOUBLE_EQ(e.mission[5].force_n, 2.5);
+  YAML::Node one = YAML::Clone(root);
+  one["evaluation"]["ndt"]["points"] = YAML::Load("[{position_m: [1.0, 0.0, 1.2]}]");
+  const std::string why = refusal([&] { experimentFromYaml(one, "ndt.yaml", kToolLength); });
+  EXPECT_NE(why.find("needs one point per measure step of the mission (1 points, 2 measure steps)"), std::string::npos)
+      << why;
+  YAML::Node bad = YAML::Clone(root);
+  bad["evaluation"]["ndt"]["points"][0]["position_m"] = YAML::Load("[1.0, 0.0]");
+  EXPECT_NE(refusal([&] { experimentFromYaml(bad, "ndt.yaml", kToolLength); }).find("evaluation.ndt.points[0]"),
+            std::string::npos);
+}
+
 TEST(Experiment, UnreadableFileIsRefusedNamingIt) {
   const std::string msg = refusal([] { loadExperiment("no_such_experiment", kDir, kToolLength); });
   EXPECT_NE(msg.find("no_such_experiment.yaml"), std::string::npos) << msg;

@@ -208,6 +208,7 @@ TEST(PlannerParamsFromYaml, TheRealControllerYamlHoldsTheHeaderDefaults) {
   EXPECT_EQ(p.lost_retreat_s, d.lost_retreat_s);
   EXPECT_EQ(p.reached_m, d.reached_m);
   EXPECT_EQ(p.vertical_deg, d.vertical_deg);
+  EXPECT_EQ(p.max_push_fraction, d.max_push_fraction);
   const ContactDetectorParams c = omav_inspection::contactDetectorParamsFromYaml(root, "config/controller.yaml");
   const ContactDetectorParams e;
   EXPECT_EQ(c.on_force_n, e.on_force_n);
@@ -260,11 +261,13 @@ const char* kFullMission = R"(
 - {step: dwell, duration_s: 2.5}
 - {step: retreat, standoff_m: 0.35}
 - {step: land, height_m: 0.3}
+- {step: contact, force_n: 2.5, speed_m_s: 0.05}
+- {step: measure, timeout_s: 4, attempts: 3}
 )";
 
-TEST(MissionFromYaml, AllSevenStepsParsed) {
+TEST(MissionFromYaml, EveryStepKindParsed) {
   const std::vector<MissionStep> m = mission(kFullMission);
-  ASSERT_EQ(m.size(), 7u);
+  ASSERT_EQ(m.size(), 9u);
   const MissionStep defaults;
   using K = MissionStep::Kind;
   EXPECT_EQ(m[0].kind, K::kApproach);
@@ -294,6 +297,12 @@ TEST(MissionFromYaml, AllSevenStepsParsed) {
   EXPECT_EQ(m[5].standoff_m, 0.35);
   EXPECT_EQ(m[6].kind, K::kLand);
   EXPECT_EQ(m[6].land_height_m, 0.3);
+  EXPECT_EQ(m[7].kind, K::kContact);
+  EXPECT_EQ(m[7].force_n, 2.5);
+  EXPECT_EQ(m[1].force_n, 0.0) << "no force_n: the depth counts";
+  EXPECT_EQ(m[8].kind, K::kMeasure);
+  EXPECT_EQ(m[8].timeout_s, 4.0);
+  EXPECT_EQ(m[8].attempts, 3);
   EXPECT_TRUE(mission("[]").empty());
 }
 
@@ -308,7 +317,8 @@ TEST(MissionFromYaml, YawAloneAndOmittedFields) {
 
 TEST(MissionFromYaml, TheLoadedMissionIsAcceptedAndRangesAreLeftToSetMission) {
   const omav_inspection::VehicleModel v = omav_inspection::loadVehicleModel(sourcePath("config/vehicle.yaml"));
-  omav_inspection::SurfacePlanner planner(v, SurfacePlannerParams{});
+  // the contact law of contact_ndt (0.25 x 72 N/m): the force_n step needs one
+  omav_inspection::SurfacePlanner planner(v, SurfacePlannerParams{}, omav_inspection::ContactLaw{18.0, 55.0});
   EXPECT_EQ(refusal([&] { planner.setMission(mission(kFullMission), omav_inspection::ControlReference(), 0.0); }), "");
   // Too deep for max_depth_m = 0.6: structurally fine, so loaded; setMission refuses it.
   const std::vector<MissionStep> deep = mission("[{step: approach}, {step: contact, depth_m: 0.9}]");
@@ -326,7 +336,12 @@ TEST(MissionFromYaml, EachRefusalNamesSourceStepKindKeyAndValue) {
       {"[{depth_m: 0.1}]", "step 0 (?).step (= (absent): unknown step"},
       {"[{step: dwell}, {step: dwell}, 5]", "step 2 (= 5: must be a map with `step: approach |"},
       {"[{step: contact, length_m: 0.1}]",
-       "step 0 (contact).length_m (= 0.1: unknown key (contact takes depth_m, speed_m_s, tare_s))"},
+       "step 0 (contact).length_m (= 0.1: unknown key (contact takes depth_m, force_n, speed_m_s, tare_s))"},
+      {"[{step: contact, force_n: lots}]", "step 0 (contact).force_n (= lots: not a finite number)"},
+      {"[{step: contact}, {step: measure, attempts: 1.5}]",
+       "step 1 (measure).attempts (= 1.500000: must be a whole number)"},
+      {"[{step: contact}, {step: measure, duration_s: 2}]",
+       "step 1 (measure).duration_s (= 2: unknown key (measure takes timeout_s, attempts))"},
       {"[{step: dwell, duration_s: long}]", "step 0 (dwell).duration_s (= long: not a finite number)"},
       {"[{step: dwell, duration_s: '2'}]", "step 0 (dwell).duration_s (= 2: not a finite number)"},
       {"[{step: contact, depth_m: .nan}]", "step 0 (contact).depth_m (= .nan: not a finite number)"},

@@ -96,6 +96,35 @@ TEST(PlantParams, ConfigFileReadsBackSensors) {
   EXPECT_TRUE(p.tof.see_own_body);
 }
 
+TEST(PlantParams, ConfigFileReadsBackTheNdtSensor) {
+  const NdtSensorParams n = loadPlantParams(sourcePath(kPlantYaml)).ndt_sensor;
+  EXPECT_EQ(n.min_force_n, 0.8);
+  EXPECT_EQ(n.dwell_s, 0.5);
+  EXPECT_EQ(n.period_s, 0.5);
+  EXPECT_EQ(n.noise_potential_mv, 4.0);
+  EXPECT_EQ(n.noise_resistance_kohm, 0.5);
+  EXPECT_EQ(n.reference_force_n, 1.5);
+}
+
+TEST(PlantParams, LoaderRequiresTheNdtSensorBlock) {
+  YAML::Node root = plantYaml();
+  root.remove("ndt_sensor");
+  EXPECT_EQ(refusal([&] { plantParamsFromYaml(root, kPlantYaml); }),
+            "plant params (config/plant.yaml): missing or malformed keys: ndt_sensor (missing block (the NDT contact "
+            "sensor));");
+  root = plantYaml();
+  root["ndt_sensor"].remove("dwell_s");
+  root["ndt_sensor"]["gain"] = 2.0;
+  const std::string what = refusal([&] { plantParamsFromYaml(root, kPlantYaml); });
+  EXPECT_TRUE(contains(what, "ndt_sensor.gain (unknown key (not read by the loader))")) << what;
+  EXPECT_TRUE(contains(what, "ndt_sensor.dwell_s (missing or not a number)")) << what;
+  root = plantYaml();
+  root["ndt_sensor"]["reference_force_n"] = 0.5;  // validate() includes the sensor's refusal, its prefix kept
+  EXPECT_EQ(refusal([&] { plantParamsFromYaml(root, "p.yaml"); }),
+            "plant params (p.yaml): ndt sensor: ndt_sensor.reference_force_n = 0.5 is invalid: must be finite and >= "
+            "ndt_sensor.min_force_n");
+}
+
 TEST(PlantParams, NullActuatorKeysTakeTheVehiclesValue) {
   const VehicleModel v = vehicle();
   YAML::Node nulls = plantYaml();

@@ -111,6 +111,19 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
     bool slid = false;
     for (const MissionStep& step : e.mission) slid = slid || step.kind == MissionStep::Kind::kSlide;
     if (!slid) y.fail("evaluation", "needs a mission with a slide step (the line it evaluates)");
+  } else if (y.has("evaluation.ndt")) {  // the NDT mission: its points on the face
+    e.has_ndt_evaluation = true;
+    e.surface_normal_W = y.vector3("evaluation.ndt.surface_normal");
+    if (!(std::abs(e.surface_normal_W.norm() - 1.0) < 1e-6))
+      y.fail("evaluation.ndt.surface_normal", "must be a unit vector");
+    const std::size_t n = y.listSize("evaluation.ndt.points");
+    for (std::size_t i = 0; i < n; ++i)
+      e.ndt_points_W.push_back(y.element("evaluation.ndt.points", i).vector3("position_m"));
+    int measures = 0;
+    for (const MissionStep& step : e.mission) measures += step.kind == MissionStep::Kind::kMeasure;
+    if (n == 0 || static_cast<int>(n) != measures)
+      y.fail("evaluation.ndt.points", "needs one point per measure step of the mission (" + std::to_string(n) +
+                                          " points, " + std::to_string(measures) + " measure steps)");
   } else if (y.has("evaluation")) {
     e.has_evaluation = true;
     e.surface_normal_W = y.vector3("evaluation.surface_normal");

@@ -52,10 +52,11 @@ struct StepSchema {
 const std::vector<StepSchema>& stepSchemas() {
   static const std::vector<StepSchema> kSchemas = {
       {"approach", MissionStep::Kind::kApproach, {"position_m", "yaw_deg", "attitude_rpy_deg", "standoff_m"}},
-      {"contact", MissionStep::Kind::kContact, {"depth_m", "speed_m_s", "tare_s"}},
+      {"contact", MissionStep::Kind::kContact, {"depth_m", "force_n", "speed_m_s", "tare_s"}},
       {"slide", MissionStep::Kind::kSlide, {"depth_m", "direction_t", "speed_m_s", "length_m"}},
       {"path", MissionStep::Kind::kPath, {"depth_m", "speed_m_s", "points_t_m"}},
       {"dwell", MissionStep::Kind::kDwell, {"duration_s"}},
+      {"measure", MissionStep::Kind::kMeasure, {"timeout_s", "attempts"}},
       {"retreat", MissionStep::Kind::kRetreat, {"standoff_m"}},
       {"land", MissionStep::Kind::kLand, {"height_m"}}};
   return kSchemas;
@@ -75,6 +76,9 @@ class StepReader {
 
   void fail(const std::string& key, const YAML::Node& value, const std::string& problem) {
     y_->fail(label_ + "." + key, "= " + show(value) + ": " + problem);
+  }
+  void failNumber(const std::string& key, double value, const std::string& problem) {
+    y_->fail(label_ + "." + key, "= " + std::to_string(value) + ": " + problem);
   }
   bool number(const std::string& key, double* out) {
     const YAML::Node n = step_[key];
@@ -146,6 +150,7 @@ void readStepFields(StepReader& r, MissionStep* s) {
       break;
     case MissionStep::Kind::kContact:
       r.number("depth_m", &s->depth_m);
+      r.number("force_n", &s->force_n);
       r.number("speed_m_s", &s->speed_m_s);
       r.number("tare_s", &s->tare_s);
       break;
@@ -163,6 +168,17 @@ void readStepFields(StepReader& r, MissionStep* s) {
     case MissionStep::Kind::kDwell:
       r.number("duration_s", &s->duration_s);
       break;
+    case MissionStep::Kind::kMeasure: {
+      r.number("timeout_s", &s->timeout_s);
+      double attempts = 0.0;
+      if (r.number("attempts", &attempts)) {
+        if (attempts == std::floor(attempts) && std::abs(attempts) < 1e6)
+          s->attempts = static_cast<int>(attempts);
+        else
+          r.failNumber("attempts", attempts, "must be a whole number");
+      }
+      break;
+    }
     case MissionStep::Kind::kRetreat:
       r.number("standoff_m", &s->standoff_m);
       break;
@@ -223,10 +239,12 @@ SurfacePlannerParams surfacePlannerParamsFromYaml(const YAML::Node& root, const 
   p.lost_retreat_s = y.number("surface_planner.lost_retreat_s");
   p.reached_m = y.number("surface_planner.reached_m");
   p.vertical_deg = y.number("surface_planner.vertical_deg");
-  refuseUnknownKeys(y, "surface_planner",
-                    {"horizon_s", "knot_dt_s", "max_speed_m_s", "max_acceleration_m_s2", "max_rotation_rate_rad_s",
-                     "blend_s", "max_depth_m", "stable_normal_deg", "stable_distance_m", "stable_updates",
-                     "max_estimate_age_s", "lost_hold_s", "lost_retreat_s", "reached_m", "vertical_deg"});
+  p.max_push_fraction = y.number("surface_planner.max_push_fraction");
+  refuseUnknownKeys(
+      y, "surface_planner",
+      {"horizon_s", "knot_dt_s", "max_speed_m_s", "max_acceleration_m_s2", "max_rotation_rate_rad_s", "blend_s",
+       "max_depth_m", "stable_normal_deg", "stable_distance_m", "stable_updates", "max_estimate_age_s", "lost_hold_s",
+       "lost_retreat_s", "reached_m", "vertical_deg", "max_push_fraction"});
   return y.checked(p);
 }
 

@@ -59,6 +59,8 @@ const char* kindName(MissionStep::Kind kind) {
       return "path";
     case MissionStep::Kind::kDwell:
       return "dwell";
+    case MissionStep::Kind::kMeasure:
+      return "measure";
     case MissionStep::Kind::kRetreat:
       return "retreat";
     case MissionStep::Kind::kLand:
@@ -101,12 +103,40 @@ void SurfacePlannerParams::validate() const {
        "must be > lost_hold_s");
   need(std::isfinite(lost_retreat_s) && lost_retreat_s > 0.0, "lost_retreat_s", lost_retreat_s, "must be > 0");
   need(vertical_deg < 45.0, "vertical_deg", vertical_deg, "must be < 45 deg");
+  need(std::isfinite(max_push_fraction) && max_push_fraction > 0.0 && max_push_fraction <= 1.0, "max_push_fraction",
+       max_push_fraction, "must be in (0, 1]");
   if (problems.tellp() > 0) throw std::invalid_argument(problems.str());
 }
 
-SurfacePlanner::SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params)
-    : vehicle_(vehicle), params_(params) {
+SurfacePlanner::SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params, const ContactLaw& law)
+    : vehicle_(vehicle), params_(params), law_(law) {
   params_.validate();
+  if (!(std::isfinite(law_.push_n_per_m) && law_.push_n_per_m >= 0.0 && std::isfinite(law_.max_push_n) &&
+        law_.max_push_n >= 0.0))
+    throw std::invalid_argument("contact law: push_n_per_m = " + std::to_string(law_.push_n_per_m) +
+                                ", max_push_n = " + std::to_string(law_.max_push_n) + " must be finite and >= 0");
+}
+
+double SurfacePlanner::expectedForce_n(int index) const {
+  if (index < 0 || index >= static_cast<int>(steps_.size())) return 0.0;
+  const MissionStep& s = steps_[static_cast<std::size_t>(index)];
+  switch (s.kind) {
+    case MissionStep::Kind::kContact:
+    case MissionStep::Kind::kSlide:
+    case MissionStep::Kind::kPath:
+      return s.force_n > 0.0 ? s.force_n : law_.push_n_per_m * s.depth_m;
+    case MissionStep::Kind::kMeasure:  // holds its contact step's push
+      return expectedForce_n(index - 1);
+    default:
+      return 0.0;
+  }
+}
+
+int SurfacePlanner::measurePoint() const {
+  if (!active() || steps_[static_cast<std::size_t>(step_)].kind != MissionStep::Kind::kMeasure) return 0;
+  int point = 0;
+  for (int i = 0; i <= step_; ++i) point += steps_[static_cast<std::size_t>(i)].kind == MissionStep::Kind::kMeasure;
+  return point;
 }
 
 const char* SurfacePlanner::refusalName(Refusal r) {
@@ -121,6 +151,10 @@ const char* SurfacePlanner::refusalName(Refusal r) {
       return "too_deep";
     case Refusal::kLostInContact:
       return "lost_in_contact";
+    case Refusal::kPointRepeated:
+      return "point_repeated";
+    case Refusal::kPointSkipped:
+      return "point_skipped";
     case Refusal::kCount:
       break;
   }
@@ -132,9 +166,10 @@ std::string SurfacePlanner::stepName() const {
   return kindName(steps_[static_cast<std::size_t>(step_)].kind);
 }
 
-void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const ControlReference& start, double t_s) {
+void SurfacePlanner::setMission(const std::vector<MissionStep>& mission, const ControlReference& start, double t_s) {
+  std::vector<MissionStep> steps = mission;
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const MissionStep& s = steps[i];
+    MissionStep& s = steps[i];
     std::ostringstream where;
     where << "mission step " << i << " (" << kindName(s.kind) << "): ";
     const auto bad = [&](const char* field, double value, const char* rule) {
@@ -147,8 +182,39 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const Con
       bad("attitude", s.attitude_WB.norm(), "must be a unit quaternion");
     if (!(std::isfinite(s.standoff_m) && s.standoff_m >= 0.05 && s.standoff_m <= 3.0))
       bad("standoff_m", s.standoff_m, "must be in [0.05, 3] m");
+    if (!(std::isfinite(s.force_n) && s.force_n >= 0.0 && s.force_n <= 200.0))
+      bad("force_n", s.force_n, "must be 0 (use depth_m) or in (0, 200] N");
+    if (s.kind == MissionStep::Kind::kContact && s.force_n > 0.0) {  // the depth of the law's steady state
+      if (!(law_.push_n_per_m > 0.0))
+        bad("force_n", s.force_n, "needs the impedance law along z_t (the preset and gains): none given");
+      s.depth_m = s.force_n / law_.push_n_per_m;  // m*_z K~_z d = F
+      if (s.depth_m > params_.max_depth_m) {
+        std::ostringstream m;
+        m << where.str() << "force_n = " << s.force_n << " N needs a set point " << s.depth_m
+          << " m behind the surface (F / m*_z K~_z, " << law_.push_n_per_m << " N/m) > surface_planner.max_depth_m "
+          << params_.max_depth_m << " m";
+        throw std::invalid_argument(m.str());
+      }
+    }
     if (!(std::isfinite(s.depth_m) && s.depth_m >= 0.0 && s.depth_m <= params_.max_depth_m))
       bad("depth_m", s.depth_m, "must be in [0, surface_planner.max_depth_m]");
+    const bool pushes = s.kind == MissionStep::Kind::kContact || s.kind == MissionStep::Kind::kSlide ||
+                        s.kind == MissionStep::Kind::kPath;
+    const double push_n = s.force_n > 0.0 ? s.force_n : law_.push_n_per_m * s.depth_m;
+    if (pushes && law_.max_push_n > 0.0 && push_n > params_.max_push_fraction * law_.max_push_n) {
+      std::ostringstream m;
+      m << where.str() << "a push of " << push_n << " N along z_t is more than surface_planner.max_push_fraction "
+        << params_.max_push_fraction << " of the " << law_.max_push_n
+        << " N the allocation can add to the weight along z_t";
+      throw std::invalid_argument(m.str());
+    }
+    if (s.kind == MissionStep::Kind::kMeasure) {
+      if (i == 0 || steps[i - 1].kind != MissionStep::Kind::kContact)
+        bad("step", static_cast<double>(i), "a measure step must follow a contact step");
+      if (!(std::isfinite(s.timeout_s) && s.timeout_s >= 0.5 && s.timeout_s <= 120.0))
+        bad("timeout_s", s.timeout_s, "must be in [0.5, 120] s");
+      if (!(s.attempts >= 1 && s.attempts <= 10)) bad("attempts", s.attempts, "must be in [1, 10]");
+    }
     if (!(std::isfinite(s.speed_m_s) && s.speed_m_s > 0.0 && s.speed_m_s <= params_.max_speed_m_s))
       bad("speed_m_s", s.speed_m_s, "must be in (0, surface_planner.max_speed_m_s]");
     if (s.kind == MissionStep::Kind::kSlide) {
@@ -172,6 +238,10 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const Con
   steps_ = steps;
   step_ = 0;
   aborted_ = false;
+  attempt_ = 0;
+  out_of_contact_ = 0;
+  measurement_reported_ = false;
+  repeat_contact_ = false;
   step_start_s_ = last_update_s_ = t_s;
   trajectory_ = Trajectory({{t_s, start}});
   history_.clear();
@@ -185,12 +255,34 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& steps, const Con
 }
 
 void SurfacePlanner::advance(double t_s, const std::string& why) {
+  if (steps_[static_cast<std::size_t>(step_)].kind == MissionStep::Kind::kMeasure) attempt_ = 0;  // the next point
+  if (steps_[static_cast<std::size_t>(step_)].kind == MissionStep::Kind::kContact) repeat_contact_ = false;
   ++step_;
+  measurement_reported_ = false;  // a reading counts for the measure step it was reported in
   step_fresh_ = true;
   arc_s_m_ = 0.0;
   const ControlReference r = reference(t_s);
   hold_ = {r.p_W, r.q_WB};
   last_event_ = why + ": " + stepName();
+}
+
+// A measure step that got no reading: its contact step again (attempts left), else on to the next step.
+void SurfacePlanner::repeatOrSkip(double t_s, const std::string& why) {
+  const MissionStep& step = steps_[static_cast<std::size_t>(step_)];
+  if (attempt_ + 1 < step.attempts) {
+    ++attempt_;
+    refuse(Refusal::kPointRepeated, why + ": contact again (attempt " + std::to_string(attempt_ + 1) + " of " +
+                                        std::to_string(step.attempts) + ")");
+    --step_;  // the contact step before it, entered afresh without a second tare
+    step_fresh_ = true;
+    measurement_reported_ = false;
+    repeat_contact_ = true;
+    const ControlReference r = reference(t_s);
+    hold_ = {r.p_W, r.q_WB};
+    return;
+  }
+  refuse(Refusal::kPointSkipped, why + ": skipped after " + std::to_string(step.attempts) + " attempts");
+  advance(t_s, last_event_);
 }
 
 void SurfacePlanner::refuse(Refusal r, const std::string& why) {
@@ -335,7 +427,8 @@ const Trajectory& SurfacePlanner::update(double t_s, const SurfaceObservation& o
   const MissionStep& step = steps_[static_cast<std::size_t>(step_)];
   const bool contact_step = step.kind == MissionStep::Kind::kSlide || step.kind == MissionStep::Kind::kPath ||
                             (step.kind == MissionStep::Kind::kContact && last_good_.valid) ||
-                            (step.kind == MissionStep::Kind::kDwell && in_contact);
+                            (step.kind == MissionStep::Kind::kDwell && in_contact) ||
+                            step.kind == MissionStep::Kind::kMeasure;
 
   // In contact without an estimate: go on with the last good one, then hold, then retreat and abort.
   if (contact_step && !s.valid) {
@@ -381,7 +474,8 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
     step_fresh_ = false;
     step_start_s_ = t_s;
     hold_ = {from.p_W, from.q_WB};
-    tare_taken_ = false;
+    tare_taken_ = repeat_contact_;  // a repeated contact keeps the first one's tare
+    out_of_contact_ = 0;
   }
   switch (step.kind) {
     case MissionStep::Kind::kApproach: {
@@ -487,6 +581,18 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       trajectory_ = transfer(from, t_s, hold_);
       if (t_s - step_start_s_ + 1e-6 >= step.duration_s) advance(t_s, "dwelt");
       break;
+    case MissionStep::Kind::kMeasure: {  // hold the contact step's target until a reading is reported
+      trajectory_ = transfer(from, t_s, hold_);
+      const std::string point = "point " + std::to_string(measurePoint());
+      out_of_contact_ = in_contact ? 0 : out_of_contact_ + 1;
+      if (measurement_reported_)
+        advance(t_s, point + " measured (attempt " + std::to_string(attempt_ + 1) + ")");
+      else if (out_of_contact_ >= 2)
+        repeatOrSkip(t_s, point + ": no contact for two updates");
+      else if (t_s - step_start_s_ + 1e-6 >= step.timeout_s)
+        repeatOrSkip(t_s, point + ": no reading in " + std::to_string(step.timeout_s) + " s");
+      break;
+    }
     case MissionStep::Kind::kRetreat: {
       // back along the last good normal to the stand-off, then level where it is
       const SurfaceObservation& g = last_good_;

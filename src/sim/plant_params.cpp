@@ -73,6 +73,7 @@ void PlantParams::validate() const {
     r.refuse("odometry.rate_hz", odometry_rate_hz, "must be > 0 and at most the physics rate");
   r.include([&] { odometry_noise.validate(); });
   r.include([&] { tof.validate(); });
+  r.include([&] { ndt_sensor.validate(); });
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(com_offset_m[i]) || std::abs(com_offset_m[i]) > 0.1)
       r.refuse("model_errors.com_offset_m[" + std::to_string(i) + "]", com_offset_m[i], "must be within +/- 0.1 m");
@@ -173,6 +174,12 @@ PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& sourc
   p.odometry_rate_hz = y.number("odometry.rate_hz");
   readOdometry(y, p.odometry_noise);
   readTof(y, p.tof);
+  if (y.has("ndt_sensor")) {
+    YamlReader ndt = y.at("ndt_sensor");
+    p.ndt_sensor = ndtSensorParamsFromYaml(ndt);
+  } else {
+    y.fail("ndt_sensor", "missing block (the NDT contact sensor)");
+  }
   return y.checked(p);
 }
 

@@ -72,6 +72,7 @@ void Scene::validate() const {
     }
     if (!std::isfinite(s.friction) || s.friction < 0.0) r.refuse(where + "friction", s.friction, "must be >= 0");
   }
+  if (ndt_field.present) r.include([&] { ndt_field.validate(); });
   r.throwIfAny();
 }
 
@@ -85,6 +86,10 @@ Scene sceneFromYaml(const YAML::Node& root, const std::string& source) {
   scene.start_yaw_rad = y.number("vehicle_start.yaw_deg") * kDeg;
   const std::size_t surfaces = y.listSize("surfaces");
   for (std::size_t i = 0; i < surfaces; ++i) scene.surfaces.push_back(readSurface(y.element("surfaces", i)));
+  if (y.has("ndt_field")) {
+    YamlReader block = y.at("ndt_field");
+    scene.ndt_field = ndtFieldFromYaml(block);
+  }
   return y.checked(scene);
 }
 

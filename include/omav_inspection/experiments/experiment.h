@@ -68,7 +68,12 @@ struct ExperimentSpec {
   // what the recorder measures the slide step's line and z_t against (experiments/contact_metrics.h)
   bool has_servoing_evaluation = false;
   SurfaceCylinder surface_cylinder;
-  std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
+  // or, `evaluation: {ndt: {surface_normal, points: [{position_m: [x, y, z]}, ...]}}`: the NDT mission's points
+  // as placed on the face (the k-th entry is the k-th measure step's), what the recorder measures the readings'
+  // positions, forces and classes against (experiments/ndt_metrics.h); surface_normal into surface_normal_W
+  bool has_ndt_evaluation = false;
+  std::vector<Vector3> ndt_points_W;  // [m]
+  std::vector<Check> checks;          // what the closed-loop test asserts on the results (besides universalChecks())
 };
 
 // Reads an experiment; `name_or_path` is a file path or a name looked up in `experiments_dir`. Pull starts are

@@ -21,13 +21,15 @@ SurfacePlannerParams surfacePlannerParamsFromYaml(const YAML::Node& root, const 
 ContactDetectorParams contactDetectorParamsFromYaml(const YAML::Node& root, const std::string& source);
 
 // A mission: a YAML sequence of steps, each a map with `step:` (approach | contact | slide | path | dwell |
-// retreat | land) and that step's fields, with units in the names:
+// measure | retreat | land) and that step's fields, with units in the names:
 //   - {step: approach, position_m: [0, 0, 1.2], yaw_deg: 0, attitude_rpy_deg: [0, 0, 0], standoff_m: 0.3}
 //   - {step: contact, depth_m: 0.1, speed_m_s: 0.05, tare_s: 1.0}   (the speed at which the tool goes in;
 //     tare_s: hold at the stand-off first and tare the wrench estimate, SurfacePlanner::tareRequest())
+//   - {step: contact, force_n: 2.5, speed_m_s: 0.05}   (a push instead of a depth: MissionStep::force_n)
 //   - {step: slide, depth_m: 0.1, direction_t: [0, 1], speed_m_s: 0.1, length_m: 0.5}
 //   - {step: path, depth_m: 0.1, speed_m_s: 0.1, points_t_m: [[0, 0], [0, 0.2], ...]}
 //   - {step: dwell, duration_s: 2.0}
+//   - {step: measure, timeout_s: 5.0, attempts: 2}   (after a contact: hold it until an NDT reading is accepted)
 //   - {step: retreat, standoff_m: 0.3}
 //   - {step: land, height_m: 0.25}
 // attitude_rpy_deg (roll, pitch, yaw about the fixed world axes, applied x then y then z) overrides yaw_deg.

@@ -38,13 +38,16 @@ struct SurfacePlannerParams {
   double lost_retreat_s = 1.0;           // [s] and this long: retreat along the last good normal
   double reached_m = 0.01;               // [m] a transfer's target is reached within this (and at rest)
   double vertical_deg = 10.0;            // [deg] z_t this close to vertical: y_b is taken from the heading
-  void validate() const;                 // throws std::invalid_argument naming the field and value
+  // [-] a contact push (a depth's law force or a step's force_n) is refused above this fraction of the largest
+  // force along z_t the allocation gives on top of the weight (ContactLaw::max_push_n): the rest is the attitude's
+  double max_push_fraction = 0.8;
+  void validate() const;  // throws std::invalid_argument naming the field and value
 };
 
 // One step of a mission (Section IV-E). Directions in the surface plane are in the tool axes (x_t, y_t), as
 // the paper's figure draws them, projected onto the current estimate's plane.
 struct MissionStep {
-  enum class Kind { kApproach, kContact, kSlide, kPath, kDwell, kRetreat, kLand };
+  enum class Kind { kApproach, kContact, kSlide, kPath, kDwell, kMeasure, kRetreat, kLand };
   Kind kind = Kind::kDwell;
   // approach: fly to `position_W` (base_link) with the attitude `attitude_WB` (the pilot's start pose, facing
   // the surface); once there and the surface is seen and stable, to `standoff_m` in front of it, z_t along -n_t.
@@ -53,18 +56,34 @@ struct MissionStep {
   Quaternion attitude_WB = Quaternion::Identity();  // commanded attitude while no surface is seen
   double standoff_m = 0.3;                          // [m] tip to surface along n_t (approach, retreat)
   double depth_m = 0.1;                             // [m] target behind the surface along -n_t (contact, slide, path)
-  Vector2 direction_T = Vector2(-1.0, 0.0);         // slide: in (x_t, y_t)
-  double speed_m_s = 0.1;                           // [m/s] slide, path; contact: the peak speed going in
+  // [N] contact: > 0 asks for this push instead of depth_m; setMission turns it into the depth of the impedance
+  // law's steady state along z_t, d = F / (m*_z K~_z) (ContactLaw), and refuses what needs more than
+  // max_depth_m or more than max_push_fraction of the vehicle's force along z_t
+  double force_n = 0.0;
+  Vector2 direction_T = Vector2(-1.0, 0.0);  // slide: in (x_t, y_t)
+  double speed_m_s = 0.1;                    // [m/s] slide, path; contact: the peak speed going in
   // [s] contact: first hold at the stand-off this long and take a tare over its second half (tareRequest());
   // 0: no tare, go in at once
   double tare_s = 0.0;
   double length_m = 0.5;        // [m] slide
   std::vector<Vector2> path_T;  // [m] path: points in the plane, (x_t, y_t) from the contact point
   double duration_s = 1.0;      // [s] dwell
+  // measure (directly after a contact step): hold the contact until the caller reports an accepted reading
+  // (reportMeasurement); contact lost for two updates, or no reading within timeout_s, repeats the contact step,
+  // up to `attempts` contacts at this point, then skips the point (counted, the reason in lastEvent())
+  double timeout_s = 5.0;       // [s]
+  int attempts = 2;             // [-] contacts at one point, in [1, 10]
   double land_height_m = 0.25;  // [m] land: base_link height at touch-down
 };
 
 const char* kindName(MissionStep::Kind kind);
+
+// The impedance law along z_t, for contact forces (from the preset and the gains, not from the controller).
+struct ContactLaw {
+  double push_n_per_m = 0.0;  // [N/m] m*_z K~_z; 0: unknown (a step's force_n is refused)
+  double max_push_n = 0.0;    // [N] the largest force along z_t the vehicle adds to its weight (maxForceAlong,
+                              // allocation/force_envelope.h); 0: unknown (not checked)
+};
 
 // The 5 Hz surface pure-pursuit planner of Section IV-E. ROS-free and deterministic: the caller gives the
 // time (the odometry stamp of every 50th sample), the newest surface observation stamped <= that time and
@@ -83,10 +102,28 @@ const char* kindName(MissionStep::Kind kind);
 //    last good normal to the stand-off (the mission is then aborted).
 class SurfacePlanner {
  public:
-  enum class Refusal { kNoValidEstimate, kUnstableEstimate, kStaleEstimate, kTooDeep, kLostInContact, kCount };
+  enum class Refusal {
+    kNoValidEstimate,
+    kUnstableEstimate,
+    kStaleEstimate,
+    kTooDeep,
+    kLostInContact,
+    kPointRepeated,
+    kPointSkipped,
+    kCount
+  };
 
-  SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params);
+  SurfacePlanner(const VehicleModel& vehicle, const SurfacePlannerParams& params, const ContactLaw& law = ContactLaw());
   const SurfacePlannerParams& params() const { return params_; }
+  const ContactLaw& contactLaw() const { return law_; }
+  // [N] the law's push of step `index` (its force_n, or m*_z K~_z depth_m); 0 for a step that pushes nothing or
+  // without a contact law
+  double expectedForce_n(int index) const;
+  // The measure step's point (1 = the mission's first measure step), 0 outside one; and its contact attempt.
+  int measurePoint() const;
+  int measureAttempt() const { return attempt_ + 1; }
+  // An accepted NDT reading at the current measure step: the step ends at the next update ("measured").
+  void reportMeasurement() { measurement_reported_ = true; }
 
   // A new mission, starting at the reference `start` at t_s. Throws std::invalid_argument for a step whose
   // values are impossible (naming the step and field); the previous mission is then kept.
@@ -149,11 +186,17 @@ class SurfacePlanner {
 
   VehicleModel vehicle_;
   SurfacePlannerParams params_;
+  ContactLaw law_;
   std::vector<MissionStep> steps_;
   int step_ = 0;
   bool step_fresh_ = true;          // the current step has not had an update yet
   bool at_commanded_pose_ = false;  // approach: its commanded pose has been reached
   bool tare_taken_ = false;         // contact: its hold for the tare is over
+  bool repeat_contact_ = false;     // contact: entered again from a measure step (no second tare)
+  bool measurement_reported_ = false;
+  int attempt_ = 0;         // measure: contacts at this point before the current one
+  int out_of_contact_ = 0;  // measure: consecutive updates without contact
+  void repeatOrSkip(double t_s, const std::string& why);
   std::optional<TareWindow> tare_request_;
   bool aborted_ = false;
   double step_start_s_ = 0.0;

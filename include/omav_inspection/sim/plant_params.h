@@ -8,6 +8,7 @@
 
 #include "omav_inspection/common/types.h"
 #include "omav_inspection/common/vehicle_model.h"
+#include "omav_inspection/sim/ndt_sensor.h"
 #include "omav_inspection/sim/odometry_noise.h"
 #include "omav_inspection/sim/tof_raycaster.h"
 
@@ -28,6 +29,7 @@ struct PlantParams {
   double odometry_rate_hz = 250.0;     // [Hz] Section VI-A: 250 Hz IMU-rate state estimate
   OdometryNoiseParams odometry_noise;  // estimation mode and noise levels
   TofRaycasterParams tof;
+  NdtSensorParams ndt_sensor;  // the tool's NDT contact electrode (Section VI-E)
   // model errors of the plant relative to vehicle.yaml
   Vector3 com_offset_m = Vector3::Zero();  // [m] true COM relative to O_b, in base_link
   double mass_error = 0.0;                 // [-] relative: plant mass = vehicle mass (1 + mass_error)
@@ -83,7 +85,8 @@ constexpr double kMinCommandDelay_s = 0.004;                   // [s] realism fl
 constexpr double kMaxPhysicsDt_s = 0.001;                      // [s]
 
 // Reads PlantParams (schema: config/plant.yaml). Every missing or malformed key is reported in one
-// std::invalid_argument; the result is validated. actuators.rotor_time_constant_s, tilt_rate_max_rad_s and
+// std::invalid_argument; the result is validated. The `ndt_sensor` block is required (every key, unknown keys
+// refused: ndtSensorParamsFromYaml). actuators.rotor_time_constant_s, tilt_rate_max_rad_s and
 // command_delay_s accept `null` (= the vehicle's value), actuators.tilt_bandwidth_hz `null` (= 0, pure rate limit).
 PlantParams plantParamsFromYaml(const YAML::Node& root, const std::string& source = "");
 PlantParams loadPlantParams(const std::string& path);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "omav_inspection/common/types.h"
+#include "omav_inspection/sim/ndt_field.h"
 
 namespace YAML {
 class Node;
@@ -32,7 +33,9 @@ struct Scene {
   std::vector<SceneSurface> surfaces;
   Vector3 start_position_W_m = Vector3(0.0, 0.0, 1.0);  // [m] O_b at reset
   double start_yaw_rad = 0.0;                           // [rad]
-  void validate() const;                                // throws std::invalid_argument naming the field and value
+  NdtField ndt_field;  // what the NDT electrode reads on the specimen (present = false: no `ndt_field` block)
+  // Throws std::invalid_argument naming the field and value; includes ndt_field.validate() when present.
+  void validate() const;
 };
 
 // YAML schema:
@@ -41,8 +44,15 @@ struct Scene {
 //   vehicle_start: {position_m: [0, 0, 1.2], yaw_deg: 0}
 //   surfaces:
 //     - {name: board, type: box, position_m: [1.01, 0, 1], rpy_deg: [0, 0, 0], size_m: [0.01, 1, 1], friction: 0.3}
+//   ndt_field:                         # optional (sim/ndt_field.h): the specimen's corrosion field
+//     background_potential_mv: -100    # [mV vs CSE]
+//     background_resistance_kohm: 30   # [kOhm]
+//     spots:
+//       - {name: spot, centre_m: [1.0, -0.125, 1.2], radius_m: 0.045, falloff_m: 0.02, potential_mv: -450,
+//          resistance_kohm: 8}
 // size_m has 3 entries for a box (half-extents), 2 for a cylinder ([radius, half_length], axis = local z).
-// `surfaces` may be empty or absent. Every missing or malformed key is reported in one std::invalid_argument.
+// `surfaces` may be empty or absent. `ndt_field` may be absent; if present, every key of it is required and unknown
+// keys are refused. Every missing or malformed key is reported in one std::invalid_argument.
 Scene sceneFromYaml(const YAML::Node& root, const std::string& source = "");
 Scene loadScene(const std::string& path);
 
