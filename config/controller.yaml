@@ -112,10 +112,12 @@ surface_planner:                             # SurfacePlanner (Sec. IV-E): the 5
                                              # at rest)
   vertical_deg: 10.0                         # [deg] (assumption) z_t this close to vertical: y_b is taken from
                                              # the heading (the rotation about z_t is otherwise free)
-  max_push_fraction: 0.8                     # [-] (assumption) a contact push (a depth's law force m*_z K~_z d
-                                             # or a step's force_n) is refused above this fraction of the largest
-                                             # force along z_t the allocation adds to the weight; the rest is
-                                             # left for the attitude
+  max_push_fraction: 0.7                     # [-] a contact push (a depth's law force m*_z K~_z d or a step's
+                                             # force_n) is refused above this fraction of the largest force along
+                                             # z_t the minimum-norm allocation adds to the weight at the level
+                                             # attitude (55.3 N: 38.7 N at most): measured, the push overshoots
+                                             # the law by up to 40 % while the K_I = 1 estimate rises (0.7 x 1.4
+                                             # < 1); the CoM offset's torque and a tilted attitude are not in it
 
 contact:                                     # ContactDetector: in contact when the push -f . z_t of the wrench
                                              # estimate (base_link) stays above on_force_n; hysteresis on both

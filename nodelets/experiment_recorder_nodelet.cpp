@@ -186,6 +186,7 @@ class ExperimentRecording {
     r.t_s = m->header.stamp.toSec();
     r.position_W = Vector3(m->position.x, m->position.y, m->position.z);
     r.estimated_force_n = m->contact_force_n;
+    r.surface_gap_m = m->surface_gap_m;
     r.potential_mv = m->potential_mv;
     r.resistance_kohm = m->resistance_kohm;
     r.corrosion_class = m->corrosion_class;
@@ -432,6 +433,7 @@ class ExperimentRecording {
         out << YAML::Key << "along_face_error_m" << YAML::Value << r.along_face_error_m;
         out << YAML::Key << "force_n" << YAML::Value << r.true_force_n;
         out << YAML::Key << "estimated_force_n" << YAML::Value << r.reading.estimated_force_n;
+        out << YAML::Key << "tof_gap_m" << YAML::Value << r.reading.surface_gap_m;
         out << YAML::Key << "law_force_n" << YAML::Value << r.law_force_n;
         out << YAML::Key << "potential_mv" << YAML::Value << r.reading.potential_mv;
         out << YAML::Key << "resistance_kohm" << YAML::Value << r.reading.resistance_kohm;

@@ -3,7 +3,9 @@
 // accepted readings) -> ndt/map (sensor_msgs/Image, bgr8, latched: the half-cell potential map over the face,
 // inspection/potential_map.h), ndt/markers (rviz: a sphere per point coloured by its ASTM C876 class, its number)
 // and, with ~map_path, the same map as a PNG rewritten after every point. A point measured again (same number)
-// replaces the earlier one. The face's plane: the points' mean normal, the first point as origin.
+// replaces the earlier one. The face's plane: the points' mean normal, the first point as origin. The drawing
+// (inverse-distance weighting over every pixel, a PNG write) runs on the mapper's own thread, at most every
+// kMinRedraw_s of wall time: never in the manager's worker threads that carry the control chain.
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
@@ -12,11 +14,15 @@
 #include <sensor_msgs/image_encodings.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "diagnostics_timer.h"
 #include "omav_inspection/NdtPoint.h"
@@ -28,6 +34,16 @@
 namespace omav_inspection {
 
 class NdtMapperNodelet : public nodelet::Nodelet {
+ public:
+  ~NdtMapperNodelet() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -50,6 +66,7 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     map_pub_ = nh.advertise<sensor_msgs::Image>("ndt/map", 1, /*latch=*/true);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("ndt/markers", 1, /*latch=*/true);
     points_sub_ = nh.subscribe("ndt/points", 50, &NdtMapperNodelet::onPoint, this);
+    worker_ = std::thread(&NdtMapperNodelet::drawLoop, this);
     NODELET_INFO("ndt_mapper: map %s", map_path_.empty() ? "on ndt/map only" : map_path_.c_str());
   }
 
@@ -58,31 +75,55 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     const Vector3 p(msg->position.x, msg->position.y, msg->position.z);
     const Vector3 n(msg->normal.x, msg->normal.y, msg->normal.z);
     CorrosionClass c;
-    if (msg->header.frame_id != kWorldFrame || msg->number == 0 || !p.allFinite() || !n.allFinite() ||
-        std::abs(n.norm() - 1.0) > 1e-3 || !std::isfinite(msg->potential_mv) ||
+    if (msg->header.frame_id != kWorldFrame || msg->number == 0 || msg->number > kMaxNumber || !p.allFinite() ||
+        !n.allFinite() || std::abs(n.norm() - 1.0) > 1e-3 || !std::isfinite(msg->potential_mv) ||
         !corrosionClassFromName(msg->corrosion_class, &c)) {
       ++invalid_;
       NODELET_WARN_THROTTLE(1.0, "ndt_mapper: dropped an NDT point (frame, number, position, normal or class)");
       return;
     }
+    if (points_.size() >= kMaxPoints && points_.count(msg->number) == 0) {
+      ++refused_full_;
+      NODELET_WARN_THROTTLE(1.0, "ndt_mapper: %zu points mapped already: point %u not drawn", kMaxPoints, msg->number);
+      return;
+    }
     points_[msg->number] = *msg;
-    try {
-      draw(msg->header.stamp);
-    } catch (const std::exception& e) {
-      ++write_failures_;
-      NODELET_ERROR("ndt_mapper: %s", e.what());
+    stamp_ = msg->header.stamp;
+    dirty_ = true;
+    wake_.notify_all();
+  }
+
+  // The mapper's own thread: draws the newest set of points whenever one came, at most every kMinRedraw_s.
+  void drawLoop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [&] { return stop_ || dirty_; });
+      if (stop_) return;
+      const std::map<unsigned, NdtPoint> points = points_;
+      const ros::Time stamp = stamp_;
+      dirty_ = false;
+      lock.unlock();
+      try {
+        draw(points, stamp);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> failed(mutex_);
+        ++write_failures_;
+        NODELET_ERROR("ndt_mapper: %s", e.what());
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(kMinRedraw_s));
+      lock.lock();
     }
   }
 
-  void draw(const ros::Time& stamp) {
+  void draw(const std::map<unsigned, NdtPoint>& points, const ros::Time& stamp) {
     Vector3 normal = Vector3::Zero();
-    for (const auto& [number, p] : points_) normal += Vector3(p.normal.x, p.normal.y, p.normal.z);
+    for (const auto& [number, p] : points) normal += Vector3(p.normal.x, p.normal.y, p.normal.z);
     normal.normalize();
-    const auto& first = points_.begin()->second.position;
+    const auto& first = points.begin()->second.position;
     const Vector3 origin(first.x, first.y, first.z);
     std::vector<MapPoint> map;
     visualization_msgs::MarkerArray markers;
-    for (const auto& [number, p] : points_) {
+    for (const auto& [number, p] : points) {
       const Vector3 p_W(p.position.x, p.position.y, p.position.z);
       map.push_back({static_cast<int>(number), faceCoordinates(p_W, origin, normal), p.potential_mv});
       markers.markers.push_back(marker(p, stamp, false));
@@ -94,9 +135,9 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     out.header.frame_id = kWorldFrame;
     out.encoding = sensor_msgs::image_encodings::BGR8;
     out.image = image;
+    if (!map_path_.empty()) writePng(image, map_path_);  // first: whoever sees the map finds the file
     map_pub_.publish(out.toImageMsg());
     markers_pub_.publish(markers);
-    if (!map_path_.empty()) writePng(image, map_path_);
   }
 
   // A sphere coloured by the class (green low, amber uncertain, red high), or the point's number above it.
@@ -131,10 +172,18 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     stat.add("points", points_.size());
     stat.add("invalid_points", invalid_);
     stat.add("write_failures", write_failures_);
+    stat.add("points_refused_full", refused_full_);
     stat.add("map_path", map_path_);
   }
 
-  bool refused_ = false;
+  static constexpr unsigned kMaxNumber = 10000;   // a point number beyond this is not a mission's
+  static constexpr std::size_t kMaxPoints = 200;  // [-] points mapped at most (the drawing is pixels x points)
+  static constexpr double kMinRedraw_s = 0.5;     // [s] wall, between two drawings
+  bool refused_ = false, stop_ = false, dirty_ = false;
+  ros::Time stamp_;
+  std::thread worker_;
+  std::condition_variable wake_;
+  unsigned long refused_full_ = 0;
   std::string map_path_;
   PotentialMapParams map_params_;
   std::map<unsigned, NdtPoint> points_;  // by number

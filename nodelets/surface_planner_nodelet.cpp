@@ -31,13 +31,13 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "diagnostics_timer.h"
+#include "ndt_readings.h"
 #include "omav_inspection/ContactState.h"
 #include "omav_inspection/MissionAction.h"
-#include "omav_inspection/NdtMeasurement.h"
-#include "omav_inspection/NdtPoint.h"
 #include "omav_inspection/PlannerStatus.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/WrenchBias.h"
@@ -45,10 +45,8 @@
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/control/impedance_controller.h"
 #include "omav_inspection/control/impedance_presets.h"
-#include "omav_inspection/inspection/half_cell.h"
 #include "omav_inspection/planning/contact_state.h"
 #include "omav_inspection/planning/mission.h"
-#include "omav_inspection/planning/ndt_gate.h"
 #include "omav_inspection/planning/surface_planner.h"
 #include "param_loader.h"
 #include "reference_conversions.h"
@@ -124,7 +122,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       NdtGate::Params gate;  // ~ndt_min_contact_s: 2 s, the estimate's step response has settled (see NdtGate)
       gate.min_contact_s = params.optional("ndt_min_contact_s", gate.min_contact_s);
       params.throwIfProblems();
-      gate_ = std::make_unique<NdtGate>(gate);
+      gate.validate();
+      gate_params_ = gate;
       if (!(std::isfinite(odometry_rate_hz_) && odometry_rate_hz_ >= 10.0 && odometry_rate_hz_ <= 10000.0))
         throw std::invalid_argument(pnh.resolveName("odometry_rate_hz") + " = " + std::to_string(odometry_rate_hz_) +
                                     " must be in [10, 10000] Hz");
@@ -164,7 +163,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     status_pub_ = nh.advertise<omav_inspection::PlannerStatus>("planner/status", 10);
     bias_pub_ = nh.advertise<omav_inspection::WrenchBias>("command/wrench_bias", 2);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
-    ndt_points_pub_ = nh.advertise<omav_inspection::NdtPoint>("ndt/points", 20, /*latch=*/false);
+    ndt_ = std::make_unique<NdtReadings>(nh, gate_params_);
     initialized_ = true;
     estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
     ndt_sub_ = nh.subscribe("ndt/measurement", 20, &SurfacePlannerNodelet::onNdt, this);
@@ -185,18 +184,12 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         planner_->params().max_push_fraction * law_.max_push_n);
   }
 
-  // The impedance law's push per metre along z_t, m*_z K~_z (the preset's apparent mass along z_t: its z in the tool
-  // frame, the harmonic mix of its axes in the body frame; the gains' K~ along z_t), and the largest force along z_t
-  // the allocation adds to the weight at the level attitude.
+  // The impedance law along z_t (control/impedance_presets.h, from the preset's and the gains' numbers) and the
+  // largest force along z_t the allocation adds to the weight at the level attitude.
   ContactLaw contactLaw(const ImpedancePreset& preset) const {
-    const Vector3 z_B = vehicle_.R_BT().col(2);
-    const double k = z_B.dot(gains_.stiffness_translational_n_m.cwiseProduct(z_B));
-    const Vector3 m = preset.multipliers.head<3>();
-    const double m_z =
-        preset.frame == ImpedancePreset::Frame::kTool ? m.z() : 1.0 / z_B.dot(m.cwiseInverse().cwiseProduct(z_B));
     ContactLaw law;
-    law.push_n_per_m = m_z * k;
-    law.max_push_n = maxForceAlong(vehicle_, z_B, Vector3::UnitZ());
+    law.push_n_per_m = lawPushPerMetreAlongZt(preset, gains_.stiffness_translational_n_m, vehicle_.R_BT());
+    law.max_push_n = maxForceAlong(vehicle_, vehicle_.R_BT().col(2), Vector3::UnitZ());
     return law;
   }
 
@@ -204,11 +197,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   void onNdt(const NdtMeasurement::ConstPtr& msg) {
     if (!initialized_) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (msg->header.frame_id != kToolFrame || readings_.size() >= kMaxReadings) {
-      ++ndt_invalid_;
-      return;
-    }
-    readings_.push_back(*msg);
+    ndt_->take(*msg, ros::Time::now());
   }
 
   void onEstimate(const SurfaceEstimate::ConstPtr& msg) {
@@ -219,6 +208,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       return;
     }
     estimates_.push(msg->header.stamp, *msg);
+    // the NDT gate's second witness: the surface beyond the tip sphere along z_t
+    ndt_->surface(msg->header.stamp.toSec(), msg->valid, msg->distance - vehicle_.tool_tip_radius_m);
   }
 
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
@@ -230,6 +221,11 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
       return;
     }
     std::lock_guard<std::mutex> lock(mutex_);
+    // an estimate from the future would stall the contact history (and the freshness check) until then
+    if (msg->header.stamp.toSec() > ros::Time::now().toSec() + kWrenchMaxFuture_s) {
+      ++wrench_future_;
+      return;
+    }
     if (!have_wrench_ || msg->header.stamp > last_wrench_) last_wrench_ = msg->header.stamp;
     have_wrench_ = true;
     wrenches_.emplace_back(msg->header.stamp, w);  // for a tare: the last kTareHistory_s
@@ -248,7 +244,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     out->entries = static_cast<std::uint32_t>(contact_->entries());
     out->exits = static_cast<std::uint32_t>(contact_->exits());
     contact_pub_.publish(out);
-    gate_->addContact(msg->header.stamp.toSec(), contact_->inContact(), contact_->pushForce_n());
+    ndt_->contact(msg->header.stamp.toSec(), contact_->inContact(), contact_->pushForce_n());
     if (was != contact_->inContact())
       NODELET_INFO("surface_planner: %s contact (push %.2f N along z_t)", was ? "out of" : "in",
                    contact_->pushForce_n());
@@ -349,9 +345,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         wrenches_.clear();
         poses_.clear();
         estimates_.clear();
-        readings_.clear();
-        gate_->reset();
-        measuring_since_s_ = -1.0;
+        ndt_->reset();
         mission_started_ = false;
       } else {
         ++odometry_old_;
@@ -384,11 +378,11 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     if (contact_->inContact() && !wrench_fresh) ++wrench_stale_;
     const SurfaceObservation seen = observation(msg->header.stamp);
     if (seen.valid) last_normal_W_ = seen.normal_W;
-    gateReadings(msg->header.stamp);
+    const ros::Time decided_upto(std::max(0.0, t_k - estimate_lag_s_));  // their surface estimates are in
+    ndt_->decide(
+        decided_upto, *planner_, [this](const ros::Time& t) { return tipAt(t); }, last_normal_W_);
     const Trajectory& trajectory = planner_->update(t_plan, seen, contact_->inContact() && wrench_fresh);
-    const bool measuring = planner_->measurePoint() > 0;
-    if (measuring && measuring_since_s_ < 0.0) measuring_since_s_ = t_k;
-    if (!measuring) measuring_since_s_ = -1.0, point_sent_ = false;
+    ndt_->afterUpdate(t_k, planner_->measurePoint() > 0);
     ++updates_;
     if (planner_->stepName() != step_before || planner_->lastEvent() != last_event_) {
       NODELET_INFO("surface_planner: t = %.2f s: %s", t_k, planner_->lastEvent().c_str());
@@ -456,56 +450,13 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     return true;
   }
 
-  // The readings stamped before t_k, through the gate: the first accepted one at a measure step is the point's
-  // (ndt/points, reported to the planner); every other one is dropped, counted by the reason.
-  void gateReadings(const ros::Time& t_k) {
-    while (!readings_.empty() && readings_.front().header.stamp < t_k) {
-      const NdtMeasurement m = readings_.front();
-      readings_.pop_front();
-      const NdtGate::Decision d =
-          gate_->check(m.header.stamp.toSec(), m.potential_mv, m.resistance_kohm, measuring_since_s_);
-      if (d.verdict == NdtGate::Verdict::kAccepted && point_sent_) {
-        ++ndt_extra_;  // the point has its reading already
-        continue;
-      }
-      ++ndt_verdicts_[static_cast<int>(d.verdict)];
-      // the sensor reads whenever it touches: before the measure step and while the push settles, as expected
-      if (d.verdict == NdtGate::Verdict::kNotMeasuring || d.verdict == NdtGate::Verdict::kSettling) continue;
-      if (d.verdict != NdtGate::Verdict::kAccepted) {
-        NODELET_WARN(
-            "surface_planner: NDT reading at t = %.3f s dropped at point %d: %s (in contact %.2f s, push %.2f N)",
-            m.header.stamp.toSec(), planner_->measurePoint(), NdtGate::verdictName(d.verdict), d.contact_s, d.push_n);
-        continue;
-      }
-      publishPoint(m, d);
-      planner_->reportMeasurement();
-      point_sent_ = true;
-    }
-  }
-
-  void publishPoint(const NdtMeasurement& m, const NdtGate::Decision& d) {
-    omav_inspection::NdtPoint p;
-    p.header.stamp = m.header.stamp;
-    p.header.frame_id = kWorldFrame;
-    p.number = static_cast<std::uint32_t>(planner_->measurePoint());
-    p.attempt = static_cast<std::uint32_t>(planner_->measureAttempt());
-    const auto* pose = poses_.newestUpTo(m.header.stamp, /*strict=*/false);
-    if (pose != nullptr) {  // the tip sphere's touching point
-      const Vector3 z_W = pose->value.q_WB * vehicle_.R_BT().col(2);
-      p.position =
-          toPoint(pose->value.p_W + pose->value.q_WB * vehicle_.toolTip_B() + vehicle_.tool_tip_radius_m * z_W);
-    }
-    p.normal.x = last_normal_W_.x(), p.normal.y = last_normal_W_.y(), p.normal.z = last_normal_W_.z();
-    p.contact_force_n = d.push_n;
-    p.expected_force_n = planner_->expectedForce_n(planner_->stepIndex());
-    p.contact_s = d.contact_s;
-    p.potential_mv = m.potential_mv;
-    p.resistance_kohm = m.resistance_kohm;
-    p.corrosion_class = corrosionClassName(classifyHalfCell(m.potential_mv));
-    ndt_points_pub_.publish(p);
-    NODELET_INFO("surface_planner: NDT point %u (attempt %u): %.1f mV (%s), %.2f kOhm, push %.2f N (law %.2f N)",
-                 p.number, p.attempt, p.potential_mv, p.corrosion_class.c_str(), p.resistance_kohm, p.contact_force_n,
-                 p.expected_force_n);
+  // Where the tip sphere touched at `stamp` (its centre + its radius along z_t), from the odometry pose of that
+  // stamp (within one sample).
+  std::optional<Vector3> tipAt(const ros::Time& stamp) const {
+    const auto* pose = poses_.newestUpTo(stamp, /*strict=*/false);
+    if (pose == nullptr || (stamp - pose->stamp).toSec() > 0.005) return std::nullopt;
+    const Vector3 z_W = pose->value.q_WB * vehicle_.R_BT().col(2);
+    return Vector3(pose->value.p_W + pose->value.q_WB * vehicle_.toolTip_B() + vehicle_.tool_tip_radius_m * z_W);
   }
 
   // The newest estimate stamped <= t_k - estimate_lag_s, in world with the odometry pose at its stamp.
@@ -582,6 +533,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("odometry_old", odometry_old_);
     stat.add("wrench_invalid", wrench_invalid_);
     stat.add("wrench_stale", wrench_stale_);
+    stat.add("wrench_future", wrench_future_);
     stat.add("tares", tares_);
     stat.add("tares_refused", tares_refused_);
     stat.add("bias_force_n", have_bias_ ? bias_B_.head<3>().norm() : 0.0);
@@ -591,10 +543,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("goal_running", goal_ != nullptr);
     stat.add("contact_law_n_per_m", law_.push_n_per_m);
     stat.add("max_push_n", law_.max_push_n);
-    for (int v = 0; v < static_cast<int>(NdtGate::Verdict::kCount); ++v)
-      stat.add(std::string("ndt_") + NdtGate::verdictName(static_cast<NdtGate::Verdict>(v)), ndt_verdicts_[v]);
-    stat.add("ndt_extra", ndt_extra_);
-    stat.add("ndt_invalid_frame", ndt_invalid_);
+    ndt_->diagnose(stat);
     stat.add("last_event", planner_->lastEvent());
   }
 
@@ -603,13 +552,9 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<SurfacePlanner> planner_;
   std::unique_ptr<ContactDetector> contact_;
   ContactLaw law_;
-  std::unique_ptr<NdtGate> gate_;
-  static constexpr std::size_t kMaxReadings = 64;  // a sensor flooding faster than the planner decides: dropped
-  std::deque<NdtMeasurement> readings_;
-  double measuring_since_s_ = -1.0;  // [s] odometry stamp of the current measure step's first update
-  bool point_sent_ = false;          // the current measure step has its reading
-  Vector3 last_normal_W_ = Vector3::Zero();
-  unsigned long ndt_verdicts_[static_cast<int>(NdtGate::Verdict::kCount)] = {}, ndt_extra_ = 0, ndt_invalid_ = 0;
+  NdtGate::Params gate_params_;
+  std::unique_ptr<NdtReadings> ndt_;
+  Vector3 last_normal_W_ = Vector3::Zero();  // the newest valid surface normal seen, world
   std::vector<MissionStep> mission_;
   std::unique_ptr<MissionServer> action_;
   std::unique_ptr<MissionServer::GoalHandle> goal_;  // the running goal, if any
@@ -628,6 +573,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   // [s] a wrench estimate older than this at an update says nothing about contact (the failsafe's odometry
   // timeout: 25 estimates at 250 Hz)
   static constexpr double kWrenchMaxAge_s = 0.1;
+  static constexpr double kWrenchMaxFuture_s = 0.25;  // [s] the InputWatchdog's future tolerance
+  unsigned long wrench_future_ = 0;
   double mission_start_s_ = 0.0, start_delay_s_ = 0.1, estimate_lag_s_ = 0.05;
   int update_every_ = 50;
   double odometry_rate_hz_ = 250.0;  // [Hz] nominal: the update grid's sample period
@@ -644,7 +591,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_, ndt_points_pub_;
+  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_, ndt_sub_;
   std::mutex mutex_;
 };

@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The NDT faults of the fault suite (rostest_ndt.test): a reading is recorded only if the tool was in contact for
-// the gate's 2 s (planning/ndt_gate.h) at a measure step. This node owns /clock and plays a level hover at
-// (0, 0, 1) m at 250 Hz, a wall 0.5 m ahead of the tip in every 5th sample's surface estimate, the wrench estimate
-// (3 N against z_t = x_b: contact; none: contact lost) and the NDT sensor. The mission (approach, contact, measure
-// with 2 attempts, retreat) runs on the planner's reference; the vehicle does not move (the planner never looks).
+// The NDT faults of the fault suite (rostest_ndt.test): a reading is recorded only at a measure step, with the
+// tool in contact for the gate's 2 s by the detector and on the surface by the ToF (planning/ndt_gate.h). This
+// node owns /clock and plays a level hover at (0, 0, 1) m at 250 Hz, the wall at the tip sphere in every 5th
+// sample's surface estimate (or 5 cm beyond it: the tip lifted off), the wrench estimate (3 N against z_t = x_b:
+// contact; none: contact lost) and the NDT sensor. The mission (approach, contact, measure with 2 attempts,
+// retreat) runs on the planner's reference; the vehicle does not move (the planner never looks).
+//  - the tip lifted off while the detector still says contact (its estimate lags): dropped (off_surface);
 //  - contact lost during the dwell: the reading then is dropped (out_of_contact), the point is contacted again
-//    (point_repeated, attempt 2); readings while the push settles (< 2 s), absurd or mis-framed are dropped and
-//    counted; none reaches ndt/points;
+//    (point_repeated, attempt 2: out to the stand-off and in); readings while the push settles (< 2 s), absurd,
+//    mis-framed or stamped 10 s ahead are dropped and counted, the last one without blocking the others; none
+//    reaches ndt/points;
 //  - the reading after 2 s of the second contact is the point's: one ndt/points message (number 1, attempt 2,
 //    the values as read, ASTM class "high" for -450 mV, the law's 1.8 N expected), then the retreat;
 //  - the NDT mapper draws it: ndt/map (bgr8, the point's colour in it), ndt/markers, the PNG on disk.
@@ -74,7 +77,8 @@ class NdtFaults : public ::testing::Test {
     ros::WallDuration(0.3).sleep();
   }
 
-  // Sample k: the wrench estimate (push_n against z_t, 0: none), every 5th sample the wall, then the odometry.
+  // Sample k: the wrench estimate (push_n against z_t, 0: none), every 5th sample the wall `gap_m_` beyond the tip
+  // sphere (0.02 m), then the odometry.
   void sample(int k, double push_n) {
     const std::size_t before = status_.size();
     clock_->set(kStart_ns + k * kSample_ns);
@@ -89,10 +93,10 @@ class NdtFaults : public ::testing::Test {
       e.header.frame_id = "tool";
       e.valid = true;
       e.reason = "ok";
-      e.contact_point.z = 0.5;  // [m] along z_t from the tip
-      e.mean_point.z = 0.5;
+      e.contact_point.z = 0.02 + gap_m_;  // [m] along z_t from the tip sphere's centre
+      e.mean_point.z = 0.02 + gap_m_;
       e.normal.z = -1.0;
-      e.distance = 0.5;
+      e.distance = 0.02 + gap_m_;
       e.points = 2000;
       e.radius = 0.1;
       estimate_pub_.publish(e);
@@ -145,6 +149,7 @@ class NdtFaults : public ::testing::Test {
   sensor_msgs::Image::ConstPtr map_;
   visualization_msgs::MarkerArray::ConstPtr markers_;
   bool in_contact_ = false;
+  double gap_m_ = 0.0;  // [m] the wall beyond the tip sphere in the surface estimates
   std::map<std::string, std::string> diag_;
 };
 
@@ -154,7 +159,13 @@ TEST_F(NdtFaults, OnlyAReadingInSettledContactIsRecorded) {
   for (; k < 250 * 30 && step() != "measure"; ++k) sample(k, 3.0);
   ASSERT_EQ(step(), "measure") << "never reached the measure step: " << step() << " (" << event() << ")";
   EXPECT_NEAR(status_.back().expected_force_n, 1.8, 1e-9) << "the law's push: 0.25 x 72 N/m x 0.1 m";
-  for (int i = 0; i < 50; ++i, ++k) sample(k, 3.0);  // 0.2 s into the dwell
+  // the tip lifts 5 cm off the wall while the detector (pushed all along) still says contact
+  gap_m_ = 0.05;
+  for (int i = 0; i < 25; ++i, ++k) sample(k, 3.0);
+  reading(k, -120.0, 30.0);
+  for (int i = 0; i < 50; ++i, ++k) sample(k, 3.0);
+  gap_m_ = 0.0;
+  for (int i = 0; i < 25; ++i, ++k) sample(k, 3.0);
   // contact lost: no push; once the detector says so, a reading taken then
   for (int i = 0; i < 250 && in_contact_; ++i, ++k) sample(k, 0.0);
   ASSERT_FALSE(in_contact_) << "the detector never left contact";
@@ -162,15 +173,25 @@ TEST_F(NdtFaults, OnlyAReadingInSettledContactIsRecorded) {
   for (int i = 0; i < 250 * 2 && event().find("contact again") == std::string::npos; ++i, ++k) sample(k, 0.0);
   ASSERT_NE(event().find("point 1: no contact for two updates: contact again (attempt 2 of 2)"), std::string::npos)
       << event();
-  // the push is back: the second contact; readings while it settles, absurd ones and a mis-framed one
+  // out to the stand-off, then in again; the push comes back once the tool is in (the measure step again)
+  bool backed_off = false;
+  for (int i = 0; i < 250 * 20 && step() != "measure"; ++i, ++k) {
+    sample(k, 0.0);
+    backed_off |= event().find("backed off to the stand-off: going in again") != std::string::npos;
+  }
+  ASSERT_TRUE(backed_off) << "the repeat did not back off to the stand-off: " << event();
+  ASSERT_EQ(step(), "measure") << "the repeat never came back to the measure step: " << event();
   const int second_contact = k;
-  for (int i = 0; i < 125; ++i, ++k) sample(k, 3.0);  // 0.5 s
-  reading(k, -450.0, 8.0);                            // settling: 0.5 s < 2 s
+  // readings while it settles (0.5 s < 2 s), absurd, mis-framed and one from 10 s ahead (sent first)
+  for (; (k - second_contact) * 0.004 < 0.5; ++k) sample(k, 3.0);
+  reading(k + 2500, -450.0, 8.0);  // a sensor clock 10 s ahead: refused on arrival, blocks nothing
+  reading(k, -450.0, 8.0);         // settling
   reading(k, std::numeric_limits<double>::quiet_NaN(), 8.0);
   reading(k, -450.0, -5.0);
   reading(k, -450.0, 8.0, "base_link");
-  for (int i = 0; i < 500; ++i, ++k) sample(k, 3.0);  // to 2.5 s of contact
-  EXPECT_TRUE(points_.empty()) << "a reading out of contact, settling, absurd or mis-framed was recorded";
+  for (; (k - second_contact) * 0.004 < 2.5; ++k) sample(k, 3.0);
+  EXPECT_TRUE(points_.empty()) << "a reading off the surface, out of contact, settling, absurd, mis-framed or from the "
+                                  "future was recorded";
   EXPECT_EQ(step(), "measure") << "the point waits for its reading (" << event() << ")";
   reading(k, -450.0, 8.0);
   for (int i = 0; i < 250 && step() == "measure"; ++i, ++k) sample(k, 3.0);
@@ -185,6 +206,7 @@ TEST_F(NdtFaults, OnlyAReadingInSettledContactIsRecorded) {
   EXPECT_EQ(p.corrosion_class, "high");
   EXPECT_NEAR(p.expected_force_n, 1.8, 1e-9);
   EXPECT_NEAR(p.contact_force_n, 3.0, 1e-6) << "the detector's push (no tare)";
+  EXPECT_NEAR(p.surface_gap_m, 0.0, 1e-9) << "the ToF's gap at the reading";
   EXPECT_GE(p.contact_s, 2.0);
   EXPECT_LE(p.contact_s, (k - second_contact) * 0.004 + 1e-6);
   // where the tip touches: the hover's tip (0.55 m along x_b from (0, 0, 1)) + the sphere's radius; normal -x
@@ -193,10 +215,13 @@ TEST_F(NdtFaults, OnlyAReadingInSettledContactIsRecorded) {
   EXPECT_NEAR(p.normal.x, -1.0, 1e-6);
   // the counters, once the diagnostics catch up
   ASSERT_TRUE(clock_->advanceUntil([&] { return counter("ndt_accepted") == 1; }, kWait_s)) << counter("ndt_accepted");
+  EXPECT_EQ(counter("ndt_off_surface"), 1);
   EXPECT_EQ(counter("ndt_out_of_contact"), 1);
   EXPECT_EQ(counter("ndt_settling"), 1);
   EXPECT_EQ(counter("ndt_invalid"), 2);
   EXPECT_EQ(counter("ndt_invalid_frame"), 1);
+  EXPECT_EQ(counter("ndt_future"), 1);
+  EXPECT_EQ(counter("ndt_overflow"), 0);
   EXPECT_EQ(counter("point_repeated"), 1);
   EXPECT_EQ(counter("point_skipped"), 0);
   // the mapper's image and markers, and its PNG

@@ -82,6 +82,7 @@ class PlannerWiring : public ::testing::Test {
   // One wrench estimate; waits for its contact_state (one per estimate: a burst would overrun the queue).
   void wrench(int k, double fx) {
     const std::size_t before = contacts_.size();
+    clock_->set(kStart_ns + k * kSample_ns);  // the planner refuses an estimate stamped ahead of its clock
     geometry_msgs::WrenchStamped w;
     w.header.stamp = stampOf(kStart_ns + k * kSample_ns);
     w.header.frame_id = "base_link";

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "omav_inspection/common/vehicle_model.h"
 #include "omav_inspection/control/impedance_presets.h"
 #include "test_helpers.h"
 
@@ -121,4 +122,28 @@ presets:
   EXPECT_NE(what.find("two.arm_pitch_deg"), std::string::npos) << what;
   EXPECT_NE(refusal([] { loadImpedancePresets("/nonexistent/presets.yaml"); }).find("cannot read"), std::string::npos);
   EXPECT_NE(refusal([] { impedancePresetsFromYaml(YAML::Load("{}")); }), "");
+}
+
+// The law's push per metre along z_t, by hand (lawPushPerMetreAlongZt's comment: F / d = 1 / (z^T K^-1 M^-1 z)).
+TEST(ImpedancePresets, LawPushPerMetreAlongTheToolAxisByHand) {
+  using omav_inspection::lawPushPerMetreAlongZt;
+  const auto presets =
+      omav_inspection::loadImpedancePresets(std::string(OMAV_SOURCE_DIR) + "/config/impedance_presets.yaml");
+  const omav_inspection::Vector3 k = omav_inspection::Vector3::Constant(72.0);
+  const auto R = [](double pitch_deg) {  // z_t declined from -z_b toward +x_b by phi_t: (sin, 0, -cos)
+    omav_inspection::VehicleModel v;
+    v.tool_pitch_rad = pitch_deg * M_PI / 180.0;
+    return v.R_BT();
+  };
+  // contact_ndt (tool, m_z 0.25) at 90 deg: 0.25 x 72
+  EXPECT_NEAR(lawPushPerMetreAlongZt(presets.at("contact_ndt"), k, R(90.0)), 18.0, 1e-9);
+  // tof_servoing (tool, m_z 0.5) at 30 deg: 0.5 x 72
+  EXPECT_NEAR(lawPushPerMetreAlongZt(presets.at("tof_servoing"), k, R(30.0)), 36.0, 1e-9);
+  // rope_pull_1 (body, m_x = m_y = 0.25, m_z 1) at 90 deg: z_t = x_b, 0.25 x 72
+  EXPECT_NEAR(lawPushPerMetreAlongZt(presets.at("rope_pull_1"), k, R(90.0)), 18.0, 1e-9);
+  // at 30 deg z_t = (0.5, 0, -0.866): z^T M^-1 z = 4 x 0.25 + 1 x 0.75 = 1.75, so 72 / 1.75
+  EXPECT_NEAR(lawPushPerMetreAlongZt(presets.at("rope_pull_1"), k, R(30.0)), 72.0 / 1.75, 1e-9);
+  // an anisotropic K~ (70, 72, 80) N/m at 90 deg: z_t = x_b sees 70: 0.25 x 70
+  EXPECT_NEAR(lawPushPerMetreAlongZt(presets.at("contact_ndt"), omav_inspection::Vector3(70.0, 72.0, 80.0), R(90.0)),
+              17.5, 1e-9);
 }

@@ -75,6 +75,32 @@ TEST(NdtMetrics, TheTableAgainstTheTruth) {
   EXPECT_EQ(m.rows[1].expected_class, "low");
 }
 
+// The true push is the mean over the 0.5 s before the reading, and only the offset within the face plane is a
+// position error: at 250 Hz (k x 4 ms), 1.0 N up to k = 424, 2.0 N from k = 425; the reading at 2.002 s averages
+// k = 376 .. 500 (1.504 .. 2.000 s): 49 samples of 1.0 N and 76 of 2.0 N, (49 + 152) / 125 = 1.608 N. O_b 5 mm
+// deeper (x = 0.435 m: the tip pressed into the face) and 3 mm high: the error along the face is the 3 mm.
+TEST(NdtMetrics, TheForceWindowAndTheFacePlane) {
+  std::vector<ContactSample> truth;
+  for (int k = 300; k <= 520; ++k) {
+    ContactSample s;
+    s.t_s = k * 0.004;
+    s.p_W = Vector3(0.435, 0.0, 1.203);
+    s.contact_force_T = Vector3(0.0, 0.0, k < 425 ? -1.0 : -2.0);
+    truth.push_back(s);
+  }
+  const NdtMetrics m = computeNdtMetrics({reading(1, 2.002, -100.0, "low")}, truth, {Vector3(1.0, 0.0, 1.2)}, {1.6},
+                                         {-100.0}, Vector3(-1.0, 0.0, 0.0), vehicle());
+  ASSERT_EQ(m.rows.size(), 1u);
+  EXPECT_NEAR(m.rows[0].true_force_n, 201.0 / 125.0, 1e-9);
+  EXPECT_NEAR(m.rows[0].along_face_error_m, 0.003, 1e-9);
+  EXPECT_NEAR(m.rows[0].true_point_W.x(), 1.005, 1e-9) << "the normal offset is there, and not an error";
+  // no truth within 10 ms of the reading: the point has no true contact
+  const NdtMetrics none = computeNdtMetrics({reading(1, 5.0, -100.0, "low")}, truth, {Vector3(1.0, 0.0, 1.2)}, {1.6},
+                                            {-100.0}, Vector3(-1.0, 0.0, 0.0), vehicle());
+  EXPECT_FALSE(none.rows[0].true_contact);
+  EXPECT_EQ(none.readings_without_contact, 1);
+}
+
 TEST(NdtMetrics, ListsOfDifferentLengthsAreRefused) {
   EXPECT_THROW(computeNdtMetrics({}, {}, {Vector3::Zero()}, {}, {-100.0}, -Vector3::UnitX(), vehicle()),
                std::invalid_argument);

@@ -137,11 +137,22 @@ TEST(PlannerForceRequest, ImpossibleForcesAreRefusedNamingTheStep) {
             std::string::npos);
   // no law: a force cannot be turned into a depth
   EXPECT_NE(refusal({0.0, 0.0}, 0.1, 2.5).find("force_n = 2.5 needs the impedance law"), std::string::npos);
-  // the vehicle adds at most 10 N along z_t: 0.8 x 10 = 8 N; 9 N (0.5 m) is refused, as is a 0.5 m depth (9 N)
-  EXPECT_NE(refusal({kLawN_per_m, 10.0}, 0.1, 9.0).find("a push of 9 N along z_t is more than"), std::string::npos);
-  EXPECT_NE(refusal({kLawN_per_m, 10.0}, 0.5, 0.0).find("max_push_fraction"), std::string::npos);
-  EXPECT_EQ(refusal({kLawN_per_m, 10.0}, 0.1, 7.9), "accepted");
+  // the vehicle adds at most 10 N along z_t: 0.7 x 10 = 7 N; 7.2 N (0.4 m) is refused, as is a 0.4 m depth (7.2 N)
+  EXPECT_NE(refusal({kLawN_per_m, 10.0}, 0.1, 7.2).find("a push of 7.2 N along z_t is more than"), std::string::npos);
+  EXPECT_NE(refusal({kLawN_per_m, 10.0}, 0.4, 0.0).find("max_push_fraction"), std::string::npos);
+  EXPECT_EQ(refusal({kLawN_per_m, 10.0}, 0.1, 6.9), "accepted");
   EXPECT_NE(refusal({kLawN_per_m, 55.0}, 0.1, -1.0).find("force_n = -1"), std::string::npos);
+  // only a contact step asks for a force
+  SurfacePlanner planner(vehicle(), SurfacePlannerParams(), ContactLaw{kLawN_per_m, 55.0});
+  std::vector<MissionStep> mission = point(0.0, 0.1, 0.0);
+  mission[3].force_n = 1.0;  // the retreat
+  try {
+    planner.setMission(mission, hover(), 0.0);
+    ADD_FAILURE() << "a retreat's force_n accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("step 3 (retreat): force_n = 1 only a contact step"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(PlannerMeasure, AReportedReadingEndsThePoint) {
@@ -187,6 +198,16 @@ TEST(PlannerMeasure, NoReadingRepeatsTheContactThenSkipsThePoint) {
     if (order.empty() || order.back() != s) order.push_back(s);
   const std::vector<std::string> expected = {"approach", "contact", "measure", "contact", "measure", "retreat", "done"};
   EXPECT_EQ(order, expected);
+  // the repeat is a new touch: out to the approach's 0.15 m stand-off (the sphere's centre 0.17 m) and in again
+  double farthest_in_repeat = -1.0;
+  int measures = 0;
+  for (std::size_t i = 1; i < run.step.size(); ++i) {
+    measures += run.step[i] == "measure" && run.step[i - 1] != "measure";
+    if (measures == 1 && run.step[i] == "contact")
+      farthest_in_repeat = std::max(farthest_in_repeat, run.tip_distance[i]);
+  }
+  EXPECT_NEAR(farthest_in_repeat, 0.15 + kTipRadius_m, 0.011);
+  EXPECT_TRUE(hasEvent(run, "backed off to the stand-off: going in again"));
 }
 
 // Contact lost for two updates while measuring: the contact is made again; a reading reported then counts.

@@ -4,7 +4,8 @@ description: >
   and actuator errors), phi_t = 90 deg. Nine points 5 cm apart along the block's face (y = -0.20 .. +0.20 m at
   z = 1.2 m): at each the planner approaches, goes into contact with the set point 10 cm behind the surface (the
   first contact after a 1 s tare at the stand-off), holds the contact until the NDT sensor's reading is accepted
-  (in contact for 0.5 s: planning/ndt_gate.h), releases and moves on. The scene's corrosion spot lies between
+  (in contact for 2 s by the contact detector, the tip at the surface by the ToF: planning/ndt_gate.h), releases
+  and moves on. The scene's corrosion spot lies between
   points 2 and 3 (config/scenes/concrete_block.yaml), where the paper found it.
 paper: "VI-E: 9 points at 5 cm, about 1.8 N in contact, corrosion at points 2 and 3"
 scene: concrete_block

@@ -86,4 +86,13 @@ ImpedancePreset selectPreset(const ImpedancePresetMap& presets, const std::strin
   return it->second;
 }
 
+double lawPushPerMetreAlongZt(const ImpedancePreset& preset, const Vector3& stiffness_B_n_m, const Matrix3& R_BT) {
+  const Vector3 m = preset.multipliers.head<3>();
+  const Matrix3 M_inv_B = preset.frame == ImpedancePreset::Frame::kTool
+                              ? Matrix3(R_BT * m.cwiseInverse().asDiagonal() * R_BT.transpose())
+                              : Matrix3(m.cwiseInverse().asDiagonal());
+  const Vector3 z_B = R_BT.col(2);
+  return 1.0 / z_B.dot(stiffness_B_n_m.cwiseInverse().asDiagonal() * (M_inv_B * z_B));
+}
+
 }  // namespace omav_inspection

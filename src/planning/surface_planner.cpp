@@ -184,6 +184,8 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& mission, const C
       bad("standoff_m", s.standoff_m, "must be in [0.05, 3] m");
     if (!(std::isfinite(s.force_n) && s.force_n >= 0.0 && s.force_n <= 200.0))
       bad("force_n", s.force_n, "must be 0 (use depth_m) or in (0, 200] N");
+    if (s.force_n > 0.0 && s.kind != MissionStep::Kind::kContact)
+      bad("force_n", s.force_n, "only a contact step asks for a force (the steps after it keep its depth)");
     if (s.kind == MissionStep::Kind::kContact && s.force_n > 0.0) {  // the depth of the law's steady state
       if (!(law_.push_n_per_m > 0.0))
         bad("force_n", s.force_n, "needs the impedance law along z_t (the preset and gains): none given");
@@ -242,6 +244,7 @@ void SurfacePlanner::setMission(const std::vector<MissionStep>& mission, const C
   out_of_contact_ = 0;
   measurement_reported_ = false;
   repeat_contact_ = false;
+  backing_off_ = false;
   step_start_s_ = last_update_s_ = t_s;
   trajectory_ = Trajectory({{t_s, start}});
   history_.clear();
@@ -273,16 +276,25 @@ void SurfacePlanner::repeatOrSkip(double t_s, const std::string& why) {
     ++attempt_;
     refuse(Refusal::kPointRepeated, why + ": contact again (attempt " + std::to_string(attempt_ + 1) + " of " +
                                         std::to_string(step.attempts) + ")");
-    --step_;  // the contact step before it, entered afresh without a second tare
+    --step_;  // the contact step before it, entered afresh without a second tare, from the stand-off
     step_fresh_ = true;
     measurement_reported_ = false;
     repeat_contact_ = true;
+    backing_off_ = true;
     const ControlReference r = reference(t_s);
     hold_ = {r.p_W, r.q_WB};
     return;
   }
   refuse(Refusal::kPointSkipped, why + ": skipped after " + std::to_string(step.attempts) + " attempts");
   advance(t_s, last_event_);
+}
+
+// [m] Where a repeated contact backs off to: the stand-off of the approach before it (0.1 m without one).
+double SurfacePlanner::repeatStandoff_m() const {
+  for (int i = step_; i >= 0; --i)
+    if (steps_[static_cast<std::size_t>(i)].kind == MissionStep::Kind::kApproach)
+      return steps_[static_cast<std::size_t>(i)].standoff_m;
+  return 0.1;
 }
 
 void SurfacePlanner::refuse(Refusal r, const std::string& why) {
@@ -496,6 +508,20 @@ void SurfacePlanner::plan(double t_s, double dt, const ControlReference& from, c
       break;
     }
     case MissionStep::Kind::kContact: {
+      if (backing_off_) {  // a repeat: out to the stand-off first, then in again, a new touch
+        if (!s.valid) {
+          trajectory_ = transfer(from, t_s, hold_);
+          break;
+        }
+        const Quaternion q = alignedAttitude(s.normal_W, from.q_WB);
+        const Pose out{bodyForTip(axisOnPlane(from, s) + (repeatStandoff_m() + tipRadius()) * s.normal_W, q), q};
+        trajectory_ = transfer(from, t_s, out, step.speed_m_s);
+        if (reached(from, out)) {
+          backing_off_ = false;
+          last_event_ = "backed off to the stand-off: going in again";
+        }
+        break;
+      }
       if (step.tare_s > 0.0 && !tare_taken_) {  // at rest at the stand-off first: the estimate shows the model error
         trajectory_ = transfer(from, t_s, hold_);
         if (t_s - step_start_s_ + 1e-6 >= step.tare_s) {

@@ -52,4 +52,11 @@ ImpedancePresetMap loadImpedancePresets(const std::string& path);
 // listing the known names if `name` is unknown.
 ImpedancePreset selectPreset(const ImpedancePresetMap& presets, const std::string& name, double vehicle_tool_pitch_rad);
 
+// [N/m] The impedance law's push against a surface per metre of set point behind it, along z_t (Eq. 4-6 at rest,
+// the estimate converged): K~ x = M~^-1 tau_e with tau_e = -F z_t gives x . z_t = -F z_t^T K~^-1 M~^-1 z_t, so
+// F / d = 1 / (z_t^T K~^-1 M~^-1 z_t), M~ the preset's multipliers in base_link (R_BT diag(m) R_BT^T for a
+// tool-frame preset), K~ = diag(stiffness_B) [N/m]. The displacement across z_t this may ask is left to the
+// surface's friction. For a tool-frame preset and an isotropic K~: m*_z K~ (contact_ndt: 0.25 x 72 = 18 N/m).
+double lawPushPerMetreAlongZt(const ImpedancePreset& preset, const Vector3& stiffness_B_n_m, const Matrix3& R_BT);
+
 }  // namespace omav_inspection

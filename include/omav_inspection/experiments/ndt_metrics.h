@@ -17,6 +17,7 @@ struct NdtReadingRecord {
   double t_s = 0.0;                      // [s] the reading's stamp
   Vector3 position_W = Vector3::Zero();  // [m] where the stack says the tip touched (onboard odometry)
   double estimated_force_n = 0.0;        // [N] the stack's push estimate
+  double surface_gap_m = 0.0;            // [m] the ToF's surface beyond the tip sphere at the reading
   double potential_mv = 0.0;             // [mV vs CSE]
   double resistance_kohm = 0.0;          // [kOhm]
   std::string corrosion_class;           // the stack's ASTM C876 class

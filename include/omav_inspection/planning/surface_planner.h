@@ -39,8 +39,10 @@ struct SurfacePlannerParams {
   double reached_m = 0.01;               // [m] a transfer's target is reached within this (and at rest)
   double vertical_deg = 10.0;            // [deg] z_t this close to vertical: y_b is taken from the heading
   // [-] a contact push (a depth's law force or a step's force_n) is refused above this fraction of the largest
-  // force along z_t the allocation gives on top of the weight (ContactLaw::max_push_n): the rest is the attitude's
-  double max_push_fraction = 0.8;
+  // force along z_t the (minimum-norm) allocation gives on top of the weight at the level attitude
+  // (ContactLaw::max_push_n): the push overshoots the law by up to 40 % while the K_I = 1 estimate rises
+  // (contact_ndt: 2.5 N for 1.8 N), 0.7 x 1.4 < 1
+  double max_push_fraction = 0.7;
   void validate() const;  // throws std::invalid_argument naming the field and value
 };
 
@@ -69,8 +71,9 @@ struct MissionStep {
   std::vector<Vector2> path_T;  // [m] path: points in the plane, (x_t, y_t) from the contact point
   double duration_s = 1.0;      // [s] dwell
   // measure (directly after a contact step): hold the contact until the caller reports an accepted reading
-  // (reportMeasurement); contact lost for two updates, or no reading within timeout_s, repeats the contact step,
-  // up to `attempts` contacts at this point, then skips the point (counted, the reason in lastEvent())
+  // (reportMeasurement); contact lost for two updates, or no reading within timeout_s, repeats the contact step
+  // (out to the approach's stand-off along the normal, then in again: a new touch), up to `attempts` contacts at
+  // this point, then skips the point (counted, the reason in lastEvent())
   double timeout_s = 5.0;       // [s]
   int attempts = 2;             // [-] contacts at one point, in [1, 10]
   double land_height_m = 0.25;  // [m] land: base_link height at touch-down
@@ -193,6 +196,8 @@ class SurfacePlanner {
   bool at_commanded_pose_ = false;  // approach: its commanded pose has been reached
   bool tare_taken_ = false;         // contact: its hold for the tare is over
   bool repeat_contact_ = false;     // contact: entered again from a measure step (no second tare)
+  bool backing_off_ = false;        // contact: a repeat's way out to the stand-off before it goes in again
+  double repeatStandoff_m() const;
   bool measurement_reported_ = false;
   int attempt_ = 0;         // measure: contacts at this point before the current one
   int out_of_contact_ = 0;  // measure: consecutive updates without contact
