@@ -62,6 +62,20 @@ omav_add_rostest(rostest_surface_whiteboard omav_flight_nodelets omav_sim_nodele
 # the stack's nodelets outlive a stalled loader process (loaded without a bond: launch/stack.launch)
 omav_add_rostest(rostest_loader_stall omav_flight_nodelets)
 
+# The CTest name add_rostest gives a launch file: its path without the source (or binary) directory, / as _.
+function(omav_rostest_name launch out)
+  set(relative ${launch})
+  foreach(prefix "${PROJECT_SOURCE_DIR}/" "${PROJECT_BINARY_DIR}/")
+    string(FIND "${relative}" "${prefix}" at)
+    if(at EQUAL 0)
+      string(LENGTH "${prefix}" length)
+      string(SUBSTRING "${relative}" ${length} -1 relative)
+    endif()
+  endforeach()
+  string(REPLACE "/" "_" relative ${relative})
+  set(${out} _ctest_${PROJECT_NAME}_rostest_${relative} PARENT_SCOPE)
+endfunction()
+
 # closed-loop scenarios: one rostest per experiment file, instantiated from test/closed_loop.test.in. It runs
 # the experiment through the whole stack and the plant; closed_loop_check asserts the file's `checks:`. A
 # check against another experiment's results (`{experiment: <name>, ...}`) makes that experiment's test a
@@ -82,17 +96,7 @@ foreach(file ${EXPERIMENT_FILES})
   set(launch ${PROJECT_BINARY_DIR}/closed_loop_${EXPERIMENT}.test)
   configure_file(closed_loop.test.in ${launch} @ONLY)
   add_rostest(${launch} DEPENDENCIES closed_loop_check)
-  # the CTest name add_rostest gives it: the path without the source (or binary) directory, / as _
-  set(relative ${launch})
-  foreach(prefix "${PROJECT_SOURCE_DIR}/" "${PROJECT_BINARY_DIR}/")
-    string(FIND "${relative}" "${prefix}" at)
-    if(at EQUAL 0)
-      string(LENGTH "${prefix}" length)
-      string(SUBSTRING "${relative}" ${length} -1 relative)
-    endif()
-  endforeach()
-  string(REPLACE "/" "_" relative ${relative})
-  set(test_name _ctest_${PROJECT_NAME}_rostest_${relative})
+  omav_rostest_name(${launch} test_name)
   # The experiments its checks compare with ({experiment: <name>, ...}, the key or name possibly quoted;
   # comment lines skipped) run first, as fixtures.
   file(STRINGS ${file} references REGEX "^[^#]*[\"']?experiment[\"']? *: *[\"']?[A-Za-z0-9_]+")
@@ -141,9 +145,16 @@ foreach(FAULT ${FAULT_NAMES})
   endif()
   configure_file(fault_injection.test.in ${FAULT_DIR}/fault_${FAULT}.test @ONLY)
   add_rostest(${FAULT_DIR}/fault_${FAULT}.test DEPENDENCIES fault_injection)
+  # The harness plays the plant on wall-time waits (kAnswerWait_s, kIdleWait_s): a test beside it that loads both
+  # cores can starve the stack past them (seen under ctest -j2: fault_tof_all_nan and fault_nan_burst_then_dropout
+  # next to a long closed-loop run). Each fault case takes both of ctest's slots: it runs alone.
+  omav_rostest_name(${FAULT_DIR}/fault_${FAULT}.test fault_test)
+  set_tests_properties(${fault_test} PROPERTIES PROCESSORS 2)
 endforeach()
 # launch/vehicle.launch with remapped driver topics, driven by the same node (its odometry_dropout case).
 add_rostest(rostest_vehicle_launch.test DEPENDENCIES fault_injection)
+omav_rostest_name(${CMAKE_CURRENT_SOURCE_DIR}/rostest_vehicle_launch.test vehicle_launch_test)
+set_tests_properties(${vehicle_launch_test} PROPERTIES PROCESSORS 2)  # the same harness: alone
 # --- fault-injection suite (end) ---
 
 # A run that cannot run fails and says why (experiment_runner's ~status_file): a refused preset, the wall-time
