@@ -43,6 +43,8 @@ namespace {
 constexpr std::int64_t kStart_ns = 100'004'000'000;  // [ns] sample 0
 constexpr std::int64_t kSample_ns = 4'000'000;       // [ns] 250 Hz
 constexpr double kWait_s = 5.0;                      // [s] wall, never asserted on
+// [s] wall: the manager loading the nodelets (a clean CI run under load once took more than 5 s), never asserted on
+constexpr double kStartWait_s = 30.0;
 const char* kMapPath = "/tmp/omav_rostest_ndt_map.png";
 
 ros::Time stampOf(int k) {
@@ -72,7 +74,7 @@ class NdtFaults : public ::testing::Test {
                  estimate_pub_.getNumSubscribers() > 0 && ndt_pub_.getNumSubscribers() > 0 &&
                  points_sub_.getNumPublishers() > 0 && map_sub_.getNumPublishers() > 0;
         },
-        kWait_s))
+        kStartWait_s))
         << "the planner and the mapper did not come up";
     ros::WallDuration(0.3).sleep();
   }

@@ -43,6 +43,8 @@ namespace {
 constexpr std::int64_t kStart_ns = 100'004'000'000;  // [ns] sample 0
 constexpr std::int64_t kSample_ns = 4'000'000;       // [ns] 250 Hz
 constexpr double kWait_s = 5.0;                      // [s] wall, never asserted on
+// [s] wall: the manager loading the nodelets (a clean CI run under load once took more than 5 s), never asserted on
+constexpr double kStartWait_s = 30.0;
 
 ros::Time stampOf(std::int64_t ns) {
   ros::Time t;
@@ -61,7 +63,7 @@ class PlannerWiring : public ::testing::Test {
     contact_sub_ = nh_.subscribe("contact_state", 100, &PlannerWiring::onContact, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 1000, &PlannerWiring::onDiagnostics, this);
     ASSERT_TRUE(test::waitFor(
-        [&] { return odometry_pub_.getNumSubscribers() > 0 && wrench_pub_.getNumSubscribers() > 0; }, kWait_s))
+        [&] { return odometry_pub_.getNumSubscribers() > 0 && wrench_pub_.getNumSubscribers() > 0; }, kStartWait_s))
         << "surface planner nodelet did not come up";
     ros::WallDuration(0.3).sleep();
   }
@@ -211,7 +213,7 @@ class PlannerFaults : public PlannerWiring {
     PlannerWiring::SetUp();
     estimate_pub_ = nh_.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", 100);
     status_sub_ = nh_.subscribe("lost/planner/status", 1000, &PlannerFaults::onStatus, this);
-    ASSERT_TRUE(test::waitFor([&] { return estimate_pub_.getNumSubscribers() > 0; }, kWait_s))
+    ASSERT_TRUE(test::waitFor([&] { return estimate_pub_.getNumSubscribers() > 0; }, kStartWait_s))
         << "the planners did not subscribe to surface/estimate";
     ros::WallDuration(0.3).sleep();
   }
