@@ -62,7 +62,8 @@ class NdtReadings {
         ++extra_;  // the point has its reading already
         continue;
       }
-      const std::optional<Vector3> tip = tip_at(m.header.stamp);
+      const std::optional<Vector3> tip =
+          d.verdict == NdtGate::Verdict::kAccepted ? tip_at(m.header.stamp) : std::optional<Vector3>();
       if (d.verdict == NdtGate::Verdict::kAccepted && (!tip || std::abs(normal_W.norm() - 1.0) > 1e-3)) {
         ++unposed_;  // where it was taken is not known: not a point
         ROS_WARN_THROTTLE(1.0, "surface_planner: NDT reading at t = %.3f s dropped: no pose or normal at its stamp",

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/common/yaml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -87,6 +88,16 @@ double YamlReader::fail(const std::string& path, const std::string& problem, dou
 bool YamlReader::has(const std::string& path) const { return find(root_, path).IsDefined(); }
 
 YAML::Node YamlReader::node(const std::string& path) const { return find(root_, path); }
+
+void YamlReader::refuseUnknownKeys(const std::string& section, const std::vector<std::string>& known) {
+  const YAML::Node block = find(root_, section);
+  if (!block.IsMap()) return;
+  for (const auto& kv : block) {
+    const std::string key = kv.first.as<std::string>("");
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      fail(section.empty() ? key : section + "." + key, "unknown key (not read by the loader)");
+  }
+}
 
 double YamlReader::number(const std::string& path) {
   const YAML::Node n = find(root_, path);

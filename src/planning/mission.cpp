@@ -17,17 +17,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// A key the loader does not read would be a setting silently ignored: refused, named.
-void refuseUnknownKeys(YamlReader& y, const std::string& section, const std::vector<std::string>& known) {
-  const YAML::Node block = y.node(section);
-  if (!block.IsMap()) return;  // absent or not a map: the getters report it
-  for (const auto& kv : block) {
-    const std::string key = kv.first.as<std::string>("");
-    if (std::find(known.begin(), known.end(), key) == known.end())
-      y.fail(section + "." + key, "unknown key (not read by the loader)");
-  }
-}
-
 // The value as written, for a refusal: a scalar as is, a list or map in flow style.
 std::string show(const YAML::Node& n) {
   if (!n.IsDefined()) return "(absent)";
@@ -240,11 +229,10 @@ SurfacePlannerParams surfacePlannerParamsFromYaml(const YAML::Node& root, const 
   p.reached_m = y.number("surface_planner.reached_m");
   p.vertical_deg = y.number("surface_planner.vertical_deg");
   p.max_push_fraction = y.number("surface_planner.max_push_fraction");
-  refuseUnknownKeys(
-      y, "surface_planner",
-      {"horizon_s", "knot_dt_s", "max_speed_m_s", "max_acceleration_m_s2", "max_rotation_rate_rad_s", "blend_s",
-       "max_depth_m", "stable_normal_deg", "stable_distance_m", "stable_updates", "max_estimate_age_s", "lost_hold_s",
-       "lost_retreat_s", "reached_m", "vertical_deg", "max_push_fraction"});
+  y.refuseUnknownKeys("surface_planner", {"horizon_s", "knot_dt_s", "max_speed_m_s", "max_acceleration_m_s2",
+                                          "max_rotation_rate_rad_s", "blend_s", "max_depth_m", "stable_normal_deg",
+                                          "stable_distance_m", "stable_updates", "max_estimate_age_s", "lost_hold_s",
+                                          "lost_retreat_s", "reached_m", "vertical_deg", "max_push_fraction"});
   return y.checked(p);
 }
 
@@ -255,7 +243,7 @@ ContactDetectorParams contactDetectorParamsFromYaml(const YAML::Node& root, cons
   p.off_force_n = y.number("contact.off_force_n");
   p.on_samples = static_cast<int>(y.integer("contact.on_samples", -999999, 999999, "must be a whole number"));
   p.off_samples = static_cast<int>(y.integer("contact.off_samples", -999999, 999999, "must be a whole number"));
-  refuseUnknownKeys(y, "contact", {"on_force_n", "off_force_n", "on_samples", "off_samples"});
+  y.refuseUnknownKeys("contact", {"on_force_n", "off_force_n", "on_samples", "off_samples"});
   return y.checked(p);
 }
 

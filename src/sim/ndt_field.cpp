@@ -3,7 +3,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -17,17 +16,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // A key the loader does not read would be a setting silently ignored: refused, named.
-void refuseUnknownKeys(YamlReader& y, const std::vector<std::string>& known) {
-  const YAML::Node map = y.node("");
-  if (!map.IsMap()) return;  // absent or not a map: the getters report it
-  for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>("");
-    if (std::find(known.begin(), known.end(), key) == known.end()) y.fail(key, "unknown key (not read by the loader)");
-  }
-}
-
 CorrosionSpot readSpot(YamlReader y) {
-  refuseUnknownKeys(y, {"name", "centre_m", "radius_m", "falloff_m", "potential_mv", "resistance_kohm"});
+  y.refuseUnknownKeys("", {"name", "centre_m", "radius_m", "falloff_m", "potential_mv", "resistance_kohm"});
   CorrosionSpot s;
   s.name = y.text("name");
   s.centre_W_m = y.vector3("centre_m");
@@ -105,7 +95,7 @@ void NdtField::validate() const {
 }
 
 NdtField ndtFieldFromYaml(YamlReader& block) {
-  refuseUnknownKeys(block, {"background_potential_mv", "background_resistance_kohm", "spots"});
+  block.refuseUnknownKeys("", {"background_potential_mv", "background_resistance_kohm", "spots"});
   NdtField f;
   f.present = true;
   f.background_potential_mv = block.number("background_potential_mv");

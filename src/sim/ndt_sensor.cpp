@@ -40,14 +40,7 @@ void NdtSensorParams::validate() const {
 }
 
 NdtSensorParams ndtSensorParamsFromYaml(YamlReader& block) {
-  const YAML::Node map = block.node("");
-  if (map.IsMap()) {  // a key the loader does not read would be a setting silently ignored
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>("");
-      if (std::find(keys().begin(), keys().end(), key) == keys().end())
-        block.fail(key, "unknown key (not read by the loader)");
-    }
-  }
+  block.refuseUnknownKeys("", keys());
   NdtSensorParams p;
   p.min_force_n = block.number("min_force_n");
   p.dwell_s = block.number("dwell_s");

@@ -59,6 +59,10 @@ class YamlReader {
 
   // Records a problem at `path` (relative to this reader), e.g. "must be 'body' or 'tool'".
   void fail(const std::string& path, const std::string& problem);
+  // A key of the map at `section` ("" = this reader's own map) that is not in `known` would be a setting silently
+  // ignored: each is recorded as "<section>.<key> (unknown key (not read by the loader))". Absent or not a map:
+  // nothing (the getters report it).
+  void refuseUnknownKeys(const std::string& section, const std::vector<std::string>& known);
   bool ok() const { return problems_->empty(); }
   // Throws std::invalid_argument listing every problem, if there is one.
   void throwIfProblems() const;
