@@ -80,6 +80,7 @@ add_library(omav_sim
   src/sim/plant_params.cpp
   src/sim/ndt_field.cpp
   src/sim/ndt_sensor.cpp
+  src/sim/force_sensor.cpp
   src/sim/scene.cpp
   src/sim/mjcf_builder.cpp
   src/sim/plant_sim.cpp)

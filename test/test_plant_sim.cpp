@@ -243,13 +243,19 @@ TEST(PlantSim, PushAgainstTheWhiteboardMeasuresThePush) {
   sim.addDisturbance(push);
   hold(sim, hover, 1.5);
   Wrench mean_T = Wrench::Zero(), mean_ext = Wrench::Zero();
+  Vector3 mean_board = Vector3::Zero();
+  const int board = sim.surfaceGeomId("whiteboard");
   const int n = 100;
   for (int k = 0; k < n; ++k) {
     hold(sim, hover, kSample_s);
     mean_T += sim.contactWrench_T() / n;
     mean_ext += sim.externalWrench_B() / n;
+    mean_board += sim.forceOnSurface_W(board) / n;
   }
   EXPECT_NEAR(mean_T[5 - 3], -10.0, 0.5);  // the wall pushes back along -z_t
+  EXPECT_TRUE(near(mean_board, Vector3(10.0, 0.0, 0.0), 0.5)) << "the board feels the push: " << mean_board.transpose();
+  EXPECT_THROW(sim.surfaceGeomId("hull"), std::invalid_argument) << "a vehicle geom is not a surface";
+  EXPECT_THROW(sim.surfaceGeomId("no_such_wall"), std::invalid_argument);
   EXPECT_LT(mean_T.segment<2>(0).norm(), 0.2);
   EXPECT_TRUE(near(mean_ext.head<3>(), Vector3::Zero(), 0.2));  // push and wall cancel at rest
   EXPECT_TRUE(near(sim.disturbanceWrench_B(), (Wrench() << 10, 0, 0, 0, 0, 0).finished(), 1e-6));
@@ -279,10 +285,14 @@ TEST(PlantSim, SlidingOnTheWhiteboardIsCoulombFriction) {
     hold(sim, hover, 0.3);
     const auto tip_y = [&] { return sim.groundTruth().position_W.y() + (sim.groundTruth().q_WB * v.toolTip_B()).y(); };
     const double y0 = tip_y();
-    double worst_ratio = 0.0, least_push = 1e9;
+    double worst_ratio = 0.0, least_push = 1e9, worst_board = 0.0;
+    const int board = sim.surfaceGeomId("whiteboard");
     for (int k = 0; k < 100; ++k) {  // 0.4 s at 250 Hz
       hold(sim, hover, kSample_s);
       const Wrench w_T = sim.contactWrench_T();
+      // the board feels the opposite of what the tip feels (z_t = x_W, y_t = y_W at phi_t = 90, yaw 0)
+      const Vector3 on_board = sim.forceOnSurface_W(board);
+      worst_board = std::max(worst_board, (on_board + Vector3(w_T[2], w_T[1], -w_T[0])).norm());
       const double normal = -w_T[2], friction = w_T.segment<2>(0).norm();
       least_push = std::min(least_push, normal);
       if (drag_n > 1.0) {
@@ -291,6 +301,7 @@ TEST(PlantSim, SlidingOnTheWhiteboardIsCoulombFriction) {
       }
     }
     EXPECT_GT(least_push, 1.0) << "the contact is kept at every sample, drag " << drag_n << " N";
+    EXPECT_LT(worst_board, 1e-3) << "the board's force is the tip's contact and friction, reversed";
     if (drag_n > 1.0) {
       EXPECT_LT(worst_ratio, 0.02) << "friction = mu N while sliding";
       EXPECT_GT(tip_y() - y0, 0.01) << "the tip slides";

@@ -261,6 +261,7 @@ void PlantSim::computeSurfaceFriction() {
     f.point_W = point_W;
     f.force_W = f_T.x() * t1 + f_T.y() * t2;
     f.on_tip = c.geom1 == tip_geom_id_ || c.geom2 == tip_geom_id_;
+    f.surface_geom = vehicle1 ? c.geom2 : c.geom1;
   }
 }
 
@@ -450,6 +451,32 @@ Wrench PlantSim::contactWrenchAt_W(const Vector3& point_W, bool tip_only) const 
     w.tail<3>() += (f.point_W - point_W).cross(f.force_W);
   }
   return w;
+}
+
+Vector3 PlantSim::forceOnSurface_W(int surface_geom) const {
+  Vector3 force_W = Vector3::Zero();
+  for (int i = 0; i < d_->ncon; ++i) {
+    const mjContact& c = d_->contact[i];
+    if (c.efc_address < 0) continue;
+    const bool vehicle1 = m_->geom_bodyid[c.geom1] == body_id_, vehicle2 = m_->geom_bodyid[c.geom2] == body_id_;
+    if (vehicle1 == vehicle2 || (vehicle1 ? c.geom2 : c.geom1) != surface_geom) continue;
+    mjtNum f_C[6];
+    mj_contactForce(m_, d_, i, f_C);  // contact frame, force on geom2 from geom1
+    const Vector3 on_geom2 = toMatrix(c.frame).transpose() * toVector(f_C);
+    force_W += vehicle1 ? on_geom2 : Vector3(-on_geom2);  // on the surface: geom2 if the vehicle is geom1
+  }
+  for (int k = 0; k < num_friction_applied_; ++k) {  // the friction on the vehicle there, reacted by the surface
+    const SurfaceFriction& f = friction_applied_[static_cast<std::size_t>(k)];
+    if (f.surface_geom == surface_geom) force_W -= f.force_W;
+  }
+  return force_W;
+}
+
+int PlantSim::surfaceGeomId(const std::string& name) const {
+  const int id = mj_name2id(m_, mjOBJ_GEOM, name.c_str());
+  if (id < 0 || m_->geom_bodyid[id] == body_id_)
+    throw std::invalid_argument("plant: the scene has no surface named '" + name + "'");
+  return id;
 }
 
 Wrench PlantSim::contactWrench_T() const {

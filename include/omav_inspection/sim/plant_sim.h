@@ -112,6 +112,13 @@ class PlantSim {
   // Contact force [N] and torque [N m] on the tool tip geom, in the tool frame, about the tip sphere centre:
   // the paper's 6-axis force sensor. From the last step's contacts.
   Wrench contactWrench_T() const;
+  // [N] The force the vehicle applies to the scene surface `surface_geom` (surfaceGeomId) in world: what a force
+  // sensor mounting that surface measures (the contacts' normal force and the plant's Coulomb friction there,
+  // the reaction of what the vehicle feels from it). From the last step's contacts.
+  Vector3 forceOnSurface_W(int surface_geom) const;
+  // The MuJoCo geom of the scene surface named `name` (SceneSurface::name); throws std::invalid_argument if the
+  // scene has none of that name.
+  int surfaceGeomId(const std::string& name) const;
   // Everything external at O_b in base_link, as applied in the last step: disturbances + all contacts on the
   // vehicle + body drag and wind. This is what the momentum-based estimator should find.
   Wrench externalWrench_B() const;
@@ -162,6 +169,7 @@ class PlantSim {
     Vector3 point_W = Vector3::Zero();
     Vector3 force_W = Vector3::Zero();  // [N] on the vehicle
     bool on_tip = false;
+    int surface_geom = -1;  // the scene geom the vehicle touches
   };
   static constexpr int kMaxFrictionContacts = 16;
   struct QueuedCommand {
