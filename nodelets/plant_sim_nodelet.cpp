@@ -22,6 +22,7 @@
 #include "omav_inspection/NdtMeasurement.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
+#include "omav_inspection/sim/force_sensor.h"
 #include "omav_inspection/sim/mjcf_builder.h"
 #include "omav_inspection/sim/ndt_sensor.h"
 #include "omav_inspection/sim/plant_sim.h"
@@ -60,6 +61,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
     publishers_ = std::make_unique<PlantPublishers>(nh);
     ndt_pub_ = nh.advertise<NdtMeasurement>("ndt/measurement", 20);
+    force_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("force_sensor/wrench", 100);
     actuators_sub_ =
         nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
@@ -132,6 +134,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     start_ = start;
     tof_ = std::make_unique<TofRaycaster>(plant.tof, plant.seed + 17);
+    if (!scene_spec.force_sensor.surface.empty()) {  // the wall's force sensor (the force evaluation)
+      force_sensor_ = std::make_unique<ForceSensor>(scene_spec.force_sensor, sim_->physicsDt(), plant.seed + 31);
+      force_surface_ = sim_->surfaceGeomId(scene_spec.force_sensor.surface);
+    }
     if (scene_spec.ndt_field.present)  // the specimen's corrosion field under the tool's electrode
       ndt_ = std::make_unique<NdtSensor>(plant.ndt_sensor, scene_spec.ndt_field, plant.seed + 29);
     vehicle_ = vehicle;
@@ -258,9 +264,31 @@ class PlantSimNodelet : public nodelet::Nodelet {
     return false;
   }
 
-  // Steps the plant to physics step `step` (>= the current one).
+  // Steps the plant to physics step `step` (>= the current one); with a force sensor one physics step at a time
+  // (the same physics: PlantSim::step accumulates its target time), its samples kept for the next publish.
   void advanceTo(long step) {
-    if (step > sim_->stepCount()) sim_->step(static_cast<double>(step - sim_->stepCount()) * sim_->physicsDt());
+    if (!force_sensor_) {
+      if (step > sim_->stepCount()) sim_->step(static_cast<double>(step - sim_->stepCount()) * sim_->physicsDt());
+      return;
+    }
+    while (sim_->stepCount() < step) {
+      sim_->step(sim_->physicsDt());
+      const auto sample = force_sensor_->afterStep(sim_->stepCount(), sim_->forceOnSurface_W(force_surface_));
+      if (sample) force_samples_.push_back(*sample);
+    }
+  }
+
+  // The force sensor's samples since the last sample went out, each stamped with its physics step's time, in the
+  // sensor's axes (the world's: the wall is axis-aligned): the force the vehicle applies to the wall.
+  void publishForceSamples() {
+    for (const ForceSensor::Sample& f : force_samples_) {
+      auto m = boost::make_shared<geometry_msgs::WrenchStamped>();
+      m->header.stamp = ros::Time(f.t_s);
+      m->header.frame_id = kWorldFrame;
+      m->wrench.force.x = f.force_W.x(), m->wrench.force.y = f.force_W.y(), m->wrench.force.z = f.force_W.z();
+      force_pub_.publish(m);
+    }
+    force_samples_.clear();
   }
 
   // The sample loop on whole physics steps. Odometry is measured every period (at step k P) and reaches the
@@ -299,6 +327,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     addRequestedDisturbances();
     publishers_->publish(snap);
     if (ndt_) measureNdt(snap);
+    if (force_sensor_) publishForceSamples();
     if (publish_tof_ && sim_->time() >= next_tof_s_) {
       Vector3 p_WC;
       Matrix3 R_WC;
@@ -414,7 +443,11 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<PlantSim> sim_;
   std::unique_ptr<TofRaycaster> tof_;
-  std::unique_ptr<NdtSensor> ndt_;  // only in a scene with an ndt_field
+  std::unique_ptr<NdtSensor> ndt_;             // only in a scene with an ndt_field
+  std::unique_ptr<ForceSensor> force_sensor_;  // only in a scene with a force_sensor
+  int force_surface_ = -1;
+  std::vector<ForceSensor::Sample> force_samples_;
+  ros::Publisher force_pub_;
   VehicleModel vehicle_;
   ros::Publisher ndt_pub_;
   std::atomic<unsigned long> ndt_readings_{0};  // the run thread counts, diagnostics read

@@ -17,6 +17,7 @@ constexpr double kDt = 0.0005;  // [s] the plant's physics step (2 kHz)
 
 ForceSensorParams exact() {
   ForceSensorParams p;
+  p.surface = "wall";
   p.noise_n = 0.0;
   p.resolution_n = 0.0;
   return p;
@@ -78,7 +79,7 @@ TEST(ForceSensor, NoiseIsItsSigmaAndTheSameForASeed) {
 }
 
 TEST(ForceSensor, BadParametersAreRefusedNamingTheField) {
-  ForceSensorParams p;
+  ForceSensorParams p = exact();
   p.rate_hz = 0.0;
   try {
     ForceSensor s(p, kDt, 1);
@@ -86,18 +87,20 @@ TEST(ForceSensor, BadParametersAreRefusedNamingTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("force_sensor.rate_hz = 0"), std::string::npos) << e.what();
   }
-  p = ForceSensorParams();
+  p = exact();
   EXPECT_THROW(ForceSensor(p, 0.001, 1), std::invalid_argument) << "1 kHz physics cannot sample 800 Hz nearest";
   p.noise_n = -1.0;
   EXPECT_THROW(p.validate(), std::invalid_argument);
   try {
-    forceSensorParamsFromYaml(YAML::Load("{rate_hz: 800, resolution_n: 0.1, noise_n: 0.05, offset_n: 1}"), "p.yaml");
+    forceSensorParamsFromYaml(
+        YAML::Load("{surface: wall, rate_hz: 800, resolution_n: 0.1, noise_n: 0.05, offset_n: 1}"), "p.yaml");
     ADD_FAILURE() << "an unknown key accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("offset_n"), std::string::npos) << e.what();
   }
-  const ForceSensorParams read =
-      forceSensorParamsFromYaml(YAML::Load("{rate_hz: 800, resolution_n: 0.1, noise_n: 0.05}"), "p.yaml");
+  const ForceSensorParams read = forceSensorParamsFromYaml(
+      YAML::Load("{surface: wall, rate_hz: 800, resolution_n: 0.1, noise_n: 0.05}"), "p.yaml");
+  EXPECT_EQ(read.surface, "wall");
   EXPECT_DOUBLE_EQ(read.rate_hz, 800.0);
   EXPECT_DOUBLE_EQ(read.resolution_n, 0.1);
 }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "omav_inspection/sim/force_sensor.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -23,21 +25,29 @@ void ForceSensorParams::validate() const {
   need(std::isfinite(resolution_n) && resolution_n >= 0.0 && resolution_n <= 10.0, "resolution_n", resolution_n,
        "must be in [0, 10] N (0: not rounded)");
   need(std::isfinite(noise_n) && noise_n >= 0.0 && noise_n <= 10.0, "noise_n", noise_n, "must be in [0, 10] N");
+  if (surface.empty()) problems << (problems.tellp() > 0 ? "; " : "") << "force_sensor.surface must name a surface";
   if (problems.tellp() > 0) throw std::invalid_argument(problems.str());
+}
+
+ForceSensorParams forceSensorParamsFromYaml(YamlReader& y) {
+  ForceSensorParams p;
+  p.surface = y.text("surface");
+  p.rate_hz = y.number("rate_hz");
+  p.resolution_n = y.number("resolution_n");
+  p.noise_n = y.number("noise_n");
+  const YAML::Node block = y.node("");
+  if (block.IsMap())
+    for (const auto& kv : block) {
+      const std::string key = kv.first.as<std::string>("");
+      if (key != "surface" && key != "rate_hz" && key != "resolution_n" && key != "noise_n")
+        y.fail(key, "unknown key (force_sensor takes surface, rate_hz, resolution_n, noise_n)");
+    }
+  return p;
 }
 
 ForceSensorParams forceSensorParamsFromYaml(const YAML::Node& block, const std::string& source) {
   YamlReader y(block, "force sensor", source);
-  ForceSensorParams p;
-  p.rate_hz = y.number("rate_hz");
-  p.resolution_n = y.number("resolution_n");
-  p.noise_n = y.number("noise_n");
-  if (block.IsMap())
-    for (const auto& kv : block) {
-      const std::string key = kv.first.as<std::string>("");
-      if (key != "rate_hz" && key != "resolution_n" && key != "noise_n")
-        y.fail(key, "unknown key (force_sensor takes rate_hz, resolution_n, noise_n)");
-    }
+  const ForceSensorParams p = forceSensorParamsFromYaml(y);
   return y.checked(p);
 }
 

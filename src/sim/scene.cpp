@@ -73,6 +73,15 @@ void Scene::validate() const {
     if (!std::isfinite(s.friction) || s.friction < 0.0) r.refuse(where + "friction", s.friction, "must be >= 0");
   }
   if (ndt_field.present) r.include([&] { ndt_field.validate(); });
+  if (!force_sensor.surface.empty()) {
+    r.include([&] { force_sensor.validate(); });
+    bool found = false;
+    for (const SceneSurface& s : surfaces) found = found || s.name == force_sensor.surface;
+    if (!found)
+      r.include([&] {
+        throw std::invalid_argument("force_sensor.surface = '" + force_sensor.surface + "' is none of the surfaces");
+      });
+  }
   r.throwIfAny();
 }
 
@@ -89,6 +98,10 @@ Scene sceneFromYaml(const YAML::Node& root, const std::string& source) {
   if (y.has("ndt_field")) {
     YamlReader block = y.at("ndt_field");
     scene.ndt_field = ndtFieldFromYaml(block);
+  }
+  if (y.has("force_sensor")) {
+    YamlReader block = y.at("force_sensor");
+    scene.force_sensor = forceSensorParamsFromYaml(block);
   }
   return y.checked(scene);
 }

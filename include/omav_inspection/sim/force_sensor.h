@@ -14,10 +14,12 @@ class Node;
 
 namespace omav_inspection {
 
-// The force sensor behind a wall of the force evaluation (Section VI-F: "a force sensor mounted on a wall"),
-// config/plant.yaml `force_sensor`: the force the vehicle applies to the wall (PlantSim::forceOnSurface_W),
-// sampled at rate_hz from the physics steps, with a sensor noise and the paper's resolution.
+// The force sensor behind a wall of the force evaluation (Section VI-F: "a force sensor mounted on a wall"), a
+// scene's `force_sensor: {surface, rate_hz, resolution_n, noise_n}` (the test rig is the scene's): the force the
+// vehicle applies to the wall (PlantSim::forceOnSurface_W), sampled at rate_hz from the physics steps, with a sensor
+// noise and the paper's resolution.
 struct ForceSensorParams {
+  std::string surface;        // the scene surface (SceneSurface::name) the sensor carries; empty: no sensor
   double rate_hz = 800.0;     // [Hz] the paper's sensor rate
   double resolution_n = 0.1;  // [N] the paper's resolution: each axis is rounded to a multiple of it
   double noise_n = 0.05;      // [N] 1 sigma per axis before the rounding (assumption: half the resolution)
@@ -26,6 +28,8 @@ struct ForceSensorParams {
 
 // Reads the `force_sensor` block: every key required, unknown keys refused, every problem at once.
 ForceSensorParams forceSensorParamsFromYaml(const YAML::Node& block, const std::string& source = "");
+class YamlReader;
+ForceSensorParams forceSensorParamsFromYaml(YamlReader& block);  // for an enclosing loader (sceneFromYaml)
 
 // Sample k of the sensor is due at t = k / rate_hz; it is taken at the physics step nearest to that time (for
 // 800 Hz from 2 kHz physics: steps 0, 3, 5, 8, 10, ... alternately 1.5 and 1.0 ms apart, on average 1.25 ms;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "omav_inspection/common/types.h"
+#include "omav_inspection/sim/force_sensor.h"
 #include "omav_inspection/sim/ndt_field.h"
 
 namespace YAML {
@@ -33,6 +34,8 @@ struct Scene {
   std::vector<SceneSurface> surfaces;
   Vector3 start_position_W_m = Vector3(0.0, 0.0, 1.0);  // [m] O_b at reset
   double start_yaw_rad = 0.0;                           // [rad]
+  // the wall's force sensor of the force evaluation (optional `force_sensor` block; surface empty: none)
+  ForceSensorParams force_sensor;
   NdtField ndt_field;  // what the NDT electrode reads on the specimen (present = false: no `ndt_field` block)
   // Throws std::invalid_argument naming the field and value; includes ndt_field.validate() when present.
   void validate() const;
