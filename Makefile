@@ -35,23 +35,30 @@ bench: build
 ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5
 LAW_CHECKS := law_body_translation law_body_rotation law_tool_frame
 CONTACT := push_and_slide tof_servoing contact_ndt contact_ndt_force
+# Section VI-F with the paper's K_I and the fast one (issue 13), and the rope pulls 3 and 5 with the fast one.
+FORCE := force_eval_1 force_eval_2 force_eval_1_fast force_eval_2_fast
+FAST_ROPE := rope_pull_3_fast rope_pull_5_fast
 RESULTS ?= $(CURDIR)/results
 
 # The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors), the law
 # checks (clean pulls, every axis, body and tool frame) and the contact experiments (the surface planner's
-# missions, Section VI-C), headless, then the tables (results/*.yaml, *.csv, *.log).
+# missions, Section VI-C), the force evaluation (Section VI-F, its analysis scripts/force_eval.py), headless,
+# then the tables (results/*.yaml, *.csv, *.log).
 demo: build
 	@mkdir -p $(RESULTS)
-	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT); do \
+	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT) $(FORCE) $(FAST_ROPE); do \
 	  echo "demo: running $$e"; \
 	  rm -f $(RESULTS)/$$e.status $(RESULTS)/$$e.yaml; \
 	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) \
 	    status_file:=$(RESULTS)/$$e.status > $(RESULTS)/$$e.log 2>&1; \
 	  grep -q '^ok ' $(RESULTS)/$$e.status 2>/dev/null && [ -f $(RESULTS)/$$e.yaml ] \
 	    || { echo "demo: $$e failed ($$(cat $(RESULTS)/$$e.status 2>/dev/null || echo 'no status: the run never started')), see $(RESULTS)/$$e.log"; exit 1; }; \
+	  a=$$(scripts/experiment_param.py $$e config/experiments text analysis none) || exit 1; \
+	  [ "$$a" = none ] || /usr/bin/python3 scripts/$$a.py $(RESULTS) $$e >> $(RESULTS)/$$e.log 2>&1 \
+	    || { echo "demo: the analysis $$a of $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
 	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS) \
-	  --contact $(CONTACT)
+	  --contact $(CONTACT) --force $(FORCE) --compare rope_pull_3:rope_pull_3_fast rope_pull_5:rope_pull_5_fast
 
 # Formats every tracked C++ file in place (`make test` fails on an unformatted one).
 format:

@@ -44,6 +44,9 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
+  <!-- the force evaluation (scripts/force_eval.py, run by its closed-loop tests): the paper's Butterworth filter -->
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-scipy</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>tf2_msgs</test_depend>

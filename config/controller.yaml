@@ -9,6 +9,11 @@ wrench_estimator:
                                              # (time constant 1 s, Eq. 3)
   max_dt_s: 0.1                              # [s] assumption: a longer odometry gap (25 samples at 250 Hz)
                                              # restarts the observer instead of integrating across it
+  configurations:                            # other named K_I, chosen by the nodelet's ~configuration
+                                             # (an experiment's `estimator:`); the default is the paper's above
+    fast:                                    # issue 13: the highest K_I per force axis whose hover estimate
+                                             # (onboard estimation) keeps std <= 0.3 N (scripts/estimator_sweep.py)
+      gain_per_s: [9.5, 9.5, 9.5, 1.0, 1.0, 1.0]  # [1/s] placeholder until the sweep
 
 impedance_controller:                        # normalised gains of Eq. (6), D~ = M~^-1 D_v, K~ = M~^-1 K_v
   stiffness_translational_n_m: [72.0, 72.0, 72.0]   # [N/m] K~_t, pinned by Sec. VI-E: m* K~ d = 0.25 * 72 * 0.10

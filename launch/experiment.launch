@@ -15,12 +15,15 @@
   <arg name="status_file" default=""/>         <!-- the runner writes "ok <results yaml>" or "failed: <reason>"
                                                     here: roslaunch exits 0 even when a required node fails -->
   <arg name="max_wall_s" default="600"/>       <!-- [s] wall time the run may take before the runner fails it -->
+  <!-- the stack's gains (the K_I sweep of scripts/estimator_sweep.py hands it a copy with other gains) -->
+  <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
   <arg name="resolve" value="$(find omav_inspection)/scripts/experiment_param.py $(arg name) $(arg experiments_dir)"/>
 
   <include file="$(find omav_inspection)/launch/sim.launch">
     <arg name="preset" value=""/>             <!-- resolved below, from the experiment -->
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="min_truth_subscribers" value="1"/>  <!-- the recorder below -->
   </include>
 
@@ -35,6 +38,8 @@
   <param name="surface_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="plant_sim/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/preset" type="str" command="$(arg resolve) text preset"/>
+  <!-- the wrench estimator's K_I: `estimator:` names a configuration of controller.yaml (default: the paper's) -->
+  <param name="wrench_estimator/configuration" type="str" command="$(arg resolve) text estimator paper"/>
   <param name="surface_planner/preset" type="str" command="$(arg resolve) text preset"/>
   <!-- start: hover (the predictor starts at the hover command) or ground (landed, idle, shaped take-off) -->
   <param name="allocator/start_in_flight" type="bool" command="$(arg resolve) is start hover hover"/>
@@ -56,7 +61,7 @@
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="vehicle_config" value="$(find omav_inspection)/config/vehicle.yaml"/>
     <param name="arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
-    <param name="controller_config" value="$(find omav_inspection)/config/controller.yaml"/>
+    <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(find omav_inspection)/config/impedance_presets.yaml"/>
     <param name="scenes_dir" value="$(find omav_inspection)/config/scenes"/>
   </node>

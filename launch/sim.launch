@@ -16,6 +16,7 @@
   <arg name="rviz" default="false"/>
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
   <arg name="plant_config" default="$(find omav_inspection)/config/plant.yaml"/>
+  <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
   <arg name="manager" default="omav_manager"/>
   <arg name="mission_yaml" default=""/>              <!-- the surface planner's mission (stack.launch) -->
   <arg name="mission_start_s" default="0.0"/>        <!-- [s] sim time of its first update -->
@@ -35,6 +36,7 @@
   <include file="$(find omav_inspection)/launch/stack.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="vehicle_config" value="$(arg vehicle_config)"/>
+    <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
     <arg name="preset" value="$(arg preset)"/>
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 
+#include "force_eval_recording.h"
 #include "omav_inspection/Actuators.h"
 #include "omav_inspection/ContactState.h"
 #include "omav_inspection/NdtPoint.h"
@@ -107,8 +108,8 @@ class ExperimentRecording {
         ndt_map_sub_ = nh.subscribe("ndt/map", 2, &ExperimentRecording::onNdtMap, this);
       }
     }
-    // the wall's force sensor (a scene with a force_sensor): every 800 Hz sample, to <name>_force_sensor.csv
-    force_sub_ = nh.subscribe("force_sensor/wrench", 100000, &ExperimentRecording::onForceSensor, this);
+    // the wall's force sensor, the onboard pose and the tares, for the force evaluation (force_eval_recording.h)
+    force_eval_ = std::make_unique<ForceEvalRecording>(nh, spec_.duration_s);
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
   }
@@ -179,11 +180,6 @@ class ExperimentRecording {
     const auto& f = m->wrench.force;
     samples_[m->header.stamp].contact_force_T = Vector3(f.x, f.y, f.z);
     samples_[m->header.stamp].have_contact = true;
-  }
-  void onForceSensor(const geometry_msgs::WrenchStamped::ConstPtr& m) {
-    if (done_ || m->header.stamp.toSec() > spec_.duration_s) return;
-    const auto& f = m->wrench.force;
-    force_samples_.push_back({m->header.stamp.toSec(), Vector3(f.x, f.y, f.z)});
   }
   void onNdtPoint(const NdtPoint::ConstPtr& m) {
     if (done_) return;
@@ -283,6 +279,7 @@ class ExperimentRecording {
     YAML::Emitter out;
     out << YAML::BeginMap << YAML::Key << "experiment" << YAML::Value << spec_.name;
     out << YAML::Key << "preset" << YAML::Value << spec_.preset;
+    out << YAML::Key << "estimator" << YAML::Value << spec_.estimator;  // the K_I (controller.yaml)
     out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
     out << YAML::Key << "measure_from_s" << YAML::Value << spec_.measure_from_s;
     out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
@@ -326,13 +323,8 @@ class ExperimentRecording {
     std::filesystem::create_directories(results_dir_);
     const std::string base = results_dir_ + "/" + spec_.name;
     if (!spec_.mission.empty()) writeMission(out, base);
-    if (!force_samples_.empty()) {
-      std::ofstream csv(base + "_force_sensor.csv");
-      csv << "t,fx,fy,fz\n";
-      csv.precision(9);
-      for (const auto& [t, f] : force_samples_) csv << t << ',' << f.x() << ',' << f.y() << ',' << f.z() << '\n';
-      out << YAML::Key << "force_sensor_samples" << YAML::Value << force_samples_.size();
-    }
+    force_eval_->stop();
+    force_eval_->write(base, out);
     out << YAML::EndMap;
     recorder_->writeCsv(base + ".csv");  // the yaml last: its presence means the run is complete
     std::ofstream(base + ".yaml") << out.c_str() << "\n";
@@ -550,8 +542,8 @@ class ExperimentRecording {
   ros::Publisher pose_pub_;
   ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
       model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_, surface_sub_,
-      ndt_points_sub_, ndt_map_sub_, force_sub_;
-  std::vector<std::pair<double, Vector3>> force_samples_;  // [s], [N] the wall's force sensor
+      ndt_points_sub_, ndt_map_sub_;
+  std::unique_ptr<ForceEvalRecording> force_eval_;
   NdtField ndt_field_;
   std::vector<NdtReadingRecord> ndt_readings_;
   sensor_msgs::Image::ConstPtr ndt_map_;

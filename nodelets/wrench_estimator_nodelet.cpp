@@ -5,9 +5,11 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
 
+#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 
 #include "diagnostics_timer.h"
 #include "input_gate.h"
@@ -32,12 +34,17 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
     diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
-      // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section).
+      // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section),
+      // ~configuration (optional, default "paper"): which K_I of that section.
       ParamLoader params(pnh);
       const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
+      configuration_ = params.optional<std::string>("configuration", kPaperEstimatorConfiguration);
       const VehicleModel vehicle = loadVehicle(params);
       const YAML::Node config_yaml = loadYamlFile(config, "controller config");
-      estimator_ = std::make_unique<WrenchEstimator>(vehicle, wrenchEstimatorParamsFromYaml(config_yaml, config));
+      const WrenchEstimator::Params estimator_params =
+          wrenchEstimatorParamsFromYaml(config_yaml, config, configuration_);
+      gain_per_s_ = estimator_params.gain_per_s;
+      estimator_ = std::make_unique<WrenchEstimator>(vehicle, estimator_params);
       estimator_->setEnvelope(envelopeFromYaml(config_yaml, config));
       const InputWatchdogParams inputs = inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config);
       odometry_watchdog_ = std::make_unique<InputWatchdog>("odometry", inputs);
@@ -184,11 +191,18 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     stat.add("held_for_applied", held_samples_);  // odometry that arrived before its wrench_applied
     stat.add("time_resets", time_resets_);
     stat.add("restarts", estimator_->restartCount());
+    stat.add("configuration", configuration_);
+    char gains[96];
+    std::snprintf(gains, sizeof(gains), "[%g, %g, %g, %g, %g, %g]", gain_per_s_[0], gain_per_s_[1], gain_per_s_[2],
+                  gain_per_s_[3], gain_per_s_[4], gain_per_s_[5]);
+    stat.add("gain_per_s", gains);  // [1/s] K_I
   }
 
   bool initialized_ = false;
   bool refused_ = false;  // parameters refused at load: inert
   std::unique_ptr<WrenchEstimator> estimator_;
+  std::string configuration_;  // the K_I's name in controller.yaml
+  Vector6 gain_per_s_ = Vector6::Zero();
   std::unique_ptr<InputWatchdog> odometry_watchdog_, applied_watchdog_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;

@@ -10,7 +10,12 @@ Contact experiments (the surface planner's missions): the paper's figure beside 
 `contact:` block (ground truth over the path step) or, on a curved surface, `servoing:` (over the slide step).
 NDT missions (`ndt:`): the rows, then the table of the points and the path of the potential map made onboard.
 
+Force evaluation (`force_eval:`, scripts/force_eval.py): the RMSE of the force estimate against the wall's
+filtered sensor per axis beside the paper's Table IV, for each estimator configuration, the hover noise and the
+onboard pose RMSE; `--compare a:b` puts the rope pulls of two configurations side by side.
+
 Usage: demo_table.py <results_dir> <experiments_dir> --rope name [...] --law name [...] [--contact name [...]]
+                     [--force name [...]] [--compare name:name [...]]
 """
 import sys
 
@@ -153,6 +158,39 @@ def contact_rows(name, result):
     ]
 
 
+def force_rows(name, result):
+    e = result["force_eval"]
+    gains = "paper (K_I 1)" if result.get("estimator") == "paper" else result.get("estimator", "?")
+    return [(name, gains, "%.2f %.2f %.2f" % tuple(e["rmse_n"]), "%.2f %.2f %.2f" % tuple(e["untared_rmse_n"]),
+             "%.2f %.2f %.2f" % tuple(e["paper_rmse_n"]), "%.3f %.3f %.3f" % tuple(e["hover_std_n"]),
+             "%.1f" % e["hold_sensor_n"][0])]
+
+
+def pose_rows(name, result):
+    e = result["force_eval"]
+    return [(name, "%.1f %.1f %.1f" % tuple(1e3 * v for v in e["pose_rmse_m"]),
+             "%.3f %.3f %.3f" % tuple(e["pose_rmse_rad"]),
+             "%.1f %.1f %.1f / %.3f %.3f %.3f" % (*(1e3 * v for v in e["paper_pose_rmse"][:3]),
+                                                 *e["paper_pose_rmse"][3:]))]
+
+
+def compare_rows(first, second, load):
+    rows = []
+    results = [load(first)[1], load(second)[1]]
+    for i, p in enumerate(results[0]["pulls"]):
+        q = results[1]["pulls"][i]
+        if p["yaw_torque_nm"]:
+            kind, unit = "%.0f N m yaw" % p["yaw_torque_nm"], "rad"
+            a, b = (p["peak_yaw_rad"], p["end_hold_yaw_rad"]), (q["peak_yaw_rad"], q["end_hold_yaw_rad"])
+        else:
+            kind, unit = "%.0f N" % max(abs(v) for v in p["force_n"]), "m"
+            a, b = (p["peak_translation_m"], p["end_hold_along_pull_m"]), (q["peak_translation_m"],
+                                                                         q["end_hold_along_pull_m"])
+        rows.append(("%s / %s" % (first, second) if not rows else "", "%d: %s" % (i, kind),
+                     "%.3f / %.3f %s" % (a[0], b[0], unit), "%.3f / %.3f %s" % (a[1], b[1], unit)))
+    return rows
+
+
 def main():
     args = sys.argv[1:]
     results_dir, experiments_dir = args[0], args[1]
@@ -164,6 +202,7 @@ def main():
         return [a for a in rest[:next((i for i, a in enumerate(rest) if a.startswith("--")), len(rest))]]
 
     rope, law, contact = names("--rope"), names("--law"), names("--contact")
+    force, compare = names("--force"), names("--compare")
 
     def load(name):
         return (yaml.safe_load(open("%s/%s.yaml" % (experiments_dir, name))),
@@ -206,6 +245,34 @@ def main():
             result = load(name)[1]
             if "ndt" in result:
                 ndt_table(name, result)
+    if force:
+        print("Force evaluation (Section VI-F, Table IV): the estimate (onboard estimation) against the wall's sensor, "
+              "Butterworth 5th order 5 Hz zero-phase; RMSE over the mission [N]")
+        lines = [("experiment", "estimator", "RMSE fx fy fz (tared)", "untared", "paper", "hover std fx fy fz",
+                  "hold push")]
+        for name in force:
+            experiment, result = load(name)
+            lines += force_rows(name, result)
+            notes.append((name, result))
+        table(lines)
+        print("(tared: the estimate minus the planner's tare in hover, as the controller uses it; untared: the raw "
+              "estimate, its offset the plant's model error)")
+        print()
+        print("Onboard pose RMSE against ground truth over the same windows (a check of the plant's noise model)")
+        lines = [("experiment", "x y z [mm]", "roll pitch yaw [rad]", "paper Table IV")]
+        for name in force:
+            lines += pose_rows(name, load(name)[1])
+        table(lines)
+        print()
+    if compare:
+        print("Rope pulls with the paper's estimator / the fast one: peak and end of hold")
+        lines = [("experiments", "pull", "peak", "end of hold")]
+        for pair in compare:
+            first, second = pair.split(":")
+            lines += compare_rows(first, second, load)
+            notes.append((second, load(second)[1]))
+        table(lines)
+        print()
     for name, result in notes:
         rmse = result["estimate_rmse"]
         print("%s: %d missed lockstep steps, estimate RMSE (from t = %.1f s, vs truth + model error) "

@@ -10,6 +10,7 @@ Usage: experiment_param.py <name or path> <experiments_dir> number|numbers|text 
            (number <key> <default>: the default stands for a missing key)
   numbers  a list of decimal numbers   e.g. reference.position_m -> [0.0, 0.0, 1.0]
   text     a plain string              e.g. preset               -> rope_pull_3
+           (text <key> <default>: the default stands for a missing key)
   is       true if the string equals <value>, else false; <default> stands for a missing key
                                        e.g. is start hover hover -> true
   has      true if the top-level key is there, else false  e.g. has mission -> true
@@ -67,8 +68,8 @@ def main():
             sys.stdout.write("" if text is None else text)
         return
     is_form = len(sys.argv) in (6, 7) and sys.argv[3] == "is"
-    number_default = len(sys.argv) == 6 and sys.argv[3] == "number"
-    if not (is_form or number_default) and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
+    with_default = len(sys.argv) == 6 and sys.argv[3] in ("number", "text")
+    if not (is_form or with_default) and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
         sys.exit(__doc__)
     name, directory, kind, key = sys.argv[1:5]
     path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
@@ -79,7 +80,7 @@ def main():
         fail("cannot read experiment '%s': %s" % (path, e))
     for part in key.split("."):
         if not isinstance(value, dict) or part not in value:
-            if number_default:
+            if with_default:
                 value = sys.argv[5]
                 break
             if is_form and len(sys.argv) == 7:

@@ -17,7 +17,7 @@ PACKAGES=(
   python3-dynamic-reconfigure libdynamic-reconfigure-config-init-mutex-dev
   libdiagnostic-updater-dev libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib ros-robot-state-publisher liburdf-dev
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libmujoco-dev
-  python3-yaml python3-numpy clang-format
+  python3-yaml python3-numpy python3-scipy clang-format
   rviz xvfb
 )
 

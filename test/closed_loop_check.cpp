@@ -124,6 +124,29 @@ void registerFailure(const std::string& name, const std::string& why) {
                           });
 }
 
+// Runs scripts/<analysis>.py <results_dir> <name> (it adds its section to the results), echoing what it prints
+// (the tables beside the paper's); false, with its output and exit status in *why, if it fails.
+bool runAnalysis(const std::string& scripts_dir, const std::string& analysis, const std::string& results_dir,
+                 const std::string& name, std::string* why) {
+  const std::string command =
+      "/usr/bin/python3 '" + scripts_dir + "/" + analysis + ".py' '" + results_dir + "' '" + name + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    *why = "cannot run " + command;
+    return false;
+  }
+  std::string output;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) output += buffer;
+  const int status = pclose(pipe);
+  std::printf("%s", output.c_str());
+  if (status != 0) {
+    *why = command + " failed (status " + std::to_string(status) + "): " + output;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,12 +158,17 @@ int main(int argc, char** argv) {
   pnh.getParam("experiments_dir", experiments_dir);
   pnh.getParam("results_dir", results_dir);
 
+  std::string scripts_dir;
+  pnh.getParam("scripts_dir", scripts_dir);
+
   std::vector<Check> checks = omav_inspection::universalChecks();
   double duration_s = 0.0;
+  std::string analysis;  // the offline analysis the file names (`analysis:`), run on the results before the checks
   try {
     const std::string path = omav_inspection::resolveConfigPath(name, experiments_dir);
     omav_inspection::YamlReader reader = omav_inspection::YamlReader::fromFile(path, "experiment");
     duration_s = reader.number("duration_s");
+    if (reader.has("analysis")) analysis = reader.text("analysis");
     const std::vector<Check> stated = omav_inspection::checksFromYaml(reader);
     reader.throwIfProblems();
     if (stated.empty()) throw std::invalid_argument(path + " states no checks: an experiment must assert something");
@@ -156,6 +184,8 @@ int main(int argc, char** argv) {
     registerFailure("Results", "no experiment/done from the recorder for " + name + ": " + why);
   } else if (g_done.rfind("error", 0) == 0) {
     registerFailure("Results", "the experiment recorder failed: " + g_done);
+  } else if (!analysis.empty() && !runAnalysis(scripts_dir, analysis, results_dir, name, &why)) {
+    registerFailure("Analysis", why);
   } else {
     try {
       auto own = std::make_shared<const ExperimentResults>(omav_inspection::loadExperimentResults(results_dir, name));

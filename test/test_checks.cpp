@@ -262,6 +262,28 @@ TEST(Checks, OtherExperimentsResults) {
   EXPECT_EQ(passed(evaluateCheck(lost, own, other)), (Flags{false}));
 }
 
+// `times` scales another experiment's quantity: "at most half of it" (issue 13: the faster estimator's RMSE).
+TEST(Checks, ScaledOperand) {
+  const ExperimentResults own = results();  // pulls[0].along 1.0
+  const ExperimentResults first = results("pulls: [{along: 2.5}]");
+  auto other = [&](const std::string& name) { return name == "rope_pull_1" ? &first : nullptr; };
+  // 1.0 <= 0.5 x 2.5 = 1.25 holds; 1.0 <= 0.3 x 2.5 = 0.75 does not.
+  const Check half =
+      one("{quantity: 'pulls[0].along', le: {experiment: rope_pull_1, quantity: 'pulls[0].along', times: 0.5}}");
+  const Check tight =
+      one("{quantity: 'pulls[0].along', le: {experiment: rope_pull_1, quantity: 'pulls[0].along', times: 0.3}}");
+  EXPECT_EQ(passed(evaluateCheck(half, own, other)), (Flags{true}));
+  EXPECT_EQ(passed(evaluateCheck(tight, own, other)), (Flags{false}));
+  EXPECT_NE(half.describe().find("0.5 x rope_pull_1:pulls[0].along"), std::string::npos) << half.describe();
+  for (const char* bad : {"0", "-1", ".nan", "twice"}) {
+    const std::string entry =
+        std::string("{checks: [{quantity: a, lt: {experiment: e, quantity: b, times: ") + bad + "}}]}";
+    YamlReader y(YAML::Load(entry), "experiment");
+    checksFromYaml(y);
+    EXPECT_FALSE(y.ok()) << bad;
+  }
+}
+
 // A [*] operand pairs by index even when it has one element: two own pulls against another experiment's one
 // pull is a mismatch (a stale one-pull result would otherwise be compared with every pull), not a broadcast.
 TEST(Checks, StarOperandWithOneElementIsNotBroadcast) {

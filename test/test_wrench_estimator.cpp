@@ -324,3 +324,28 @@ TEST(WrenchEstimator, LoadsControllerYaml) {
     EXPECT_NE(what.find("wrench_estimator.max_dt_s"), std::string::npos) << what;
   }
 }
+
+// A named configuration replaces K_I only; the paper's stays the default; an unknown name is refused with the
+// known ones listed, and a configuration's gains are validated like the paper's.
+TEST(WrenchEstimator, NamedConfigurations) {
+  const YAML::Node root = YAML::Load(
+      "{wrench_estimator: {gain_per_s: [1, 1, 1, 1, 1, 1], max_dt_s: 0.05,"
+      " configurations: {quick: {gain_per_s: [3, 4, 5, 1, 1, 2]}, reckless: {gain_per_s: [30, 1, 1, 1, 1, 1]}}}}");
+  const WrenchEstimator::Params paper = omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml");
+  EXPECT_TRUE(near(paper.gain_per_s, Vector6::Ones(), 0.0));
+  const WrenchEstimator::Params quick = omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml", "quick");
+  EXPECT_TRUE(near(quick.gain_per_s, (Vector6() << 3, 4, 5, 1, 1, 2).finished(), 0.0));
+  EXPECT_DOUBLE_EQ(quick.max_dt_s, 0.05);  // shared
+  const std::string unknown = refusal([&] { omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml", "fast"); });
+  EXPECT_NE(unknown.find("'fast'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("known: paper, quick, reckless"), std::string::npos) << unknown;
+  // 30 / s x 0.05 s >= 1: the configuration is refused like the paper's gains would be
+  const std::string reckless =
+      refusal([&] { omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml", "reckless"); });
+  EXPECT_NE(reckless.find("gain_per_s[0]"), std::string::npos) << reckless;
+  // the shipped file has the fast configuration (issue 13), faster than the paper's on every force axis
+  const YAML::Node shipped = YAML::LoadFile(sourcePath("config/controller.yaml"));
+  const WrenchEstimator::Params fast =
+      omav_inspection::wrenchEstimatorParamsFromYaml(shipped, "config/controller.yaml", "fast");
+  for (int i = 0; i < 3; ++i) EXPECT_GT(fast.gain_per_s[i], 1.0) << i;
+}

@@ -91,10 +91,22 @@ void WrenchEstimator::setEnvelope(const Envelope& envelope) {
   envelope_ = envelope;
 }
 
-WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, const std::string& source) {
+WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, const std::string& source,
+                                                      const std::string& configuration) {
   YamlReader y(root, "controller config", source);
   WrenchEstimator::Params p;
-  p.gain_per_s = y.vector6("wrench_estimator.gain_per_s");
+  if (configuration == kPaperEstimatorConfiguration) {
+    p.gain_per_s = y.vector6("wrench_estimator.gain_per_s");
+  } else if (y.has("wrench_estimator.configurations." + configuration)) {
+    p.gain_per_s = y.vector6("wrench_estimator.configurations." + configuration + ".gain_per_s");
+  } else {
+    std::string known = kPaperEstimatorConfiguration;
+    const YAML::Node others = y.node("wrench_estimator.configurations");
+    if (others && others.IsMap())
+      for (const auto& entry : others) known += ", " + entry.first.as<std::string>();
+    y.fail("wrench_estimator.configurations",
+           "has no estimator configuration '" + configuration + "' (known: " + known + ")");
+  }
   p.max_dt_s = y.number("wrench_estimator.max_dt_s");
   return y.checked(p);
 }

@@ -165,7 +165,8 @@ std::string Quantity::describe() const {
 
 std::string Check::describe() const {
   std::string rhs = number ? omav_inspection::number(*number)
-                           : (operand_experiment.empty() ? "" : operand_experiment + ":") + operand.describe();
+                           : (operand_times != 1.0 ? omav_inspection::number(operand_times) + " x " : "") +
+                                 (operand_experiment.empty() ? "" : operand_experiment + ":") + operand.describe();
   std::string s = quantity.describe() + " " + symbol(relation) + " " + rhs;
   if (relation == Relation::kNear)
     s += " (rel_tol " + omav_inspection::number(rel_tol) + ", abs_tol " + omav_inspection::number(abs_tol) + ")";
@@ -192,6 +193,11 @@ std::vector<Check> checksFromYaml(YamlReader& y) {
       } else if (operand.IsMap() && operand["experiment"]) {
         check.operand_experiment = c.text(std::string(r.key) + ".experiment");
         check.operand = quantityFromYaml(c, std::string(r.key) + ".quantity");
+        if (operand["times"]) {
+          check.operand_times = c.number(std::string(r.key) + ".times");
+          if (!(std::isfinite(check.operand_times) && check.operand_times > 0.0))
+            c.fail(std::string(r.key) + ".times", "must be a finite factor > 0");
+        }
       } else {
         check.operand = quantityFromYaml(c, r.key);
       }
@@ -230,6 +236,8 @@ std::vector<CheckOutcome> evaluateCheck(const Check& check, const ExperimentResu
     if (source == nullptr)
       return {{what, false, "no results of experiment '" + check.operand_experiment + "' (run it first)"}};
     expected = valuesOf(check.operand, *source);
+    for (Value& e : expected)
+      if (e.number) e.number = *e.number * check.operand_times;
   }
   // A [*] operand pairs element by element, so its count must match even when it is 1; a single operand (a
   // number, an indexed path) applies to every element.

@@ -28,6 +28,12 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
   e.estimation = y.text("estimation");
   if (y.has("estimation") && e.estimation != "external" && e.estimation != "onboard")
     y.fail("estimation", "'" + e.estimation + "' is neither external nor onboard");
+  if (y.has("estimator")) e.estimator = y.text("estimator");  // resolved (and refused) by the estimator nodelet
+  if (y.has("analysis")) {
+    e.analysis = y.text("analysis");
+    if (e.analysis != "force_eval")
+      y.fail("analysis", "'" + e.analysis + "' is not an analysis (known: force_eval, scripts/force_eval.py)");
+  }
   e.arm_pitch_deg = y.number("arm_pitch_deg");
   e.duration_s = y.number("duration_s");
   e.reference_position_W = y.vector3("reference.position_m");

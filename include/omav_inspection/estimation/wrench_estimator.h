@@ -89,10 +89,15 @@ class WrenchEstimator {
 // Reads WrenchEstimator::Params from the `wrench_estimator` section of a controller config
 // (config/controller.yaml):
 //   wrench_estimator:
-//     gain_per_s: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]  # [1/s]
+//     gain_per_s: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]  # [1/s] the paper's K_I: configuration "paper"
 //     max_dt_s: 0.1                                # [s]
-// Every missing or malformed key is reported in one std::invalid_argument naming `source`; the result is
-// validated.
-WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, const std::string& source = "");
+//     configurations:                              # other named K_I (optional)
+//       fast: {gain_per_s: [...]}                  # [1/s]
+// `configuration` names the K_I: "paper" (the section's gain_per_s) or a key of `configurations`; an unknown
+// name is refused with the known ones listed. Every missing or malformed key is reported in one
+// std::invalid_argument naming `source`; the result is validated.
+inline constexpr const char* kPaperEstimatorConfiguration = "paper";
+WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, const std::string& source = "",
+                                                      const std::string& configuration = kPaperEstimatorConfiguration);
 
 }  // namespace omav_inspection

@@ -36,9 +36,9 @@ struct Quantity {
 //     - {quantity: pulls[0].end_hold_along_pull_m, gt: {experiment: rope_pull_1,
 //        quantity: pulls[0].end_hold_along_pull_m}, source: "paper VI-B: test 2 moves more than test 1"}
 // The relation is one of lt, le, gt, ge, eq, near; its operand a number, a quantity of the same experiment, or
-// {experiment, quantity} of another one. A [*] quantity is checked element by element; a [*] operand pairs
-// by index (the counts must match), a single operand applies to every element. A value that is not finite fails.
-// near: |actual - expected| <= rel_tol |expected| + abs_tol.
+// {experiment, quantity[, times]} of another one (times: a factor on it). A [*] quantity is checked element by element;
+// a [*] operand pairs by index (the counts must match), a single operand applies to every element. A value that is not
+// finite fails. near: |actual - expected| <= rel_tol |expected| + abs_tol.
 struct Check {
   enum class Relation { kLess, kLessEqual, kGreater, kGreaterEqual, kEqual, kNear };
   Quantity quantity;
@@ -46,6 +46,7 @@ struct Check {
   std::optional<double> number;    // the operand, when it is a number
   Quantity operand;                // the operand, when it is a quantity
   std::string operand_experiment;  // its experiment; empty = this one
+  double operand_times = 1.0;      // [-] another experiment's quantity scaled ({..., times: 0.5}: "half of it")
   double rel_tol = 0.0;            // [-] near only
   double abs_tol = 0.0;            // [unit of the quantity] near only
   std::string source;              // what the bound is: the paper's figure, the law, an issue's tolerance

@@ -43,6 +43,8 @@ struct ExperimentSpec {
   std::string scene;                               // scene name (config/scenes/<scene>.yaml) or path
   std::string preset;                              // impedance preset name (config/impedance_presets.yaml)
   std::string estimation;                          // "external" | "onboard"
+  std::string estimator = "paper";                 // the wrench estimator's K_I: a configuration of controller.yaml
+  std::string analysis;                            // "" | "force_eval": the offline analysis of its results
   double arm_pitch_deg = 90.0;                     // [deg] phi_t
   double duration_s = 0.0;                         // [s] sim time of the run
   Vector3 reference_position_W = Vector3::Zero();  // [m] pose held by the controller
