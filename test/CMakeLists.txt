@@ -43,6 +43,8 @@ omav_add_gtest(test_experiment_metrics omav_experiments)
 omav_add_gtest(test_contact_metrics omav_experiments)
 omav_add_gtest(test_ndt_metrics omav_experiments)
 omav_add_gtest(test_impedance_law omav_experiments)
+# the force evaluation's analysis (scripts/force_eval.py) on made-up results with known answers
+add_test(NAME test_force_eval_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_force_eval.py)
 
 # rostest of one nodelet in a real manager: test/<name>.test starts it, test/<name>.cpp asserts.
 function(omav_add_rostest name)

@@ -411,3 +411,17 @@ TEST(Experiment, ArmPitchMustBeTheVehicles) {
   EXPECT_NE(what.find("arm_pitch_deg = 90"), std::string::npos) << what;
   EXPECT_NE(what.find("at 30 deg"), std::string::npos) << what;
 }
+
+// `estimator:` names the wrench estimator's K_I (default the paper's; the nodelet refuses an unknown name) and
+// `analysis:` an offline analysis the test and make demo run on the results: only known ones are accepted.
+TEST(Experiment, EstimatorAndAnalysis) {
+  const ExperimentSpec plain = fromText(kValid);
+  EXPECT_EQ(plain.estimator, "paper");
+  EXPECT_EQ(plain.analysis, "");
+  const ExperimentSpec fast = fromText(std::string(kValid) + "estimator: fast\nanalysis: force_eval\n");
+  EXPECT_EQ(fast.estimator, "fast");
+  EXPECT_EQ(fast.analysis, "force_eval");
+  const std::string refused = refusal([&] { fromText(std::string(kValid) + "analysis: rm_rf\n"); });
+  EXPECT_NE(refused.find("analysis"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("rm_rf"), std::string::npos) << refused;
+}
