@@ -11,9 +11,13 @@ wrench_estimator:
                                              # restarts the observer instead of integrating across it
   configurations:                            # other named K_I, chosen by the nodelet's ~configuration
                                              # (an experiment's `estimator:`); the default is the paper's above
-    fast:                                    # issue 13: the highest K_I per force axis whose hover estimate
-                                             # (onboard estimation) keeps std <= 0.3 N (scripts/estimator_sweep.py)
-      gain_per_s: [9.5, 9.5, 9.5, 1.0, 1.0, 1.0]  # [1/s] placeholder until the sweep
+    fast:                                    # issue 13, scripts/estimator_sweep.py: the highest force-axis K_I
+                                             # whose hover estimate (onboard estimation) keeps its std <= 0.3 N
+                                             # (0.27 N at 9.5; K_I max_dt_s < 1 caps the sweep below 10). Torque
+                                             # axes stay at the paper's 1 (no torque sensor to judge them).
+                                             # NOT for contact missions yet: push_and_slide bounces at the touch
+                                             # from K_I,x >= 3, tof_servoing from 1.5 (ARCHITECTURE.md)
+      gain_per_s: [9.5, 9.5, 9.5, 1.0, 1.0, 1.0]  # [1/s]
 
 impedance_controller:                        # normalised gains of Eq. (6), D~ = M~^-1 D_v, K~ = M~^-1 K_v
   stiffness_translational_n_m: [72.0, 72.0, 72.0]   # [N/m] K~_t, pinned by Sec. VI-E: m* K~ d = 0.25 * 72 * 0.10

@@ -21,6 +21,7 @@
 
   <include file="$(find omav_inspection)/launch/sim.launch">
     <arg name="preset" value=""/>             <!-- resolved below, from the experiment -->
+    <arg name="estimator" value=""/>          <!-- resolved below, from the experiment -->
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="controller_config" value="$(arg controller_config)"/>

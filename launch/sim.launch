@@ -5,6 +5,7 @@
   <arg name="scene" default="free_flight"/>          <!-- name in config/scenes or a path -->
   <arg name="arm_pitch_deg" default=""/>             <!-- [deg] phi_t; empty: tool.pitch_deg of vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
+  <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
   <arg name="hold_position_m" default=""/>           <!-- [m] "[x, y, z]": pose held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>           <!-- [deg] -->
   <arg name="start" default="hover"/>                <!-- hover: at the scene's start, rotors at hover speed |
@@ -39,6 +40,7 @@
     <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
     <arg name="preset" value="$(arg preset)"/>
+    <arg name="estimator" value="$(arg estimator)"/>
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
     <arg name="start_in_flight" value="$(eval arg('start') == 'hover')"/>

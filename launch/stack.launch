@@ -12,6 +12,8 @@
   <arg name="perception_config" default="$(find omav_inspection)/config/perception.yaml"/>
   <arg name="arm_pitch_deg" default=""/>     <!-- [deg] phi_t, the arm (hardware); empty: tool.pitch_deg of vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>  <!-- Table III row; empty: set by the including launch file -->
+  <arg name="estimator" default="paper"/>    <!-- the wrench estimator's K_I: paper (K_I = 1) or a configuration of
+                                                  controller.yaml (fast); empty: set by the including launch file -->
   <arg name="hold_position_m" default=""/>   <!-- [m] "[x, y, z]" in world, held from the first sample until a
                                                   reference arrives; empty: the first odometry pose -->
   <arg name="hold_yaw_deg" default="0.0"/>   <!-- [deg] yaw of that hold pose (level) -->
@@ -49,6 +51,7 @@
         respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
+    <param if="$(eval arg('estimator') != '')" name="configuration" value="$(arg estimator)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="impedance_controller" args="$(arg load) omav_inspection/ImpedanceController $(arg into)"

@@ -12,6 +12,7 @@
   <arg name="num_worker_threads" default="4"/>
   <arg name="arm_pitch_deg" default=""/>            <!-- [deg] phi_t of the mounted arm; empty: vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>        <!-- Table III row -->
+  <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
   <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
   <arg name="start_in_flight" default="false"/>      <!-- true: engaged in hover by a pilot (predictor at hover) -->
@@ -38,6 +39,7 @@
     <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="arm_pitch_deg" value="$(arg arm_pitch_deg)"/>
     <arg name="preset" value="$(arg preset)"/>
+    <arg name="estimator" value="$(arg estimator)"/>
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
     <arg name="start_in_flight" value="$(arg start_in_flight)"/>
