@@ -109,6 +109,13 @@ foreach(file ${EXPERIMENT_FILES})
     list(APPEND fixtures closed_loop_${CMAKE_MATCH_1})
   endforeach()
   set_tests_properties(${test_name} PROPERTIES FIXTURES_SETUP closed_loop_${EXPERIMENT} FIXTURES_REQUIRED "${fixtures}")
+  # The force evaluations (an `analysis:`) run alone: their RMSEs are compared across runs (fast against K_I = 1),
+  # and beside another closed-loop run the ToF estimator falls behind and the mission takes another path (a
+  # force_eval_2 under ctest -j2 held its contact 3 s for an unstable estimate: fx RMSE 1.18 instead of 1.38).
+  file(STRINGS ${file} analysis REGEX "^analysis:")
+  if(analysis)
+    set_tests_properties(${test_name} PROPERTIES PROCESSORS 2)
+  endif()
 endforeach()
 
 # static checks of the tree: formatted as .clang-format says; the core includes no ROS header

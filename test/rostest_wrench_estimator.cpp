@@ -141,7 +141,12 @@ class EstimatorHarness {
     const int count = diag_count_;
     clock_->advanceUntil([&] { return diag_count_ >= count + 2; }, 3.0);
     const auto it = diag_.find(key);
-    return it == diag_.end() ? -1 : it->second;
+    return it == diag_.end() ? -1 : std::stol(it->second);
+  }
+  // The last diagnostics' text value of `key`, "" if absent.
+  std::string diagnosticText(const std::string& key) const {
+    const auto it = diag_.find(key);
+    return it == diag_.end() ? "" : it->second;
   }
 
   void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
@@ -152,7 +157,7 @@ class EstimatorHarness {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
     for (const auto& s : m->status) {
       if (s.name.find("wrench_estimator") == std::string::npos) continue;
-      for (const auto& kv : s.values) diag_[kv.key] = std::stol(kv.value);
+      for (const auto& kv : s.values) diag_[kv.key] = kv.value;
       ++diag_count_;
     }
   }
@@ -167,7 +172,7 @@ class EstimatorHarness {
   ros::Subscriber estimate_sub_, diag_sub_;
   std::map<std::int64_t, Wrench> applied_sent_;
   std::map<std::int64_t, geometry_msgs::WrenchStamped> estimates_;
-  std::map<std::string, long> diag_;
+  std::map<std::string, std::string> diag_;
   std::int64_t next_ns_ = kStart_ns, last_ns_ = 0;
   int estimate_count_ = 0, odometry_sent_ = 0, diag_count_ = 0;
 };
@@ -208,6 +213,9 @@ TEST(WrenchEstimatorWiring, AnswersEverySampleWithItsStampAndStaysAtZeroInHover)
   ros::spinOnce();
   EXPECT_EQ(g_h->estimate_count_ - received_before, g_h->odometry_sent_ - sent_before);
   EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), 0) << "a wrench_applied did not reach the estimator in time";
+  // no ~configuration given: the paper's K_I, and the diagnostics say which
+  EXPECT_EQ(g_h->diagnosticText("configuration"), "paper");
+  EXPECT_EQ(g_h->diagnosticText("gain_per_s"), "[1, 1, 1, 1, 1, 1]");
 }
 
 TEST(WrenchEstimatorWiring, FindsAConstantExternalForceAsTheFirstOrderRiseOfEq3) {
@@ -230,7 +238,7 @@ TEST(WrenchEstimatorWiring, DropsNanAndMisframedOdometryAndContinuesUnchanged) {
   ASSERT_TRUE(g_h->restart().has_value());
   for (int n = 1; n <= 50; ++n) ASSERT_TRUE(g_h->step().has_value());
   const long invalid_before = g_h->freshDiagnostic("odometry_invalid");
-  const long frame_before = g_h->diag_["odometry_frame"];
+  const long frame_before = std::stol(g_h->diagnosticText("odometry_frame"));
   ASSERT_GE(invalid_before, 0) << "no diagnostics from the estimator";
   ASSERT_GE(frame_before, 0);
 
@@ -243,7 +251,7 @@ TEST(WrenchEstimatorWiring, DropsNanAndMisframedOdometryAndContinuesUnchanged) {
   EXPECT_FALSE(g_h->waitFor([&] { return g_h->estimate_count_ > received_before; }, 0.5))
       << "a NaN or mis-framed odometry message was answered";
   EXPECT_EQ(g_h->freshDiagnostic("odometry_invalid"), invalid_before + 1);
-  EXPECT_EQ(g_h->diag_["odometry_frame"], frame_before + 1);
+  EXPECT_EQ(std::stol(g_h->diagnosticText("odometry_frame")), frame_before + 1);
 
   // The same stamp, valid: the rise continues as if nothing had come in between.
   const auto e = g_h->step();

@@ -30,12 +30,12 @@ mission:                         # base_link at x = 0.25 m: the tip 0.18 m from 
   - {step: dwell, duration_s: 5.0}
 checks:                          # the paper's figures are printed beside ours by the analysis
   - {quantity: "mission.done", eq: 1, source: "the mission ends: hover, approach, tare, contact, 10 s, retreat, hover"}
-  - {quantity: "force_eval.hold_sensor_n[0]", near: 10.8, rel_tol: 0.1,
-     source: "law: the wall sees m*_z K~_z d = 10.8 N at rest in contact (the sensor, filtered), within 10 %"}
+  - {quantity: "force_eval.hold_sensor_n[0]", near: 10.8, rel_tol: 0.1, abs_tol: 0.18,
+     source: "law: the wall sees m*_z K~_z d = 10.8 N at rest in contact (the sensor, filtered), within 10 % + 18 N/m x 1 cm (the set point is placed from the ToF surface)"}
   - {quantity: "force_eval.hover_std_n[*]", le: 0.3, source: "issue 13: hover estimate std <= 0.3 N per force axis"}
   - {quantity: "force_eval.rmse_n[0]", le: {experiment: force_eval_1, quantity: "force_eval.rmse_n[0]", times: 0.5},
      source: "issue 13: on the contact axis at most half of the K_I = 1 RMSE on the same mission (measured 0.42 N)"}
-  - {quantity: "force_eval.rmse_n[1]", lt: 0.58,
-     source: "measured 0.42 N (seed 1) + 25 % + 0.05 N; paper Table IV fy 0.91 N"}
-  - {quantity: "force_eval.rmse_n[2]", lt: 0.61,
-     source: "measured 0.45 N (seed 1) + 25 % + 0.05 N; paper Table IV fz 0.93 N"}
+  - {quantity: "force_eval.rmse_n[1]", lt: 0.73,
+     source: "measured 0.42 N (seed 1) + 50 % + 0.1 N (runs of one file differ by up to 35 % on a small axis: the ToF path, ARCHITECTURE); paper Table IV fy 0.91 N"}
+  - {quantity: "force_eval.rmse_n[2]", lt: 0.78,
+     source: "measured 0.45 N (seed 1) + 50 % + 0.1 N (runs of one file differ by up to 35 % on a small axis: the ToF path, ARCHITECTURE); paper Table IV fz 0.93 N"}

@@ -30,15 +30,15 @@ mission:                         # base_link at x = 0.25 m: the tip 0.18 m from 
   - {step: dwell, duration_s: 5.0}
 checks:                          # the paper's figures are printed beside ours by the analysis
   - {quantity: "mission.done", eq: 1, source: "the mission ends: hover, approach, tare, contact, 10 s, retreat, hover"}
-  - {quantity: "force_eval.hold_sensor_n[0]", near: 10.8, rel_tol: 0.1,
-     source: "law: the wall sees m*_z K~_z d = 10.8 N at rest in contact (the sensor, filtered), within 10 %"}
+  - {quantity: "force_eval.hold_sensor_n[0]", near: 10.8, rel_tol: 0.1, abs_tol: 1.44,
+     source: "law: the wall sees m*_z K~_z d = 10.8 N at rest in contact (the sensor, filtered), within 10 % + 144 N/m x 1 cm (the set point is placed from the ToF surface)"}
   - {quantity: "force_eval.hover_std_n[*]", le: 0.3, source: "issue 13: hover estimate std <= 0.3 N per force axis"}
-  - {quantity: "force_eval.rmse_n[0]", lt: 1.77,
-     source: "measured 1.38 N (seed 1) + 25 % + 0.05 N; paper Table IV fx 1.62 N"}
-  - {quantity: "force_eval.rmse_n[1]", lt: 0.30,
-     source: "measured 0.20 N (seed 1) + 25 % + 0.05 N; paper Table IV fy 0.91 N"}
-  - {quantity: "force_eval.rmse_n[2]", lt: 0.46,
-     source: "measured 0.33 N (seed 1) + 25 % + 0.05 N; paper Table IV fz 0.93 N"}
+  - {quantity: "force_eval.rmse_n[0]", lt: 2.17,
+     source: "measured 1.38 N (seed 1) + 50 % + 0.1 N (runs of one file differ by up to 35 % on a small axis: the ToF path, ARCHITECTURE); paper Table IV fx 1.62 N"}
+  - {quantity: "force_eval.rmse_n[1]", lt: 0.40,
+     source: "measured 0.20 N (seed 1) + 50 % + 0.1 N (runs of one file differ by up to 35 % on a small axis: the ToF path, ARCHITECTURE); paper Table IV fy 0.91 N"}
+  - {quantity: "force_eval.rmse_n[2]", lt: 0.59,
+     source: "measured 0.33 N (seed 1) + 50 % + 0.1 N (runs of one file differ by up to 35 % on a small axis: the ToF path, ARCHITECTURE); paper Table IV fz 0.93 N"}
   - {quantity: "force_eval.pose_rmse_m[0]", near: 0.0123, rel_tol: 0.35, source: "noise model check: paper Table IV x 12.3 mm"}
   - {quantity: "force_eval.pose_rmse_m[1]", near: 0.0106, rel_tol: 0.35, source: "noise model check: paper Table IV y 10.6 mm"}
   - {quantity: "force_eval.pose_rmse_m[2]", near: 0.0093, rel_tol: 0.35, source: "noise model check: paper Table IV z 9.3 mm"}
