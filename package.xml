@@ -43,6 +43,8 @@
   <!-- run time: rviz for sim.launch rviz:=true; PyYAML for scripts/experiment_param.py and demo_table.py -->
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- launch/diagnostics.launch: /diagnostics grouped on /diagnostics_agg -->
+  <exec_depend>diagnostic_aggregator</exec_depend>
 
   <!-- the force evaluation (scripts/force_eval.py, run by its closed-loop tests): the paper's Butterworth filter -->
   <test_depend>python3-numpy</test_depend>

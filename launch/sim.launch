@@ -6,6 +6,7 @@
   <arg name="arm_pitch_deg" default=""/>             <!-- [deg] phi_t; empty: tool.pitch_deg of vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
   <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
+  <arg name="diagnostics_agg" default="true"/>   <!-- /diagnostics grouped on /diagnostics_agg (diagnostics.launch) -->
   <arg name="hold_position_m" default=""/>           <!-- [m] "[x, y, z]": pose held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>           <!-- [deg] -->
   <arg name="start" default="hover"/>                <!-- hover: at the scene's start, rotors at hover speed |
@@ -67,4 +68,5 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>
+  <include if="$(arg diagnostics_agg)" file="$(find omav_inspection)/launch/diagnostics.launch"/>
 </launch>

@@ -13,6 +13,7 @@
   <arg name="arm_pitch_deg" default=""/>            <!-- [deg] phi_t of the mounted arm; empty: vehicle.yaml -->
   <arg name="preset" default="rope_pull_5"/>        <!-- Table III row -->
   <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
+  <arg name="diagnostics_agg" default="true"/>   <!-- /diagnostics grouped on /diagnostics_agg (diagnostics.launch) -->
   <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
   <arg name="start_in_flight" default="false"/>      <!-- true: engaged in hover by a pilot (predictor at hover) -->
@@ -44,4 +45,5 @@
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
     <arg name="start_in_flight" value="$(arg start_in_flight)"/>
   </include>
+  <include if="$(arg diagnostics_agg)" file="$(find omav_inspection)/launch/diagnostics.launch"/>
 </launch>

@@ -294,6 +294,25 @@ FAULT_TEST(odometry_dropout) {
       << "the first fresh sample answered normally after the dropout (0: none of 30)";
   expectNormalFlight(25, "after the dropout");
   expectEngagements(1, "after the dropout");
+  bool check_aggregated = false;
+  ros::NodeHandle("~").param("check_aggregated", check_aggregated, false);
+  if (!check_aggregated) return;
+  // With the aggregator (vehicle.launch): the controller is grouped under /Control, ERROR while the failsafe
+  // holds, below ERROR again once it is released; the other groups are there.
+  expectNormalFlight(100, "while the aggregated diagnostics catch up");  // 0.4 s: several aggregator periods
+  ASSERT_GT(h_->aggregated.messages(), 0u) << "no /diagnostics_agg: the aggregator is not running";
+  const auto& control = h_->aggregated.levels("/Control");
+  ASSERT_FALSE(control.empty()) << "no /Control group; groups: " << h_->aggregated.names();
+  const bool error_in_dropout = std::any_of(control.begin(), control.end(), [&](const auto& sample) {
+    return sample.first > t_last && sample.second == kError;
+  });
+  EXPECT_TRUE(error_in_dropout) << "/Control never ERROR during the dropout";
+  EXPECT_LT(control.back().second, kError) << "/Control still ERROR after the failsafe's release";
+  // each nodelet under its group (an analyzer publishes its group even when nothing matches it)
+  for (const char* member : {"/Control/impedance_controller", "/Estimation/wrench_estimator", "/Actuation/allocator",
+                             "/Perception/surface_estimator", "/Planning/surface_planner"})
+    EXPECT_NE(h_->aggregated.names().find(member), std::string::npos)
+        << member << " not aggregated; statuses: " << h_->aggregated.names();
 }
 
 // 11. 20 NaN odometry samples, then 0.3 s without odometry, then normal ones.

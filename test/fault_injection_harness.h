@@ -263,6 +263,37 @@ class DiagnosticsReader {
   std::array<std::vector<Status>, 4> history_;
 };
 
+// /diagnostics_agg (launch/diagnostics.launch, config/diagnostics_aggregator.yaml): each group's level as the
+// aggregator published it, with the message's stamp (sim time), in order of arrival.
+class AggregateReader {
+ public:
+  explicit AggregateReader(ros::NodeHandle& nh)
+      : sub_(nh.subscribe("/diagnostics_agg", 1000, &AggregateReader::onAggregate, this)) {}
+
+  std::size_t messages() const { return messages_; }
+  // (stamp [ns], level) of the status named `path` ("/Control"), empty if never published
+  const std::vector<std::pair<std::int64_t, int>>& levels(const std::string& path) const {
+    static const std::vector<std::pair<std::int64_t, int>> kNone;
+    const auto it = levels_.find(path);
+    return it == levels_.end() ? kNone : it->second;
+  }
+  std::string names() const {
+    std::string out;
+    for (const auto& [name, history] : levels_) out += (out.empty() ? "" : ", ") + name;
+    return out;
+  }
+
+ private:
+  void onAggregate(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    ++messages_;
+    for (const auto& s : m->status) levels_[s.name].emplace_back(nsOf(m->header.stamp), s.level);
+  }
+
+  ros::Subscriber sub_;
+  std::size_t messages_ = 0;
+  std::map<std::string, std::vector<std::pair<std::int64_t, int>>> levels_;
+};
+
 // ---- every command/actuators message checked: sizes, finite, limits, stamps strictly increasing ----
 
 class ActuatorMonitor {
@@ -463,7 +494,8 @@ class Harness {
         commands(nh_, "command/wrench", "command/wrench"),
         estimates(nh_, "wrench_estimate", "wrench_estimate"),
         surfaces(nh_),
-        diagnostics(nh_) {
+        diagnostics(nh_),
+        aggregated(nh_) {
     ros::NodeHandle("~").param<std::string>("manager", manager, "fault_manager");
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 100);
@@ -649,6 +681,7 @@ class Harness {
   WrenchMonitor commands, estimates;
   SurfaceMonitor surfaces;
   DiagnosticsReader diagnostics;
+  AggregateReader aggregated;  // only a launch with the aggregator fills it (~check_aggregated)
 
  private:
   void estimateOrWrench(ros::Publisher& pub, const Vec6& w, std::int64_t stamp_ns, const std::string& frame) {
