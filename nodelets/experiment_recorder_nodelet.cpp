@@ -109,7 +109,7 @@ class ExperimentRecording {
       }
     }
     // the wall's force sensor, the onboard pose and the tares, for the force evaluation (force_eval_recording.h)
-    force_eval_ = std::make_unique<ForceEvalRecording>(nh, spec_.duration_s);
+    force_eval_ = std::make_unique<ForceEvalRecording>(nh, spec_.duration_s, spec_.analysis == "force_eval");
     // Last: the plant (min_truth_subscribers) starts the run once this subscription exists.
     truth_sub_ = nh.subscribe("ground_truth/odometry", 100000, &ExperimentRecording::onTruth, this);
   }

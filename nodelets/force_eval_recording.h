@@ -2,8 +2,9 @@
 // The experiment recorder's part for the force evaluation (Section VI-F, issue 13): what an offline analysis
 // (scripts/force_eval.py) needs beside <name>.csv, kept as it arrived:
 //  - <name>_force_sensor.csv: every sample of the wall's force sensor (force_sensor/wrench, world axes, 800 Hz);
-//  - <name>_onboard.csv: the stack's own odometry pose (onboard estimation: what the vehicle believes), only in a
-//    run with a force sensor, for the pose RMSE against the truth in <name>.csv;
+//  - <name>_onboard.csv: the stack's own odometry pose (onboard estimation: what the vehicle believes), only for a
+//    run whose analysis is force_eval (its pose RMSE against the truth in <name>.csv): 250 Hz poses no other run
+//    keeps;
 //  - `tares:` in <name>.yaml: every command/wrench_bias the planner sent (when, from when, the bias in base_link),
 //    so the analysis can evaluate the estimate as the controller uses it, wrench_estimate - bias.
 // Callbacks on the recorder's queue (one thread); write() after the run.
@@ -25,10 +26,10 @@ namespace omav_inspection {
 
 class ForceEvalRecording {
  public:
-  // Records up to end_s [s] of sim time.
-  ForceEvalRecording(ros::NodeHandle& nh, double end_s) : end_s_(end_s) {
+  // Records up to end_s [s] of sim time; the onboard pose only with_onboard_pose.
+  ForceEvalRecording(ros::NodeHandle& nh, double end_s, bool with_onboard_pose) : end_s_(end_s) {
     force_sub_ = nh.subscribe("force_sensor/wrench", 100000, &ForceEvalRecording::onForceSensor, this);
-    odometry_sub_ = nh.subscribe("odometry", 100000, &ForceEvalRecording::onOdometry, this);
+    if (with_onboard_pose) odometry_sub_ = nh.subscribe("odometry", 100000, &ForceEvalRecording::onOdometry, this);
     bias_sub_ = nh.subscribe("command/wrench_bias", 100, &ForceEvalRecording::onBias, this);
   }
 
@@ -41,6 +42,9 @@ class ForceEvalRecording {
       csv << "t,fx,fy,fz\n";
       csv.precision(9);
       for (const Sample<3>& s : force_samples_) csv << s.t_s << ',' << s.v[0] << ',' << s.v[1] << ',' << s.v[2] << '\n';
+      out << YAML::Key << "force_sensor_samples" << YAML::Value << force_samples_.size();
+    }
+    if (!poses_.empty()) {
       std::ofstream pose(base + "_onboard.csv");
       pose << "t,x,y,z,qw,qx,qy,qz\n";
       pose.precision(9);
@@ -49,7 +53,6 @@ class ForceEvalRecording {
         for (double v : s.v) pose << ',' << v;
         pose << '\n';
       }
-      out << YAML::Key << "force_sensor_samples" << YAML::Value << force_samples_.size();
     }
     out << YAML::Key << "tares" << YAML::Value << YAML::BeginSeq;
     for (const Tare& t : tares_) {

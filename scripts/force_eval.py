@@ -98,10 +98,9 @@ def step_times(results):
     return t[0], t[1], (t[c + 1], t[c + 2]), t[-1]
 
 
-def evaluate(results_dir, name):
+def evaluate(results_dir, name, results):
+    """The evaluation of run `name` whose results document (<name>.yaml, read) is `results`."""
     base = "%s/%s" % (results_dir, name)
-    with open(base + ".yaml") as f:
-        results = yaml.safe_load(f)
     t0, hover_end, (hold_from, hold_to), t1 = step_times(results)
     run = read_csv(base + ".csv")
     sensor = read_csv(base + "_force_sensor.csv")
@@ -172,11 +171,10 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     results_dir, name = sys.argv[1:3]
-    evaluation = evaluate(results_dir, name)
     path = "%s/%s.yaml" % (results_dir, name)
     with open(path) as f:
-        text = f.read()
-    document = yaml.safe_load(text)
+        document = yaml.safe_load(f)
+    evaluation = evaluate(results_dir, name, document)
     document.pop("force_eval", None)
     document["force_eval"] = evaluation
     with open(path, "w") as f:  # a new document, the recorder's keys first, then this evaluation

@@ -4,9 +4,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "omav_inspection/common/refusals.h"
 #include "omav_inspection/common/yaml_reader.h"
 
 namespace omav_inspection {
@@ -15,18 +15,15 @@ constexpr std::uint64_t kForceSensorNoisePurpose = 0xF0C3;  // SeededStream purp
 }  // namespace
 
 void ForceSensorParams::validate() const {
-  std::ostringstream problems;
-  const auto need = [&](bool ok, const char* field, double value, const char* rule) {
-    if (!ok)
-      problems << (problems.tellp() > 0 ? "; " : "") << "force_sensor." << field << " = " << value << " " << rule;
-  };
-  need(std::isfinite(rate_hz) && rate_hz >= 10.0 && rate_hz <= 10000.0, "rate_hz", rate_hz,
-       "must be in [10, 10000] Hz");
-  need(std::isfinite(resolution_n) && resolution_n >= 0.0 && resolution_n <= 10.0, "resolution_n", resolution_n,
-       "must be in [0, 10] N (0: not rounded)");
-  need(std::isfinite(noise_n) && noise_n >= 0.0 && noise_n <= 10.0, "noise_n", noise_n, "must be in [0, 10] N");
-  if (surface.empty()) problems << (problems.tellp() > 0 ? "; " : "") << "force_sensor.surface must name a surface";
-  if (problems.tellp() > 0) throw std::invalid_argument(problems.str());
+  Refusals r("force sensor");
+  if (!(std::isfinite(rate_hz) && rate_hz >= 10.0 && rate_hz <= 10000.0))
+    r.refuse("force_sensor.rate_hz", rate_hz, "must be in [10, 10000] Hz");
+  if (!(std::isfinite(resolution_n) && resolution_n >= 0.0 && resolution_n <= 10.0))
+    r.refuse("force_sensor.resolution_n", resolution_n, "must be in [0, 10] N (0: not rounded)");
+  if (!(std::isfinite(noise_n) && noise_n >= 0.0 && noise_n <= 10.0))
+    r.refuse("force_sensor.noise_n", noise_n, "must be in [0, 10] N");
+  if (surface.empty()) r.refuse("force_sensor.surface", "must name a surface");
+  r.throwIfAny();
 }
 
 ForceSensorParams forceSensorParamsFromYaml(YamlReader& y) {
@@ -35,13 +32,7 @@ ForceSensorParams forceSensorParamsFromYaml(YamlReader& y) {
   p.rate_hz = y.number("rate_hz");
   p.resolution_n = y.number("resolution_n");
   p.noise_n = y.number("noise_n");
-  const YAML::Node block = y.node("");
-  if (block.IsMap())
-    for (const auto& kv : block) {
-      const std::string key = kv.first.as<std::string>("");
-      if (key != "surface" && key != "rate_hz" && key != "resolution_n" && key != "noise_n")
-        y.fail(key, "unknown key (force_sensor takes surface, rate_hz, resolution_n, noise_n)");
-    }
+  y.refuseUnknownKeys("", {"surface", "rate_hz", "resolution_n", "noise_n"});
   return p;
 }
 

@@ -77,10 +77,7 @@ void Scene::validate() const {
     r.include([&] { force_sensor.validate(); });
     bool found = false;
     for (const SceneSurface& s : surfaces) found = found || s.name == force_sensor.surface;
-    if (!found)
-      r.include([&] {
-        throw std::invalid_argument("force_sensor.surface = '" + force_sensor.surface + "' is none of the surfaces");
-      });
+    if (!found) r.refuse("force_sensor.surface", "= '" + force_sensor.surface + "' is none of the surfaces");
   }
   r.throwIfAny();
 }
