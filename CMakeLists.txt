@@ -12,7 +12,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 set(CATKIN_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs trajectory_msgs
   diagnostic_msgs diagnostic_updater tf2_ros rosgraph_msgs dynamic_reconfigure visualization_msgs cv_bridge
-  pcl_conversions actionlib actionlib_msgs)
+  pcl_conversions actionlib actionlib_msgs rosbag_storage topic_tools)
 find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -29,7 +29,7 @@ generate_dynamic_reconfigure_options(cfg/ImpedanceController.cfg)
 set(mujoco_LIBRARIES mujoco::mujoco)  # for DEPENDS: the config defines only the target
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
+  LIBRARIES omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets omav_record_nodelets
   CATKIN_DEPENDS ${CATKIN_DEPS} message_runtime
   DEPENDS EIGEN3 YAML_CPP mujoco)
 
@@ -117,9 +117,12 @@ add_library(omav_flight_nodelets
 add_library(omav_sim_nodelets
   nodelets/plant_sim_nodelet.cpp
   nodelets/experiment_recorder_nodelet.cpp)
+# The flight recorder (launch/record.launch): a bag from inside the manager (omav_core for its ParamLoader).
+add_library(omav_record_nodelets nodelets/flight_recorder_nodelet.cpp)
+target_link_libraries(omav_record_nodelets omav_core ${catkin_LIBRARIES})
 target_link_libraries(omav_flight_nodelets omav_core omav_perception omav_planning omav_ndt ${catkin_LIBRARIES})
 target_link_libraries(omav_sim_nodelets omav_sim omav_experiments omav_ndt ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
-foreach(lib omav_flight_nodelets omav_sim_nodelets)
+foreach(lib omav_flight_nodelets omav_sim_nodelets omav_record_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
   add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 endforeach()
@@ -130,6 +133,7 @@ target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIR
 target_link_libraries(experiment_runner ${catkin_LIBRARIES})
 
 install(TARGETS omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
+  omav_record_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -23,6 +23,12 @@
       <description>tf: static base_link to tool and tof from the vehicle model, world to base_link from odometry.</description>
     </class>
   </library>
+  <!-- Recording, on the vehicle and in simulation (launch/record.launch). -->
+  <library path="lib/libomav_record_nodelets">
+    <class name="omav_inspection/FlightRecorder" type="omav_inspection::FlightRecorderNodelet" base_class_type="nodelet::Nodelet">
+      <description>Flight recorder: a fixed topic set to a bag from inside the manager (in-process, deep queues, the lockstep plant waits for it): complete at any real-time factor.</description>
+    </class>
+  </library>
   <!-- Simulation only: the MuJoCo plant and the experiment recorder. -->
   <library path="lib/libomav_sim_nodelets">
     <class name="omav_inspection/PlantSim" type="omav_inspection::PlantSimNodelet" base_class_type="nodelet::Nodelet">

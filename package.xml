@@ -36,6 +36,8 @@
   <depend>pcl_conversions</depend>
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <depend>rosbag_storage</depend>
+  <depend>topic_tools</depend>
   <depend>libpcl-all-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>mujoco</depend>

@@ -17,6 +17,9 @@
   <arg name="max_wall_s" default="600"/>       <!-- [s] wall time the run may take before the runner fails it -->
   <!-- the stack's gains (the K_I sweep of scripts/estimator_sweep.py hands it a copy with other gains) -->
   <arg name="controller_config" default="$(find omav_inspection)/config/controller.yaml"/>
+  <arg name="record" default="false"/>        <!-- true: the run to a bag (launch/record.launch) -->
+  <arg name="bag" default=""/>                <!-- its path; empty: omav_<date-time>.bag in ~/.ros -->
+  <arg name="record_tof" default="false"/>    <!-- the ToF cloud too (about 28 MB per simulated second) -->
   <arg name="resolve" value="$(find omav_inspection)/scripts/experiment_param.py $(arg name) $(arg experiments_dir)"/>
 
   <include file="$(find omav_inspection)/launch/sim.launch">
@@ -25,6 +28,9 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="controller_config" value="$(arg controller_config)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_tof" value="$(arg record_tof)"/>
     <arg name="min_truth_subscribers" value="1"/>  <!-- the recorder below -->
   </include>
 

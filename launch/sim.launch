@@ -7,6 +7,9 @@
   <arg name="preset" default="rope_pull_5"/>         <!-- Table III row (config/impedance_presets.yaml) -->
   <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
   <arg name="diagnostics_agg" default="true"/>   <!-- /diagnostics grouped on /diagnostics_agg (diagnostics.launch) -->
+  <arg name="record" default="false"/>           <!-- true: the flight to a bag (record.launch: its topics) -->
+  <arg name="bag" default=""/>                   <!-- the bag's path; empty: omav_<date-time>.bag in ~/.ros -->
+  <arg name="record_tof" default="false"/>       <!-- the ToF cloud too (about 28 MB per simulated second) -->
   <arg name="hold_position_m" default=""/>           <!-- [m] "[x, y, z]": pose held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>           <!-- [deg] -->
   <arg name="start" default="hover"/>                <!-- hover: at the scene's start, rotors at hover speed |
@@ -63,10 +66,17 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_tof" value="$(arg publish_tof)"/>
     <param name="min_truth_subscribers" value="$(arg min_truth_subscribers)"/>
-    <rosparam param="lockstep_waits_for" subst_value="true">$(arg lockstep_waits_for)</rosparam>
+    <!-- with record:=true the flight recorder too: the bag holds the run from its first sample -->
+    <rosparam param="lockstep_waits_for" subst_value="true">$(eval arg('lockstep_waits_for').strip()[:-1] + (', flight_recorder]' if arg('record') else ']'))</rosparam>
     <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>
   <include if="$(arg diagnostics_agg)" file="$(find omav_inspection)/launch/diagnostics.launch"/>
+  <include if="$(arg record)" file="$(find omav_inspection)/launch/record.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_tof" value="$(arg record_tof)"/>
+    <arg name="simulated" value="true"/>
+  </include>
 </launch>

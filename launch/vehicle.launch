@@ -14,6 +14,9 @@
   <arg name="preset" default="rope_pull_5"/>        <!-- Table III row -->
   <arg name="estimator" default="paper"/>        <!-- K_I: paper | a configuration of controller.yaml (fast) -->
   <arg name="diagnostics_agg" default="true"/>   <!-- /diagnostics grouped on /diagnostics_agg (diagnostics.launch) -->
+  <arg name="record" default="false"/>           <!-- true: the flight to a bag (record.launch: its topics) -->
+  <arg name="bag" default=""/>                   <!-- the bag's path; empty: omav_<date-time>.bag in ~/.ros -->
+  <arg name="record_tof" default="false"/>       <!-- the ToF cloud too (about 28 MB per second of flight) -->
   <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
   <arg name="start_in_flight" default="false"/>      <!-- true: engaged in hover by a pilot (predictor at hover) -->
@@ -46,4 +49,10 @@
     <arg name="start_in_flight" value="$(arg start_in_flight)"/>
   </include>
   <include if="$(arg diagnostics_agg)" file="$(find omav_inspection)/launch/diagnostics.launch"/>
+  <include if="$(arg record)" file="$(find omav_inspection)/launch/record.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_tof" value="$(arg record_tof)"/>
+    <arg name="standalone" value="$(arg standalone)"/>
+  </include>
 </launch>

@@ -53,7 +53,11 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
       ParamLoader params(pnh);
       const std::string config = params.required<std::string>("perception_config", "path to perception.yaml");
       const VehicleModel vehicle = loadVehicle(params);
+      replay_ = params.optional("replay", false);  // ~replay: clouds from a bag (replay.launch)
       config_ = surfaceEstimatorConfigFromYaml(loadYamlFile(config, "perception config"), vehicle, config);
+      // A replayed cloud is judged by its order only: the player's clock runs on wall time, so a stall of this
+      // process would make recorded clouds late and change the replay.
+      if (replay_) config_.max_age_s = 1e6;
       estimator_ = std::make_unique<SurfaceEstimator>(config_.estimator, config_.camera);
     } catch (const std::exception& e) {
       NODELET_FATAL("surface_estimator: refusing to start: %s", e.what());
@@ -63,7 +67,8 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     estimate_pub_ = nh.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", 10);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("surface/markers", 2);
     points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("surface/points", 2);
-    cloud_sub_ = nh.subscribe("tof/points", 2, &SurfaceEstimatorNodelet::onCloud, this);
+    // The latest 2 clouds (a slow fit drops the oldest); in a replay 500 (11 s at 45 Hz): every cloud counts.
+    cloud_sub_ = nh.subscribe("tof/points", replay_ ? 500 : 2, &SurfaceEstimatorNodelet::onCloud, this);
     markWired(pnh);
     NODELET_INFO("surface_estimator: %dx%d camera, tool tip at (%.3f, %.3f, %.3f) m in %s", config_.camera.width_px,
                  config_.camera.height_px, config_.camera.tool_tip_C_m.x(), config_.camera.tool_tip_C_m.y(),
@@ -235,6 +240,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
   }
 
   bool refused_ = false;
+  bool replay_ = false;  // clouds from a bag: a deep queue, no age check
   SurfaceEstimatorConfig config_;
   std::unique_ptr<SurfaceEstimator> estimator_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;

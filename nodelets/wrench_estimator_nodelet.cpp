@@ -6,9 +6,9 @@
 #include <std_srvs/Trigger.h>
 
 #include <cstdio>
+#include <deque>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <string>
 
 #include "diagnostics_timer.h"
@@ -35,10 +35,11 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section),
-      // ~configuration (optional, default "paper"): which K_I of that section.
+      // ~configuration (optional, default "paper"): which K_I of that section; ~replay (optional, default false).
       ParamLoader params(pnh);
       const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
       configuration_ = params.optional<std::string>("configuration", kPaperEstimatorConfiguration);
+      replay_ = params.optional("replay", false);
       const VehicleModel vehicle = loadVehicle(params);
       const YAML::Node config_yaml = loadYamlFile(config, "controller config");
       const WrenchEstimator::Params estimator_params =
@@ -46,7 +47,13 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       gain_per_s_ = estimator_params.gain_per_s;
       estimator_ = std::make_unique<WrenchEstimator>(vehicle, estimator_params);
       estimator_->setEnvelope(envelopeFromYaml(config_yaml, config));
-      const InputWatchdogParams inputs = inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config);
+      InputWatchdogParams inputs = inputWatchdogParamsFromYaml(config_yaml, InputKind::kSample, config);
+      if (replay_) {
+        // Inputs from a bag (replay.launch): judged by their order only. The player's clock runs on wall time, so
+        // a stall of this process would make recorded samples late and change the replay.
+        inputs.max_age_s = kReplayHorizon_s;
+        inputs.max_future_s = kReplayHorizon_s;
+      }
       odometry_watchdog_ = std::make_unique<InputWatchdog>("odometry", inputs);
       applied_watchdog_ = std::make_unique<InputWatchdog>("applied", inputs);
     } catch (const std::exception& e) {
@@ -57,12 +64,14 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
     reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
     initialized_ = true;
-    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps);
-    // odometry last: the plant starts the lockstep chain once every stage subscribes to it.
-    applied_sub_ = nh.subscribe("wrench_applied", 10, &WrenchEstimatorNodelet::onApplied, this,
+    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps); in a
+    // replay 4000 (16 s at 250 Hz): a bag is not a flood, every sample counts. Odometry last: the plant starts
+    // the lockstep chain once every stage subscribes to it.
+    const uint32_t queue = replay_ ? 4000 : 10;
+    applied_sub_ = nh.subscribe("wrench_applied", queue, &WrenchEstimatorNodelet::onApplied, this,
                                 ros::TransportHints().tcpNoDelay());
     odometry_sub_ =
-        nh.subscribe("odometry", 10, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+        nh.subscribe("odometry", queue, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
     markWired(pnh);
   }
 
@@ -73,8 +82,15 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     bool new_timeline = false;
     const bool admitted = admit(*applied_watchdog_, check, msg->header.stamp, &new_timeline);
-    if (new_timeline) applied_.clear();
+    if (new_timeline) {
+      applied_.clear();
+      newest_applied_ = ros::Time(0);
+    }
+    // Even a refused wrench_applied says that the ones stamped before it will not come: the held samples waiting
+    // for them go on (each a restart), as they would if it had been lost.
+    if (msg->header.stamp > newest_applied_) newest_applied_ = msg->header.stamp;
     if (!admitted) {
+      drainHeld();
       NODELET_WARN_THROTTLE(1.0,
                             "wrench_estimator: dropped a wrench_applied (%lu so far): non-finite, not in %s, "
                             "or its stamp repeated, old, ahead of or behind the clock",
@@ -82,11 +98,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       return;
     }
     applied_.push(msg->header.stamp, w);
-    if (held_ && msg->header.stamp == last_stamp_) {  // the wrench the held sample was waiting for
-      const Held held = *held_;
-      held_.reset();
-      process(held.stamp, held.odometry);
-    }
+    drainHeld();
   }
 
   // The actuator wrench of the interval that ends at `stamp`: the one stamped with the previous odometry sample.
@@ -106,7 +118,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     // A new timeline is started even if this sample is refused (the last of the old one, late).
     if (new_timeline) {  // the clock went back (bag loop, sim restart): start over
       estimator_->reset();
-      held_.reset();
+      held_.clear();
+      applied_.clear();
+      newest_applied_ = ros::Time(0);
       last_stamp_ = ros::Time(0);
       ++time_resets_;
     }
@@ -117,21 +131,32 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
                             odometry_watchdog_->refused());
       return;
     }
-    if (held_) {  // a newer sample came first: the held one's wrench_applied never will
-      const Held held = *held_;
-      held_.reset();
+    held_.push_back(Held{msg->header.stamp, odometry});
+    if (!drainHeld()) ++held_samples_;
+  }
+
+  // The allocator publishes wrench_applied k before the plant can make odometry k+1, but they arrive on separate
+  // connections (the manager's worker threads, a bag's player) in either order. A sample waits here, in stamp
+  // order, until the wrench_applied of the sample before it arrives, so the estimate does not depend on arrival
+  // order. It goes on without one (a restart) when that wrench cannot come any more: a newer wrench_applied
+  // arrived (one connection keeps its order; a refused one counts), or, online, the next odometry sample arrived.
+  // Online the wait is one sample: wrench_applied k-1 exists only if the controller had estimate k-1, so waiting
+  // longer for a wrench that was never made stalls the whole chain (fault_odometry_flood did: 38 of 50 samples
+  // unanswered after the flood). In a replay (~replay) nothing waits on the estimate: a sample waits up to
+  // kReplayMaxHold_s of stamps, since a player at rate r reorders r times as many samples per stall.
+  // Returns true if none waits.
+  bool drainHeld() {
+    while (!held_.empty()) {
+      Wrench applied;
+      const bool ready =
+          !estimator_->initialized() || appliedFor(last_stamp_, &applied) || newest_applied_ > last_stamp_ ||
+          (replay_ ? (held_.back().stamp - held_.front().stamp).toSec() > kReplayMaxHold_s : held_.size() > 1);
+      if (!ready) return false;
+      const Held held = held_.front();
+      held_.pop_front();
       process(held.stamp, held.odometry);
     }
-    Wrench applied;
-    if (msg->header.stamp > last_stamp_ && estimator_->initialized() && !appliedFor(last_stamp_, &applied)) {
-      // The allocator publishes wrench_applied k before the plant can make odometry k+1, but the manager's
-      // worker threads may deliver them in either order: hold this sample until wrench_applied k arrives (or
-      // the next odometry shows it never will), so the estimate does not depend on thread timing.
-      held_ = Held{msg->header.stamp, odometry};
-      ++held_samples_;
-      return;
-    }
-    process(msg->header.stamp, odometry);
+    return true;
   }
 
   // One sample through the observer, with the wrench_applied of the previous one (or a restart without it).
@@ -192,6 +217,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     stat.add("time_resets", time_resets_);
     stat.add("restarts", estimator_->restartCount());
     stat.add("configuration", configuration_);
+    stat.add("replay", replay_);
     char gains[96];
     std::snprintf(gains, sizeof(gains), "[%g, %g, %g, %g, %g, %g]", gain_per_s_[0], gain_per_s_[1], gain_per_s_[2],
                   gain_per_s_[3], gain_per_s_[4], gain_per_s_[5]);
@@ -199,7 +225,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   }
 
   bool initialized_ = false;
-  bool refused_ = false;  // parameters refused at load: inert
+  bool refused_ = false;                           // parameters refused at load: inert
+  bool replay_ = false;                            // inputs from a bag: deep queues, no clock checks (kReplayHorizon_s)
+  static constexpr double kReplayHorizon_s = 1e6;  // [s] how far from the clock a replayed stamp may be
   std::unique_ptr<WrenchEstimator> estimator_;
   std::string configuration_;  // the K_I's name in controller.yaml
   Vector6 gain_per_s_ = Vector6::Zero();
@@ -213,8 +241,10 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     ros::Time stamp;
     OdometryState odometry;
   };
-  std::optional<Held> held_;        // an odometry sample waiting for the previous sample's wrench_applied
-  StampedRing<Wrench, 8> applied_;  // wrench_applied by stamp
+  static constexpr double kReplayMaxHold_s = 1.0;  // [s] of stamps a replayed sample waits for its wrench at most
+  std::deque<Held> held_;                          // odometry waiting for the previous sample's wrench_applied
+  StampedRing<Wrench, 512> applied_;               // wrench_applied by stamp (2 s at 250 Hz: a replay's hold and more)
+  ros::Time newest_applied_;                       // the newest stamp of any wrench_applied, admitted or refused
   ros::Time last_stamp_;
   std::mutex mutex_;
   unsigned long missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;

@@ -8,6 +8,7 @@ export PATH=/usr/bin:$PATH
 PACKAGES=(
   build-essential cmake pkg-config
   ros-base-dev catkin python3-rostest librostest-dev python3-roslaunch python3-rosbag
+  librosbag-dev librosbag-storage-dev libtopic-tools-dev
   libnodelet-dev libnodeletlib-dev libnodeletlib-tools python3-nodelet
   libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
   libpcl-dev libpcl-conversions-dev libpcl-ros-dev libopencv-dev libcv-bridge-dev libimage-geometry-dev

@@ -43,6 +43,9 @@ omav_add_gtest(test_experiment_metrics omav_experiments)
 omav_add_gtest(test_contact_metrics omav_experiments)
 omav_add_gtest(test_ndt_metrics omav_experiments)
 omav_add_gtest(test_impedance_law omav_experiments)
+# experiment.launch record:=true, then replay.launch twice: every sample in the bag, the replayed estimate equal to
+# the recorded one, two replays identical (its own ROS master on port 11497)
+add_test(NAME test_record_replay_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_record_replay.py 11497)
 # the force evaluation's analysis (scripts/force_eval.py) on made-up results with known answers
 add_test(NAME test_force_eval_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_force_eval.py)
 

@@ -25,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "../nodelets/ros_conversions.h"  // toMsg, as the nodelets convert
 #include "omav_inspection/common/vehicle_model.h"
@@ -93,7 +94,10 @@ class EstimatorHarness {
                                                    const Quaternion& q = Quaternion::Identity()) {
     const std::int64_t t_ns = next_ns_;
     clock_->set(t_ns);  // the estimator checks stamps against its clock: it moves with the samples
-    publishApplied(t_ns, applied_now_);
+    if (skip_applied_)  // a wrench_applied lost on its way: the next sample has none to pair with
+      skip_applied_ = false;
+    else
+      publishApplied(t_ns, applied_now_);
     const auto prev = applied_sent_.find(last_ns_);
     core_->update(stampOf(t_ns).toSec(), q, v, prev != applied_sent_.end() ? prev->second : Wrench::Zero());
     estimates_.erase(t_ns);  // after a jump back a stamp may come again
@@ -167,6 +171,7 @@ class EstimatorHarness {
   std::unique_ptr<WrenchEstimator> core_;  // the answer: the same core fed the same samples
   Wrench hover_ = Wrench::Zero();          // [0 0 m g 0 0 0]: cancels the estimator's gravity term at rest
   Wrench applied_now_ = Wrench::Zero();    // what the "allocator" reports for the coming samples
+  bool skip_applied_ = false;              // the next step() sends no wrench_applied
   ros::Publisher odometry_pub_, applied_pub_;
   std::unique_ptr<test::SimClock> clock_;
   ros::Subscriber estimate_sub_, diag_sub_;
@@ -301,6 +306,51 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
   e = g_h->step();
   expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "second sample after the jump back, vs the core");
   EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), 0);
+}
+
+// Odometry and wrench_applied arrive on separate connections: odometry k can come before the wrench_applied k-1
+// it pairs with. It waits for it by stamp, so the estimate equals in-order delivery. Online it waits one sample:
+// the next odometry sends it on without its wrench (a restart), and so does a newer wrench_applied (the one it
+// waited for was lost). Deeper reordering (a bag at rate 5) is test/test_record_replay.py's, with ~replay.
+TEST(WrenchEstimatorWiring, OdometryAheadOfItsWrenchWaitsForItByStamp) {
+  g_h->applied_now_ = pushedHover();
+  ASSERT_TRUE(g_h->restart().has_value());
+  for (int n = 1; n <= 20; ++n) ASSERT_TRUE(g_h->step().has_value());
+  const long missing_before = g_h->freshDiagnostic("missing_applied");
+  const long held_before = std::stol(g_h->diagnosticText("held_for_applied"));
+  ASSERT_GE(missing_before, 0);
+
+  // Sample t1 pairs with t0's wrench (sent), t2 with t1's: odometry t1 and t2 first, then the wrench of t1.
+  const std::int64_t t0 = g_h->last_ns_, t1 = g_h->next_ns_, t2 = t1 + kSample_ns;
+  g_h->clock_->set(t2);
+  g_h->core_->update(stampOf(t1).toSec(), Quaternion::Identity(), Twist::Zero(), g_h->applied_sent_.at(t0));
+  const Wrench expected_1 = g_h->core_->estimate_B();
+  g_h->core_->update(stampOf(t2).toSec(), Quaternion::Identity(), Twist::Zero(), g_h->applied_now_);
+  const Wrench expected_2 = g_h->core_->estimate_B();
+  g_h->publishOdometry(t1, Twist::Zero(), Quaternion::Identity(), "base_link");
+  ASSERT_TRUE(g_h->waitFor([&] { return g_h->estimates_.count(t1) > 0; }, 3.0)) << "t1 had its wrench";
+  g_h->publishOdometry(t2, Twist::Zero(), Quaternion::Identity(), "base_link");
+  ros::WallDuration(0.2).sleep();
+  ros::spinOnce();
+  EXPECT_EQ(g_h->estimates_.count(t2), 0u) << "t2 went on without its wrench_applied";
+  g_h->publishApplied(t1, g_h->applied_now_);
+  g_h->publishApplied(t2, g_h->applied_now_);
+  ASSERT_TRUE(g_h->waitFor([&] { return g_h->estimates_.count(t2) > 0; }, 3.0));
+  expectEstimate(g_h->estimates_.at(t1), expected_1, 1e-9, "t1 vs in order");
+  expectEstimate(g_h->estimates_.at(t2), expected_2, 1e-9, "t2, which waited, vs in order");
+  g_h->odometry_sent_ += 2;
+  g_h->last_ns_ = t2;
+  g_h->next_ns_ = t2 + kSample_ns;
+  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), missing_before);
+  EXPECT_EQ(std::stol(g_h->diagnosticText("held_for_applied")), held_before + 1);
+
+  // A wrench lost: the next sample's own wrench (newer) arrives first, so that sample goes on at once, restarted.
+  g_h->skip_applied_ = true;
+  ASSERT_TRUE(g_h->step().has_value());
+  g_h->core_->reset();
+  expectEstimate(g_h->step(), Wrench::Zero(), 1e-12, "the sample whose wrench was lost: a restart");
+  expectEstimate(g_h->step(), g_h->core_->estimate_B(), 1e-9, "after the restart, vs the core");
+  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), missing_before + 1);
 }
 
 }  // namespace
