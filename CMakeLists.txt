@@ -145,6 +145,12 @@ if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)
 endif()
 
+# ---- libFuzzer targets (make fuzz: a clang build in build-fuzz/ with -DOMAV_FUZZ=ON), never by ctest ----
+option(OMAV_FUZZ "build the libFuzzer targets of test/fuzz (clang)" OFF)
+if(OMAV_FUZZ)
+  add_subdirectory(test/fuzz)
+endif()
+
 # ---- benchmarks: bench/bench_<name>.cpp (Google Benchmark), run by `make bench`, never by ctest ----
 find_package(benchmark QUIET)
 if(benchmark_FOUND)

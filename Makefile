@@ -7,7 +7,7 @@ BUILD ?= build
 JOBS ?= 2
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build test bench demo format clean
+.PHONY: all deps build test test-asan fuzz bench demo format clean
 
 all: build
 
@@ -23,6 +23,16 @@ build: deps $(BUILD)/Makefile
 test: build
 	cmake --build $(BUILD) --target tests -j$(JOBS)
 	$(SETUP) && ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/ (scripts/test_asan.sh; not part
+# of `make test`: about 40 minutes on 2 cores). Any sanitizer report fails it.
+test-asan: deps
+	@scripts/test_asan.sh
+
+# libFuzzer targets of test/fuzz, clang build in build-fuzz/, 10^6 inputs each (scripts/fuzz.sh; not part of make
+# test). FUZZ_RUNS, FUZZ_TARGETS, FUZZ_MAX_S override.
+fuzz: deps
+	@scripts/fuzz.sh
 
 bench: build
 	cmake --build $(BUILD) --target benchmarks -j$(JOBS)

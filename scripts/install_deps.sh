@@ -20,6 +20,7 @@ PACKAGES=(
   libdiagnostic-updater-dev libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib ros-robot-state-publisher liburdf-dev
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libmujoco-dev
   python3-yaml python3-numpy python3-scipy clang-format
+  clang libclang-rt-14-dev
   rviz xvfb
 )
 

@@ -90,7 +90,9 @@ def main():
             return 2
         time.sleep(0.05)
 
-    command = ["rosbag", "play", bag_path, "--quiet", "--clock", "--hz=1000", "--rate=%g" % rate,
+    # --queue: the player's outgoing queue per topic; its default 100 dropped the first 53 samples of a rate-5 replay
+    # on a loaded machine, before the connection drained
+    command = ["rosbag", "play", bag_path, "--quiet", "--clock", "--hz=1000", "--queue=100000", "--rate=%g" % rate,
                "--wait-for-subscribers", "--topics"] + [resolved[t] for t in played]
     rospy.loginfo("replay: %s", " ".join(command))
     player = subprocess.Popen(command)

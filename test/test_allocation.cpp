@@ -213,6 +213,25 @@ TEST(Allocation, SwingingBackAfterSaturationKeepsTheLift) {
     EXPECT_GE(vertical(alloc.allocate(wrench(0, 0, 0.9 * weight, 0, 0, 0), 0.004)), 0.9 * weight - 1e-6) << k;
 }
 
+// A dt the caller got wrong cannot lift the tilt rate limit (fuzz_allocator found that NaN, Inf or 1e308 did): a
+// non-finite dt counts as nominal_dt_s, a negative one as 0, a long one as max_dt_s.
+TEST(Allocation, AnAbsurdDtKeepsTheTiltRateLimit) {
+  const VehicleModel v;
+  const Allocator::Params p;
+  const Wrench lateral = wrench(15.0, 0.0, 46.5975, 0, 0, 0);  // tilts the groups by up to ~0.6 rad
+  struct Case {
+    double dt_s, allowed_s;
+  };
+  for (const Case c : {Case{std::nan(""), p.nominal_dt_s}, Case{INFINITY, p.nominal_dt_s},
+                       Case{-INFINITY, p.nominal_dt_s}, Case{1e308, p.max_dt_s}, Case{-1.0, 0.0}, Case{0.05, 0.05}}) {
+    Allocator alloc(v, p);
+    const AllocationResult r = alloc.allocate(lateral, c.dt_s);
+    const double step = r.command.tilt_rad.cwiseAbs().maxCoeff();
+    EXPECT_LE(step, v.tilt_rate_max_rad_s * c.allowed_s + 1e-12) << "dt " << c.dt_s;
+    if (c.allowed_s > 0.0) EXPECT_GT(step, 0.5 * v.tilt_rate_max_rad_s * c.allowed_s) << "dt " << c.dt_s;
+  }
+}
+
 TEST(Allocation, SweepThroughSignChangesNeverJumpsATilt) {
   const VehicleModel v;
   Allocator alloc(v, Allocator::Params{});

@@ -316,7 +316,11 @@ void Allocator::distribute(const Request& request, AllocationResult* result, Gro
   *direction = result->weight_scale * d_weight + result->torque_scale * d_torque + result->force_scale * d_rest;
 }
 
-AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const Vector3& up_request_B) {
+AllocationResult Allocator::allocate(const Wrench& request_B, double dt_request_s, const Vector3& up_request_B) {
+  // A tilt never moves further in one call than its servo can in max_dt_s: a non-finite dt counts as nominal_dt_s,
+  // and any dt is held to [0, max_dt_s] (fuzz_allocator: a NaN or 1e308 dt lifted the rate limit).
+  const double dt_s =
+      std::isfinite(dt_request_s) ? std::clamp(dt_request_s, 0.0, params_.max_dt_s) : params_.nominal_dt_s;
   AllocationResult result;
   result.requested_B = request_B;
   const double up_norm = up_request_B.allFinite() ? up_request_B.norm() : 0.0;
@@ -347,8 +351,7 @@ AllocationResult Allocator::allocate(const Wrench& request_B, double dt_s, const
   GroupVector u, direction;
   distribute(Request{request_force_B, torque_B, weight_share_B, rest_B}, &result, &u, &direction);
 
-  const double max_step =
-      (params_.rate_limit && std::isfinite(dt_s)) ? vehicle_.tilt_rate_max_rad_s * std::max(0.0, dt_s) : kTwoPi * 4.0;
+  const double max_step = params_.rate_limit ? vehicle_.tilt_rate_max_rad_s * dt_s : kTwoPi * 4.0;
   GroupVector u_achieved;
   for (int g = 0; g < kNumGroups; ++g) {
     if (phase_[g] != Phase::kTracking) ++result.unwinding_groups;

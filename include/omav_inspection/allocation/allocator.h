@@ -78,11 +78,11 @@ class Allocator {
   Allocator(const VehicleModel& vehicle, const Params& params);
 
   // One allocation for `wrench_B` (base_link, at O_b). dt_s is the time since the previous call, used by the
-  // tilt rate limit (ignored when rate_limit is false). up_B is world z (against gravity) in base_link, from
-  // the attitude; a non-finite or zero one counts as z_b (level). Updates the internal tilt state. No
-  // allocation. Any input gives finite commands within the actuator limits: a request beyond what the
-  // actuators can produce at all (6 f_max of force with the weight share, 6 f_max arm_length of torque) is
-  // scaled back to it first, a non-finite one is zero (request_limited), and no non-finite tilt is stored.
+  // tilt rate limit (ignored when rate_limit is false); held to [0, max_dt_s], a non-finite one is nominal_dt_s. up_B
+  // is world z (against gravity) in base_link, from the attitude; a non-finite or zero one counts as z_b (level).
+  // Updates the internal tilt state. No allocation. Any input gives finite commands within the actuator limits: a
+  // request beyond what the actuators can produce at all (6 f_max of force with the weight share, 6 f_max arm_length of
+  // torque) is scaled back to it first, a non-finite one is zero (request_limited), and no non-finite tilt is stored.
   AllocationResult allocate(const Wrench& wrench_B, double dt_s, const Vector3& up_B = Vector3::UnitZ());
 
   // Sets the current tilts (e.g. from the actuator feedback or a restart).
