@@ -5,8 +5,9 @@ publish under /replay/, and prints the recorded-against-replayed table (replay_d
 
 It starts `rosbag play` itself, once each of its /replay/<t> subscriptions is connected, so the first replayed
 message cannot be missed; the player waits for the nodelets' subscriptions in turn (--wait-for-subscribers) and
-makes the clock from the bag (--clock). Done when the player has exited and every compared topic has as many
-replayed messages as recorded ones (or none came for ~idle_s of wall time).
+makes the clock from the bag (--clock) and stays up after the bag (--keep-alive). Done when the clock has passed the
+bag's last input and every compared topic has as many replayed messages as recorded ones (or none came for ~idle_s
+of wall time); then it stops the player.
 
 Private parameters:
   ~bag        the recorded bag
@@ -17,6 +18,7 @@ Private parameters:
 The exit status is 0 if the replay matched the recording within ~tolerance, 1 otherwise (roslaunch reports it).
 """
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -92,9 +94,14 @@ def main():
 
     # --queue: the player's outgoing queue per topic; its default 100 dropped the first 53 samples of a rate-5 replay
     # on a loaded machine, before the connection drained
-    command = ["rosbag", "play", bag_path, "--quiet", "--clock", "--hz=1000", "--queue=100000", "--rate=%g" % rate,
-               "--wait-for-subscribers", "--topics"] + [resolved[t] for t in played]
-    rospy.loginfo("replay: %s", " ".join(command))
+    # --keep-alive: the player stays up after its last message, so what its outgoing queues still hold reaches the
+    # nodelets (a player that exits drops it: the last 19 samples of a rate-5 replay on a loaded machine); this
+    # node stops it once the clock has passed the bag's end and the outputs are complete (or idle).
+    command = ["rosbag", "play", bag_path, "--quiet", "--clock", "--hz=1000", "--queue=100000", "--keep-alive",
+               "--rate=%g" % rate, "--wait-for-subscribers", "--topics"] + [resolved[t] for t in played]
+    with rosbag.Bag(bag_path) as bag:
+        end = max(t.to_sec() for _, _, t in bag.read_messages(topics=[resolved[p] for p in played], raw=True))
+    rospy.loginfo("replay: %s (the bag's inputs end at %.3f s)", " ".join(command), end)
     player = subprocess.Popen(command)
     expected = {t: info[resolved[t]].message_count for t in compared}
     while not rospy.is_shutdown():
@@ -102,16 +109,23 @@ def main():
         with lock:
             complete = all(len(received[t]) >= expected[t] for t in compared)
             idle = time.time() - last_arrival[0]
-        if player.poll() is not None and (complete or idle > idle_s):
+        if player.poll() is not None:
+            rospy.logerr("replay: rosbag play exited with %d", player.returncode)
+            break
+        if rospy.get_rostime().to_sec() >= end and (complete or idle > idle_s):
             break
         if time.time() - start > max_wall_s:
             rospy.logerr("replay: stopped after ~max_wall_s = %g s", max_wall_s)
-            player.terminate()
             break
+    if player.poll() is None:
+        player.send_signal(signal.SIGINT)
+        try:
+            player.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            player.kill()
+            player.wait()
     for s in subscribers:
         s.unregister()
-    if player.poll() is None:
-        player.wait()
     with lock, rosbag.Bag(out_path, "w") as out:
         for t in compared:
             for stamp, msg in received[t]:

@@ -8,7 +8,8 @@
 #     Python processes (rostest, roslaunch) and ROS's class_loader keep memory to the end by design.
 # Every report is written to build-asan/sanitizer/ (log_path) and the first error stops its process
 # (halt_on_error, -fno-sanitize-recover): any report, or any failing test, fails the target.
-# Environment: ASAN_BUILD (build-asan), JOBS (2), ASAN_CTEST_ARGS (extra ctest arguments, e.g. "-R fault_").
+# Environment: ASAN_BUILD (build-asan), JOBS (2), ASAN_CTEST_ARGS (extra ctest arguments, e.g. "-R fault_"),
+# ASAN_BUILD_ONLY=1 (build, run nothing).
 set -uo pipefail
 export PATH=/usr/bin:$PATH
 cd "$(dirname "$0")/.."
@@ -24,6 +25,7 @@ fi
 { cmake --build "$BUILD" -j"$JOBS" && cmake --build "$BUILD" --target tests -j"$JOBS"; } > "$BUILD/asan_build.log" 2>&1 \
   || { tail -30 "$BUILD/asan_build.log"; echo "test-asan: build failed, see $BUILD/asan_build.log"; exit 1; }
 
+[ "${ASAN_BUILD_ONLY:-0}" = 1 ] && { echo "test-asan: built in $BUILD"; exit 0; }
 reports="$PWD/$BUILD/sanitizer"
 rm -rf "$reports"
 mkdir -p "$reports"

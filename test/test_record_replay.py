@@ -206,7 +206,12 @@ class RecorderLaunchAndRefusals(unittest.TestCase):
         env = dict(os.environ, ROS_MASTER_URI="http://localhost:%s" % port)
         core = subprocess.Popen(["roscore", "-p", port], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         try:
-            time.sleep(2.0)
+            import rosgraph
+            master = rosgraph.Master("/test_record_replay", master_uri=env["ROS_MASTER_URI"])
+            deadline = time.time() + 60.0
+            while not master.is_online():  # a loaded machine takes seconds to start a roscore
+                self.assertLess(time.time(), deadline, "roscore on port %s did not come up" % port)
+                time.sleep(0.2)
             # (parameters as YAML, what the refusal names); set with rosparam: `_name:=` on a C++ command line
             # gives strings only
             cases = [({"topics": []}, "~topics"),  # an empty list: refused (read as empty or of the wrong type)
