@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # make fuzz: the libFuzzer targets of test/fuzz, built with Debian's clang in build-fuzz/ (the project instrumented
 # with -fsanitize=fuzzer-no-link,address,undefined), each run for FUZZ_RUNS inputs (default 10^6) from its seed
-# corpus, at most FUZZ_MAX_S seconds (default 1200). Prints one line per target (runs, speed, corpus, verdict)
+# corpus, at most FUZZ_MAX_S seconds (default 2400: fuzz_yaml runs about 800 inputs/s beside another target). Prints one line per target (runs, speed, corpus, verdict)
 # and fails if any target crashed, broke an invariant, leaked, hit a sanitizer or ran fewer than FUZZ_RUNS
 # inputs. A finding is saved as build-fuzz/fuzz/findings/<target>/crash-*; replay it with
 #   build-fuzz/devel/lib/omav_inspection/<target> <file>
@@ -12,7 +12,7 @@ export PATH=/usr/bin:$PATH
 cd "$(dirname "$0")/.."
 BUILD=${FUZZ_BUILD:-build-fuzz}
 RUNS=${FUZZ_RUNS:-1000000}
-MAX_S=${FUZZ_MAX_S:-1200}
+MAX_S=${FUZZ_MAX_S:-2400}
 JOBS=${JOBS:-2}
 TARGETS=${FUZZ_TARGETS:-fuzz_allocator fuzz_controller fuzz_estimator fuzz_conversions fuzz_yaml fuzz_surface}
 FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
