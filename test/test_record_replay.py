@@ -49,6 +49,14 @@ def roslaunch(port, args, log_path):
                                stderr=subprocess.STDOUT, timeout=600)
 
 
+def remove_run_dir(path):
+    """A class's temporary directory goes, unless KEEP is set (then it is printed, to look at its bags and logs)."""
+    if os.environ.get("KEEP"):
+        print("kept %s" % path)
+    else:
+        shutil.rmtree(path)
+
+
 class RecordReplay(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -70,10 +78,7 @@ class RecordReplay(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        if os.environ.get("KEEP"):
-            print("kept %s" % cls.dir)
-        else:
-            shutil.rmtree(cls.dir)
+        remove_run_dir(cls.dir)
 
     def test_the_bag_holds_every_sample(self):
         self.assertTrue(self.status.startswith("ok "), self.status)
@@ -168,10 +173,7 @@ class RecordReplayTof(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        if os.environ.get("KEEP"):
-            print("kept %s" % cls.dir)
-        else:
-            shutil.rmtree(cls.dir)
+        remove_run_dir(cls.dir)
 
     def test_the_surface_estimate_is_reproduced(self):
         self.assertTrue(os.path.isfile(self.bag), "no bag (a .active one would mean it was cut short)")
