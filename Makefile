@@ -48,6 +48,8 @@ CONTACT := push_and_slide tof_servoing contact_ndt contact_ndt_force
 # Section VI-F with the paper's K_I and the fast one (issue 13), and the rope pulls 3 and 5 with the fast one.
 FORCE := force_eval_1 force_eval_2 force_eval_1_fast force_eval_2_fast
 FAST_ROPE := rope_pull_3_fast rope_pull_5_fast
+# Issue 16: a rotor fails in hover and during a rope pull; eleven rotors carry the vehicle.
+ROTOR_OUT := rotor_out_hover rotor_out_rope_pull
 RESULTS ?= $(CURDIR)/results
 
 # The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors), the law
@@ -56,7 +58,7 @@ RESULTS ?= $(CURDIR)/results
 # then the tables (results/*.yaml, *.csv, *.log).
 demo: build
 	@mkdir -p $(RESULTS)
-	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT) $(FORCE) $(FAST_ROPE); do \
+	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT) $(FORCE) $(FAST_ROPE) $(ROTOR_OUT); do \
 	  echo "demo: running $$e"; \
 	  rm -f $(RESULTS)/$$e.status $(RESULTS)/$$e.yaml; \
 	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) \
@@ -68,7 +70,8 @@ demo: build
 	    || { echo "demo: the analysis $$a of $$e failed, see $(RESULTS)/$$e.log"; exit 1; }; \
 	done
 	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS) \
-	  --contact $(CONTACT) --force $(FORCE) --compare rope_pull_3:rope_pull_3_fast rope_pull_5:rope_pull_5_fast
+	  --contact $(CONTACT) --force $(FORCE) --compare rope_pull_3:rope_pull_3_fast rope_pull_5:rope_pull_5_fast \
+	  --rotor-out $(ROTOR_OUT)
 
 # Formats every tracked C++ file in place (`make test` fails on an unformatted one).
 format:

@@ -50,6 +50,10 @@
   <param name="surface_planner/preset" type="str" command="$(arg resolve) text preset"/>
   <!-- start: hover (the predictor starts at the hover command) or ground (landed, idle, shaped take-off) -->
   <param name="allocator/start_in_flight" type="bool" command="$(arg resolve) is start hover hover"/>
+  <!-- rotor_failure: the plant stops the rotor at at_s; the allocator is told at declared_at_s (in place of ESC
+       telemetry, which the stack does not have); -1: no failure -->
+  <param name="allocator/declared_failure_rotor" type="int" command="$(arg resolve) integer rotor_failure.rotor -1"/>
+  <param name="allocator/declared_failure_at_s" type="double" command="$(arg resolve) number rotor_failure.declared_at_s 0.0"/>
   <param name="impedance_controller/initial_hold/position_m" type="yaml" command="$(arg resolve) numbers reference.position_m"/>
   <param name="impedance_controller/initial_hold/yaw_deg" type="double" command="$(arg resolve) number reference.yaw_deg"/>
   <!-- A contact experiment's mission (`mission:`) for the surface planner, and the ToF camera it needs. -->

@@ -24,6 +24,8 @@
   <arg name="mission_start_s" default="0.0"/>  <!-- [s] ROS time of the mission's first update -->
   <arg name="ndt_map_path" default=""/>     <!-- the NDT potential map as a PNG, rewritten after every point (the
                                                   ndt_mapper); empty: on ndt/map only -->
+  <arg name="failed_rotors" default="[]"/>   <!-- rotors known failed at start-up, "[i, ...]" (index 2 g + r); at run
+                                                time: rosservice call /allocator/set_rotor_failed -->
   <arg name="start_in_flight" default="false"/>  <!-- false: the vehicle starts landed, rotors at idle; true: the
                                                   stack is engaged in hover (a pilot placed it): the actuator
                                                   predictor starts from the hover command -->
@@ -70,6 +72,7 @@
         respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="start_in_flight" value="$(arg start_in_flight)"/>
+    <param name="failed_rotors" type="yaml" value="$(arg failed_rotors)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>

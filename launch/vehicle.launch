@@ -20,6 +20,7 @@
   <arg name="hold_position_m" default=""/>          <!-- [m] "[x, y, z]" held until a reference; empty: first odometry -->
   <arg name="hold_yaw_deg" default="0.0"/>          <!-- [deg] -->
   <arg name="start_in_flight" default="false"/>      <!-- true: engaged in hover by a pilot (predictor at hover) -->
+  <arg name="failed_rotors" default="[]"/>           <!-- rotors known failed (index 2 g + r), e.g. "[4]"; eleven carry it -->
   <arg name="odometry_topic" default="odometry"/>
   <arg name="actuators_topic" default="command/actuators"/>
   <arg name="tof_topic" default="tof/points"/>
@@ -47,6 +48,7 @@
     <arg name="hold_position_m" value="$(arg hold_position_m)"/>
     <arg name="hold_yaw_deg" value="$(arg hold_yaw_deg)"/>
     <arg name="start_in_flight" value="$(arg start_in_flight)"/>
+    <arg name="failed_rotors" value="$(arg failed_rotors)"/>
   </include>
   <include if="$(arg diagnostics_agg)" file="$(find omav_inspection)/launch/diagnostics.launch"/>
   <include if="$(arg record)" file="$(find omav_inspection)/launch/record.launch">

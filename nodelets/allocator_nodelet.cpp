@@ -9,9 +9,11 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <string>
 
 #include "diagnostics_timer.h"
 #include "input_gate.h"
+#include "omav_inspection/SetRotorFailed.h"
 #include "omav_inspection/allocation/actuator_predictor.h"
 #include "omav_inspection/allocation/allocator.h"
 #include "omav_inspection/common/input_watchdog.h"
@@ -42,6 +44,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
     actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
     applied_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_applied", 100);
     achieved_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("achieved", 1);
+    rotor_service_ = pnh.advertiseService("set_rotor_failed", &AllocatorNodelet::onSetRotorFailed, this);
     initialized_ = true;
     // Queues of 10 samples (40 ms at 250 Hz): the chain never loses one of its own; a flood drops the
     // oldest (roscpp) and the stamp gaps count them (wrench_missed). Odometry last: the plant starts the
@@ -58,7 +61,11 @@ class AllocatorNodelet : public nodelet::Nodelet {
   // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section), ~start_in_flight
   // (optional, default false: the vehicle starts on the ground with its rotors at idle; true: the stack is
   // engaged with the vehicle already hovering, as a pilot placed it, so the actuator predictor starts from the
-  // model's hover command instead of idle and reports no phantom wrench while the real rotors are at speed).
+  // model's hover command instead of idle and reports no phantom wrench while the real rotors are at speed),
+  // ~failed_rotors (optional list of rotor indices 2 g + r known failed at start-up, default none),
+  // ~declared_failure_rotor and ~declared_failure_at_s (optional, default -1 = none: the rotor is declared failed
+  // at the first command stamped at or after that time [s], as an experiment's rotor_failure: does in place of
+  // ESC telemetry). At run time ~set_rotor_failed (omav_inspection/SetRotorFailed) declares and restores.
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string config = params.required<std::string>("controller_config", "path to controller.yaml");
@@ -72,6 +79,23 @@ class AllocatorNodelet : public nodelet::Nodelet {
     watchdog_ = std::make_unique<InputWatchdog>("wrench",
                                                 inputWatchdogParamsFromYaml(config_yaml, InputKind::kCommand, config));
     allocator_ = std::make_unique<Allocator>(vehicle_, params_);
+    // Rotors known failed at start-up, and one declared failed from a stamp on (an experiment file's
+    // rotor_failure: the stand-in for ESC telemetry, which the stack does not have).
+    Allocator::RotorSet failed;
+    for (const int rotor : params.optional("failed_rotors", std::vector<int>())) {
+      if (rotor < 0 || rotor >= kNumRotors)
+        params.refuse("failed_rotors", "holds " + std::to_string(rotor) + ": not a rotor index (0..11)");
+      else
+        failed.set(static_cast<std::size_t>(rotor));
+    }
+    scheduled_rotor_ = params.optional("declared_failure_rotor", -1);
+    scheduled_at_s_ = params.optional("declared_failure_at_s", 0.0);
+    if (scheduled_rotor_ < -1 || scheduled_rotor_ >= kNumRotors)
+      params.refuse("declared_failure_rotor", "= " + std::to_string(scheduled_rotor_) + ": not -1 (none) or 0..11");
+    if (!(std::isfinite(scheduled_at_s_) && scheduled_at_s_ >= 0.0))
+      params.refuse("declared_failure_at_s", "= " + std::to_string(scheduled_at_s_) + ": must be finite, >= 0 [s]");
+    params.throwIfProblems();
+    allocator_->setFailedRotors(failed);  // throws (refused at load) if the rest cannot carry
     predictor_ = std::make_unique<ActuatorPredictor>(vehicle_);
     forward_ = std::make_unique<ForwardModel>(vehicle_);
     resetState();
@@ -129,7 +153,12 @@ class AllocatorNodelet : public nodelet::Nodelet {
     if (!last_stamp_.isZero()) dt = std::min((msg->header.stamp - last_stamp_).toSec(), params_.max_dt_s);
     last_stamp_ = msg->header.stamp;
 
+    if (scheduled_rotor_ >= 0 && msg->header.stamp.toSec() >= scheduled_at_s_) {
+      declare(scheduled_rotor_, true);
+      scheduled_rotor_ = -1;
+    }
     const AllocationResult result = allocator_->allocate(wrench_B, dt, upFor(msg->header.stamp));
+    if (result.redistributed_groups > 0) ++redistributed_;
     const ActuatorState& predicted = predictor_->step(result.command, dt);
     if (result.saturated()) ++saturated_;
     if (result.request_limited) ++limited_;
@@ -158,6 +187,39 @@ class AllocatorNodelet : public nodelet::Nodelet {
     ++allocated_;
   }
 
+  // Under mutex_. Returns "" or why the declaration was refused (nothing changed then).
+  std::string declare(int rotor, bool failed) {
+    if (rotor < 0 || rotor >= kNumRotors) return "rotor = " + std::to_string(rotor) + " is not a rotor index (0..11)";
+    Allocator::RotorSet set = allocator_->failedRotors();
+    set.set(static_cast<std::size_t>(rotor), failed);
+    try {
+      allocator_->setFailedRotors(set);
+    } catch (const std::invalid_argument& e) {
+      NODELET_ERROR("allocator: %s", e.what());
+      return e.what();
+    }
+    ++declarations_;
+    NODELET_WARN("allocator: rotor %d (group %d) declared %s; failed now: %s", rotor, rotor / kRotorsPerGroup,
+                 failed ? "failed" : "healthy", failedList().c_str());
+    return "";
+  }
+
+  std::string failedList() const {
+    std::string list;
+    for (int i = 0; i < kNumRotors; ++i)
+      if (allocator_->failedRotors()[static_cast<std::size_t>(i)])
+        list += (list.empty() ? "" : " ") + std::to_string(i);
+    return list.empty() ? "none" : list;
+  }
+
+  bool onSetRotorFailed(SetRotorFailed::Request& req, SetRotorFailed::Response& res) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string refusal = declare(req.rotor, req.failed);
+    res.success = refusal.empty();
+    res.message = refusal.empty() ? "failed rotors: " + failedList() : refusal;
+    return true;
+  }
+
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!initialized_)
@@ -168,6 +230,9 @@ class AllocatorNodelet : public nodelet::Nodelet {
     else if (watchdog_->refused() > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                    "dropped wrench commands: non-finite, mis-framed, or stamps repeated, old or off the clock");
+    else if (allocator_->failedRotors().any())
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "rotor(s) declared failed: " + failedList() + "; the others carry the wrench");
     else if (limited_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                    "absurd wrench requests scaled back to the actuators' envelope");
@@ -182,6 +247,9 @@ class AllocatorNodelet : public nodelet::Nodelet {
     stat.add("saturated", saturated_);
     stat.add("request_limited", limited_);
     stat.add("time_resets", time_resets_);
+    stat.add("failed_rotors", failedList());
+    stat.add("failure_declarations", declarations_);
+    stat.add("redistributed", redistributed_);
     stat.add("last_weight_scale", last_weight_scale_);
     stat.add("last_force_scale", last_force_scale_);
     stat.add("last_torque_scale", last_torque_scale_);
@@ -198,12 +266,16 @@ class AllocatorNodelet : public nodelet::Nodelet {
   ros::Timer diagnostics_timer_;
   ros::Subscriber wrench_sub_, odometry_sub_;
   ros::Publisher actuators_pub_, applied_pub_, achieved_pub_;
+  ros::ServiceServer rotor_service_;
+  int scheduled_rotor_ = -1;     // declared failed once a command is stamped >= scheduled_at_s_ (-1: none)
+  double scheduled_at_s_ = 0.0;  // [s] stamp
   Allocator::Params params_;
   std::unique_ptr<InputWatchdog> watchdog_;  // command/wrench
   ros::Time last_stamp_;
   StampedRing<Vector3, 16> attitudes_;  // world z in base_link, by odometry stamp
   std::mutex mutex_;
   unsigned long allocated_ = 0, saturated_ = 0, limited_ = 0, time_resets_ = 0, attitude_unmatched_ = 0;
+  unsigned long declarations_ = 0, redistributed_ = 0;
   double last_weight_scale_ = 1.0, last_force_scale_ = 1.0, last_torque_scale_ = 1.0;
 };
 

@@ -320,6 +320,25 @@ class ExperimentRecording {
       out << YAML::EndMap;
     }
     out << YAML::EndSeq;
+    if (metrics.rotor_failure.present) {
+      const RotorFailureMetrics& f = metrics.rotor_failure;
+      out << YAML::Key << "rotor_failure" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "rotor" << YAML::Value << spec_.rotor_failure.rotor;
+      out << YAML::Key << "at_s" << YAML::Value << spec_.rotor_failure.at_s;
+      out << YAML::Key << "declared_at_s" << YAML::Value << spec_.rotor_failure.declared_at_s;
+      out << YAML::Key << "window_s" << YAML::Value << spec_.rotor_failure.window_s;
+      out << YAML::Key << "peak_translation_m" << YAML::Value << f.peak_translation_m;
+      out << YAML::Key << "peak_attitude_rad" << YAML::Value << f.peak_attitude_rad;
+      out << YAML::Key << "end_translation_m" << YAML::Value << f.end_translation_m;
+      out << YAML::Key << "before_peak_translation_m" << YAML::Value << f.before_peak_translation_m;
+      out << YAML::Key << "before_peak_attitude_rad" << YAML::Value << f.before_peak_attitude_rad;
+      out << YAML::Key << "peak_estimate_error_n" << YAML::Value << f.peak_estimate_error_n;
+      out << YAML::Key << "before_peak_estimate_error_n" << YAML::Value << f.before_peak_estimate_error_n;
+      out << YAML::Key << "large_force_n" << YAML::Value << spec_.rotor_failure.large_force_n;
+      out << YAML::Key << "estimate_error_above_s" << YAML::Value << f.estimate_error_above_s;
+      out << YAML::Key << "model_error_change_n" << YAML::Value << f.model_error_change_n;
+      out << YAML::EndMap;
+    }
     std::filesystem::create_directories(results_dir_);
     const std::string base = results_dir_ + "/" + spec_.name;
     if (!spec_.mission.empty()) writeMission(out, base);

@@ -20,6 +20,7 @@
 
 #include "omav_inspection/ApplyDisturbance.h"
 #include "omav_inspection/NdtMeasurement.h"
+#include "omav_inspection/SetRotorFailed.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/sim/force_sensor.h"
@@ -65,6 +66,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     actuators_sub_ =
         nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
+    rotor_srv_ = pnh.advertiseService("fail_rotor", &PlantSimNodelet::onFailRotor, this);
     running_ = true;
     thread_ = std::thread(&PlantSimNodelet::run, this);
     NODELET_INFO("plant_sim: scene '%s', %s start, %s mode, %.0f Hz odometry %.1f ms late, physics dt %.4f s",
@@ -171,6 +173,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
       }
     }
     for (const Disturbance& d : scripted_) sim_->addDisturbance(d);
+    if (spec && spec->rotor_failure.rotor >= 0) {  // the experiment's rotor failure (the stack is told separately)
+      sim_->failRotor(spec->rotor_failure.rotor, spec->rotor_failure.at_s);
+      NODELET_INFO("plant_sim: rotor %d fails at t = %.3f s", spec->rotor_failure.rotor, spec->rotor_failure.at_s);
+    }
   }
 
   void onActuators(const Actuators::ConstPtr& msg) {
@@ -387,10 +393,33 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
   }
 
+  // ~fail_rotor: the rotor stops (failed) or follows its command again, from the next physics step on.
+  bool onFailRotor(SetRotorFailed::Request& req, SetRotorFailed::Response& res) {
+    if (req.rotor < 0 || req.rotor >= kNumRotors) {
+      res.success = false;
+      res.message = "refused: rotor = " + std::to_string(req.rotor) + " is not a rotor index (0..11, 2 g + r)";
+      return true;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    rotor_requests_.emplace_back(req.rotor, req.failed);
+    res.success = true;
+    res.message = "rotor " + std::to_string(req.rotor) + (req.failed ? " fails" : " restarts") +
+                  " at t = " + std::to_string(sim_time_s_.load()) + " s";
+    return true;
+  }
+
   void addRequestedDisturbances() {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const Disturbance& d : requested_) sim_->addDisturbance(d);
     requested_.clear();
+    for (const auto& [rotor, failed] : rotor_requests_) {
+      if (failed)
+        sim_->failRotor(rotor, sim_->time());
+      else
+        sim_->restoreRotor(rotor);
+      NODELET_WARN("plant_sim: rotor %d %s at t = %.3f s", rotor, failed ? "failed" : "restarted", sim_->time());
+    }
+    rotor_requests_.clear();
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -456,7 +485,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   ros::WallTimer diagnostics_timer_;
   ros::Publisher clock_pub_;
   ros::Subscriber actuators_sub_;
-  ros::ServiceServer disturbance_srv_;
+  ros::ServiceServer disturbance_srv_, rotor_srv_;
   std::string scene_name_;
   std::string start_ = "hover";
   bool lockstep_ = true;
@@ -474,6 +503,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   ros::WallTime wall_start_;
   double t_start_s_ = 0.0;
   std::vector<Disturbance> scripted_, requested_;
+  std::vector<std::pair<int, bool>> rotor_requests_;  // ~fail_rotor calls not yet applied (under mutex_)
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<double> sim_time_s_{0.0};  // [s] for the service thread; PlantSim itself is used by run() only

@@ -14,8 +14,11 @@ Force evaluation (`force_eval:`, scripts/force_eval.py): the RMSE of the force e
 filtered sensor per axis beside the paper's Table IV, for each estimator configuration, the hover noise and the
 onboard pose RMSE; `--compare a:b` puts the rope pulls of two configurations side by side.
 
+Rotor out (`rotor_failure:`, issue 16): the peak displacement after the failure beside the bound the file derives
+(its `lt` checks) and the same run's motion before it; the estimate's error and how long it was "large".
+
 Usage: demo_table.py <results_dir> <experiments_dir> --rope name [...] --law name [...] [--contact name [...]]
-                     [--force name [...]] [--compare name:name [...]]
+                     [--force name [...]] [--compare name:name [...]] [--rotor-out name [...]]
 """
 import sys
 
@@ -191,6 +194,27 @@ def compare_rows(first, second, load):
     return rows
 
 
+def bound(experiment, quantity):
+    for c in experiment.get("checks", []):
+        if c.get("quantity") == quantity and "lt" in c:
+            return c["lt"]
+    return float("nan")
+
+
+def rotor_out_rows(name, experiment, result):
+    f = result["rotor_failure"]
+    return [(name, "%d at %.2f s, told %.0f ms later" % (f["rotor"], f["at_s"], 1e3 * (f["declared_at_s"] - f["at_s"])),
+             "%.3f m (bound %.3f, before %.3f)" % (f["peak_translation_m"],
+                                                  bound(experiment, "rotor_failure.peak_translation_m"),
+                                                  f["before_peak_translation_m"]),
+             "%.3f rad (bound %.3f, before %.3f)" % (f["peak_attitude_rad"],
+                                                    bound(experiment, "rotor_failure.peak_attitude_rad"),
+                                                    f["before_peak_attitude_rad"]),
+             "%.2f N (before %.2f), %.3f s > %.1f N" % (f["peak_estimate_error_n"], f["before_peak_estimate_error_n"],
+                                                       f["estimate_error_above_s"], f["large_force_n"]),
+             "%.2f N" % f["model_error_change_n"])]
+
+
 def main():
     args = sys.argv[1:]
     results_dir, experiments_dir = args[0], args[1]
@@ -202,7 +226,7 @@ def main():
         return [a for a in rest[:next((i for i, a in enumerate(rest) if a.startswith("--")), len(rest))]]
 
     rope, law, contact = names("--rope"), names("--law"), names("--contact")
-    force, compare = names("--force"), names("--compare")
+    force, compare, rotor_out = names("--force"), names("--compare"), names("--rotor-out")
 
     def load(name):
         return (yaml.safe_load(open("%s/%s.yaml" % (experiments_dir, name))),
@@ -271,6 +295,15 @@ def main():
             first, second = pair.split(":")
             lines += compare_rows(first, second, load)
             notes.append((second, load(second)[1]))
+        table(lines)
+        print()
+    if rotor_out:
+        print("Rotor out (issue 16): eleven rotors; ground truth over the window after the failure, from the pose at it")
+        lines = [("experiment", "rotor", "peak translation", "peak attitude", "estimate error", "survivor's model error")]
+        for name in rotor_out:
+            experiment, result = load(name)
+            lines += rotor_out_rows(name, experiment, result)
+            notes.append((name, result))
         table(lines)
         print()
     for name, result in notes:

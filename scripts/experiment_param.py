@@ -8,6 +8,8 @@ Usage: experiment_param.py <name or path> <experiments_dir> number|numbers|text 
        experiment_param.py <name or path> <experiments_dir> has|yaml <key>
   number   one decimal number          e.g. arm_pitch_deg       -> 90.0
            (number <key> <default>: the default stands for a missing key)
+  integer  one whole number            e.g. rotor_failure.rotor -> 2
+           (integer <key> <default>: the default stands for a missing key)
   numbers  a list of decimal numbers   e.g. reference.position_m -> [0.0, 0.0, 1.0]
   text     a plain string              e.g. preset               -> rope_pull_3
            (text <key> <default>: the default stands for a missing key)
@@ -68,8 +70,10 @@ def main():
             sys.stdout.write("" if text is None else text)
         return
     is_form = len(sys.argv) in (6, 7) and sys.argv[3] == "is"
-    with_default = len(sys.argv) == 6 and sys.argv[3] in ("number", "text")
-    if not (is_form or with_default) and (len(sys.argv) != 5 or sys.argv[3] not in ("number", "numbers", "text")):
+    with_default = len(sys.argv) == 6 and sys.argv[3] in ("number", "integer", "text")
+    if not (is_form or with_default) and (
+        len(sys.argv) != 5 or sys.argv[3] not in ("number", "integer", "numbers", "text")
+    ):
         sys.exit(__doc__)
     name, directory, kind, key = sys.argv[1:5]
     path = name if os.path.isfile(name) else os.path.join(directory, name + ".yaml")
@@ -95,6 +99,11 @@ def main():
         sys.stdout.write("true" if value == sys.argv[5] else "false")
     elif kind == "number":
         sys.stdout.write(repr(number(value, where)))
+    elif kind == "integer":
+        value = number(value, where)
+        if value != int(value):
+            fail("%s = %r is not a whole number" % (where, value))
+        sys.stdout.write(str(int(value)))
     elif kind == "numbers":
         if not isinstance(value, list):
             fail("%s is not a list" % where)

@@ -15,6 +15,7 @@ omav_add_gtest(test_rigid_body_dynamics omav_core)
 omav_add_gtest(test_failsafe omav_core)
 omav_add_gtest(test_input_watchdog omav_core)
 omav_add_gtest(test_allocation omav_core)
+omav_add_gtest(test_rotor_out_allocation omav_core)
 omav_add_gtest(test_wrench_estimator omav_core)
 omav_add_gtest(test_impedance_presets omav_core)
 omav_add_gtest(test_impedance_controller omav_core)
@@ -138,7 +139,7 @@ add_dependencies(tests fault_injection)
 set(FAULT_NAMES
   huge_wrench nan_wrench huge_twist poison_twist absurd_trajectory huge_fz far_reference jump_1km roll_20nm
   odometry_dropout nan_burst_then_dropout estimator_dead stale_reference wrong_frame time_backwards
-  odometry_future frozen_stamps early_clock stamp_lag odometry_flood invalid_params_at_load invalid_reconfigure
+  odometry_future frozen_stamps early_clock stamp_lag odometry_flood rotor_out invalid_params_at_load invalid_reconfigure
   tof_empty tof_all_nan tof_degenerate)
 # The refused vehicle file: config/vehicle.yaml with rotor_spin_direction [1e30, -1] and nothing else changed,
 # so the stack refuses it for that value alone.

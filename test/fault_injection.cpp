@@ -564,6 +564,64 @@ FAULT_TEST(odometry_flood) {
   expectNoErrorReport(t0, "flood");
 }
 
+// A rotor declared failed in hover (issue 16), by the allocator's ~set_rotor_failed, as the ESC driver would: an
+// index that is no rotor is refused and changes nothing; rotor 2 (group 1) failed, every later command gives it
+// exactly 0 while the others stay within their limits; the eleven rotors hold the weight with no torque, the
+// partner's uncancelled drag included (the physics computed here from the vehicle file, rotor by rotor); the
+// partner carries its group's 7.77 N alone, sqrt(7.76625 / 1e-5) = 881 rad/s by hand; diagnostics WARN naming
+// the rotor; healthy again, both rotors of the group back at one speed.
+FAULT_TEST(rotor_out) {
+  ASSERT_NO_FATAL_FAILURE(takeOff());
+  SetRotorFailed call;
+  call.request.rotor = 12;
+  call.request.failed = true;
+  ASSERT_TRUE(ros::service::call("allocator/set_rotor_failed", call)) << "allocator/set_rotor_failed did not answer";
+  EXPECT_FALSE(call.response.success) << "rotor 12 is no rotor: " << call.response.message;
+  EXPECT_NE(call.response.message.find("12"), std::string::npos) << call.response.message;
+  expectNormalFlight(10, "after a refused declaration");
+
+  const std::int64_t before = answeredSample();
+  call.request.rotor = 2;
+  ASSERT_TRUE(ros::service::call("allocator/set_rotor_failed", call));
+  ASSERT_TRUE(call.response.success) << call.response.message;
+  h_->actuators.stopRotor(2, before);
+  expectNormalFlight(50, "on eleven rotors");
+  const std::int64_t t = answeredSample();
+  const Actuators* a = h_->actuators.at(t);
+  ASSERT_NE(a, nullptr);
+  const BodyWrench b = wrenchOf(*a, h_->vehicle);
+  const std::vector<StampedWrench> commands = h_->commands.at(t);
+  ASSERT_FALSE(commands.empty()) << "no command/wrench for the sample";
+  const StampedWrench command = commands.front();
+  EXPECT_EQ(a->angular_velocities[2], 0.0) << describe(*a);
+  // the command is the hover wrench less what the estimator makes of this plant's motionless odometry (a few %)
+  EXPECT_NEAR(a->angular_velocities[3], 881.3, 0.05 * 881.3) << "the partner alone: " << describe(*a);
+  EXPECT_NEAR(b.vertical(), h_->vehicle.mg(), 0.05 * h_->vehicle.mg()) << "weight not held: " << describe(*a);
+  EXPECT_LT((b.force - command.force).norm(), 1e-3)
+      << "force " << b.force.transpose() << " N for the command " << describe(command) << ": " << describe(*a);
+  EXPECT_LT((b.torque - command.torque).norm(), 1e-3)
+      << "torque " << b.torque.transpose() << " N m for the command " << describe(command)
+      << " (the partner's drag alone is 0.12 N m of yaw): " << describe(*a);
+  std::cout << "[fault rotor_out] rotor 3 at " << a->angular_velocities[3] << " rad/s, force " << b.force.transpose()
+            << " N, torque " << b.torque.transpose() << " N m\n";
+  Status status;
+  EXPECT_TRUE(awaitStatus(
+      Nodelet::kAllocator, [](const Status& s) { return s.level == kWarn && s.text("failed_rotors") == "2"; }, 1.5,
+      &status))
+      << "allocator: " << status.describe();
+  EXPECT_GE(status.count("failure_declarations"), 1);
+
+  const std::int64_t restored = answeredSample();
+  call.request.failed = false;
+  ASSERT_TRUE(ros::service::call("allocator/set_rotor_failed", call));
+  ASSERT_TRUE(call.response.success) << call.response.message;
+  h_->actuators.restoreRotor(2, restored);
+  expectNormalFlight(50, "healthy again");
+  const Actuators* back = h_->actuators.at(answeredSample());
+  ASSERT_NE(back, nullptr);
+  EXPECT_EQ(back->angular_velocities[2], back->angular_velocities[3]) << describe(*back);
+}
+
 // 20. The stack launched with a vehicle file whose rotor_spin_direction is [1e30, -1]: every nodelet that reads
 //     it (the flight nodelets and the surface estimator) refuses it (ERROR, "refused"), nothing reaches the
 //     actuators and no surface estimate is published.

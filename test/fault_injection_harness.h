@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "omav_inspection/Actuators.h"
+#include "omav_inspection/SetRotorFailed.h"
 #include "omav_inspection/SurfaceEstimate.h"
 #include "ros_test_helpers.h"
 #include "tof_test_cloud.h"
@@ -87,7 +88,8 @@ inline void spinFor(double wall_s) {
 
 // config/vehicle.yaml: mass, geometry, rotor and tilt limits.
 struct VehicleFile {
-  double mass_kg = 0.0, gravity_m_s2 = 0.0, arm_length_m = 0.0, first_azimuth_rad = 0.0, k_f = 0.0;
+  double mass_kg = 0.0, gravity_m_s2 = 0.0, arm_length_m = 0.0, first_azimuth_rad = 0.0, k_f = 0.0, k_d = 0.0;
+  std::array<double, 2> spin{{0.0, 0.0}};  // rotor_spin_direction of rotors 0 and 1
   double speed_min_rad_s = 0.0, speed_max_rad_s = 0.0, tilt_min_rad = 0.0, tilt_max_rad = 0.0;
   double mg() const { return mass_kg * gravity_m_s2; }
 
@@ -101,6 +103,8 @@ struct VehicleFile {
     v.arm_length_m = g["arm_length_m"].as<double>();
     v.first_azimuth_rad = g["first_group_azimuth_deg"].as<double>() * kDeg;
     v.k_f = g["thrust_coefficient_n_s2"].as<double>();
+    v.k_d = g["drag_coefficient_nm_s2"].as<double>();
+    for (std::size_t r = 0; r < 2; ++r) v.spin[r] = g["rotor_spin_direction"][r].as<double>();
     v.speed_min_rad_s = g["rotor_speed_min_rad_s"].as<double>();
     v.speed_max_rad_s = g["rotor_speed_max_rad_s"].as<double>();
     v.tilt_min_rad = y["tilt"]["min_deg"].as<double>() * kDeg;
@@ -138,7 +142,8 @@ struct ControllerFile {
 // ---- independent physics of an actuator command (vehicle_model.h conventions, computed here) ----
 // Group g at azimuth gamma_g = first + 60 g deg, p_g = L e_r,g; thrust 2 k_f w^2 (k_f (w0^2 + w1^2)) along
 // d_g = cos(alpha) z_b + sin(alpha) e_t,g with e_t,g = z_b x e_r,g. Torque about O_b: sum p_g x f_g (the rotors'
-// axial offsets lie along d_g and add nothing; equal counter-rotating speeds cancel the drag torques).
+// axial offsets lie along d_g and add nothing) and each rotor's drag torque -s_r k_d w_r^2 d_g (equal
+// counter-rotating speeds cancel; a rotor stopped leaves its partner's).
 struct BodyWrench {
   Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
   double vertical() const { return force.z(); }  // sum_g thrust_g cos(tilt_g)
@@ -154,9 +159,10 @@ inline BodyWrench wrenchOf(const Actuators& m, const VehicleFile& v) {
     const double w0 = m.angular_velocities[2 * g], w1 = m.angular_velocities[2 * g + 1];
     const double thrust = v.k_f * (w0 * w0 + w1 * w1);
     const double a = m.angles[g];
-    const Vec3 f = thrust * (std::cos(a) * Vec3::UnitZ() + std::sin(a) * e_t);
+    const Vec3 d = std::cos(a) * Vec3::UnitZ() + std::sin(a) * e_t;
+    const Vec3 f = thrust * d;
     w.force += f;
-    w.torque += (v.arm_length_m * e_r).cross(f);
+    w.torque += (v.arm_length_m * e_r).cross(f) - v.k_d * (v.spin[0] * w0 * w0 + v.spin[1] * w1 * w1) * d;
   }
   return w;
 }
@@ -214,6 +220,12 @@ struct Status {
       return static_cast<long>(d);
     }
     return -1;
+  }
+  // A value as reported; "" when the key is missing.
+  std::string text(const std::string& key) const {
+    for (const auto& [k, v] : values)
+      if (k == key) return v;
+    return "";
   }
   std::string describe() const {
     if (!valid) return "(no status received)";
@@ -318,6 +330,12 @@ class ActuatorMonitor {
   std::size_t violations() const { return violations_; }
   const std::string& firstViolation() const { return first_violation_; }
   std::size_t publishers() const { return sub_.getNumPublishers(); }
+  // A rotor declared failed: every command stamped after from_ns gives it exactly 0 (below the idle speed, which
+  // is a violation for any other rotor); until restoreRotor(until_ns), after which it is within limits again.
+  void stopRotor(int rotor, std::int64_t from_ns) {
+    stopped_[rotor] = {from_ns, std::numeric_limits<std::int64_t>::max()};
+  }
+  void restoreRotor(int rotor, std::int64_t until_ns) { stopped_[rotor].second = until_ns; }
 
  private:
   void onActuators(const Actuators::ConstPtr& m) {
@@ -336,8 +354,14 @@ class ActuatorMonitor {
       }
       for (std::size_t i = 0; i < 12 && why.empty(); ++i) {
         const double w = m->angular_velocities[i];
+        const auto stop = stopped_.find(static_cast<int>(i));
+        const bool stopped = stop != stopped_.end() && t > stop->second.first && t <= stop->second.second;
         if (!std::isfinite(w))
           why = "speed " + std::to_string(i) + " not finite";
+        else if (stopped && w != 0.0)
+          why = "speed " + std::to_string(i) + " of a rotor declared failed is not 0";
+        else if (stopped)
+          continue;
         else if (w < vehicle_.speed_min_rad_s - 1e-6 || w > vehicle_.speed_max_rad_s + 1e-6)
           why = "speed " + std::to_string(i) + " outside [" + std::to_string(vehicle_.speed_min_rad_s) + ", " +
                 std::to_string(vehicle_.speed_max_rad_s) + "] rad/s";
@@ -359,7 +383,8 @@ class ActuatorMonitor {
   VehicleFile vehicle_;
   ros::Subscriber sub_;
   std::vector<Actuators> all_;
-  std::map<std::int64_t, Actuators> by_stamp_;  // this timeline's answers
+  std::map<std::int64_t, Actuators> by_stamp_;                    // this timeline's answers
+  std::map<int, std::pair<std::int64_t, std::int64_t>> stopped_;  // rotor -> (after, until] stamps it must be 0
   bool new_timeline_ = false, have_last_ = false;
   std::int64_t last_ns_ = 0;
   std::size_t violations_ = 0;

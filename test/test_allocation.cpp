@@ -228,7 +228,9 @@ TEST(Allocation, AnAbsurdDtKeepsTheTiltRateLimit) {
     const AllocationResult r = alloc.allocate(lateral, c.dt_s);
     const double step = r.command.tilt_rad.cwiseAbs().maxCoeff();
     EXPECT_LE(step, v.tilt_rate_max_rad_s * c.allowed_s + 1e-12) << "dt " << c.dt_s;
-    if (c.allowed_s > 0.0) EXPECT_GT(step, 0.5 * v.tilt_rate_max_rad_s * c.allowed_s) << "dt " << c.dt_s;
+    if (c.allowed_s > 0.0) {
+      EXPECT_GT(step, 0.5 * v.tilt_rate_max_rad_s * c.allowed_s) << "dt " << c.dt_s;
+    }
   }
 }
 

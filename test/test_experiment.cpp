@@ -425,3 +425,32 @@ TEST(Experiment, EstimatorAndAnalysis) {
   EXPECT_NE(refused.find("analysis"), std::string::npos) << refused;
   EXPECT_NE(refused.find("rm_rf"), std::string::npos) << refused;
 }
+
+// rotor_failure: (issue 16) reads back as written in rotor_out_hover.yaml, defaults where the block is silent, and
+// every impossible value is refused naming its key.
+TEST(Experiment, RotorFailureReadsBackAndIsRefusedWhenWrong) {
+  const ExperimentSpec hover = loadExperiment("rotor_out_hover", kDir, kToolLength);
+  EXPECT_EQ(hover.rotor_failure.rotor, 2);
+  EXPECT_DOUBLE_EQ(hover.rotor_failure.at_s, 10.0);
+  EXPECT_DOUBLE_EQ(hover.rotor_failure.declared_at_s, 10.05);
+  EXPECT_DOUBLE_EQ(hover.rotor_failure.window_s, 3.0);
+  EXPECT_EQ(fromText(kValid).rotor_failure.rotor, -1) << "no block: no failure";
+  const ExperimentSpec minimal =
+      fromText(std::string(kValid) + "rotor_failure: {rotor: 11, at_s: 1, declared_at_s: 1}\n");
+  EXPECT_EQ(minimal.rotor_failure.rotor, 11);
+  EXPECT_DOUBLE_EQ(minimal.rotor_failure.window_s, 3.0);
+  EXPECT_DOUBLE_EQ(minimal.rotor_failure.large_force_n, 1.0);
+  for (const auto& [block, key] : std::vector<std::pair<std::string, std::string>>{
+           {"{rotor: 12, at_s: 1, declared_at_s: 1}", "rotor_failure.rotor"},
+           {"{rotor: 1.5, at_s: 1, declared_at_s: 1}", "rotor_failure.rotor"},
+           {"{rotor: -1, at_s: 1, declared_at_s: 1}", "rotor_failure.rotor"},
+           {"{rotor: 2, at_s: -1, declared_at_s: 1}", "rotor_failure.at_s"},
+           {"{rotor: 2, at_s: 2, declared_at_s: 1.9}", "rotor_failure.declared_at_s"},
+           {"{rotor: 2, at_s: 2, declared_at_s: 2, window_s: 0}", "rotor_failure.window_s"},
+           {"{rotor: 2, at_s: 2, declared_at_s: 2, large_force_n: -1}", "rotor_failure.large_force_n"},
+           {"{rotor: 2, at_s: 8, declared_at_s: 8}", "window_s is after duration_s"},
+           {"{rotor: 2, declared_at_s: 8}", "rotor_failure.at_s"}}) {
+    const std::string msg = refusal([&] { fromText(std::string(kValid) + "rotor_failure: " + block + "\n"); });
+    EXPECT_NE(msg.find(key), std::string::npos) << block << ": " << msg;
+  }
+}

@@ -285,3 +285,42 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
   EXPECT_NEAR(std::stod(lines[2][0]), 1.5, 1e-12);
   EXPECT_THROW(rec.writeCsv("/nonexistent_dir_omav/run.csv"), std::runtime_error);
 }
+
+// rotor_failure metrics (issue 16) on hand-made samples at 250 Hz: the vehicle holds still until the failure at
+// 2 s (2 mm off in x over its last 0.5 s), then sags 1 cm and rolls 0.05 rad for 0.1 s, back by the window's end;
+// the estimate is 1.2 N off for
+// 0.2 s (above the 1 N "large" for 0.2 s), and the model error changes by 0.9 N.
+TEST(ExperimentMetrics, RotorFailureFromThePoseAtTheFailure) {
+  ExperimentSpec spec;
+  spec.name = "rotor_out";
+  spec.duration_s = 6.0;
+  spec.rotor_failure.rotor = 2;
+  spec.rotor_failure.at_s = 2.0;
+  spec.rotor_failure.declared_at_s = 2.05;
+  spec.rotor_failure.window_s = 1.0;
+  spec.rotor_failure.large_force_n = 1.0;
+  ExperimentRecorder rec(spec);
+  for (int k = 0; k <= 1500; ++k) {
+    const double t = k * 0.004;
+    const bool sag = t > 2.1 && t <= 2.2;
+    ExperimentSample s = sample(t, Vector3(0, 0, sag ? -0.01 : 0.0), 0.0, sag ? 0.05 : 0.0);
+    if (t <= 2.0 && t > 1.5) s.position_W.x() += 0.002;  // the run's own motion before
+    if (t > 2.0) s.model_error_B = wrench(0, 0, -0.9, 0, 0, 0);
+    s.estimate_B = s.model_error_B;
+    if (t > 2.3 && t <= 2.5) s.estimate_B[2] -= 1.2;
+    rec.add(s);
+  }
+  const auto f = rec.compute().rotor_failure;
+  ASSERT_TRUE(f.present);
+  // from the pose at 2.0 s, itself 2 mm along x: the sag is hypot(10, 2) mm away, the window's end 2 mm
+  EXPECT_NEAR(f.peak_translation_m, std::hypot(0.01, 0.002), 1e-12);
+  EXPECT_NEAR(f.peak_attitude_rad, 0.05, 1e-9);
+  EXPECT_NEAR(f.end_translation_m, 0.002, 1e-12);
+  EXPECT_NEAR(f.before_peak_translation_m, 0.002, 1e-12);
+  EXPECT_NEAR(f.peak_estimate_error_n, 1.2, 1e-9);
+  EXPECT_NEAR(f.estimate_error_above_s, 0.2, 0.004 + 1e-9);
+  EXPECT_NEAR(f.model_error_change_n, 0.9, 1e-12);
+  // no block: nothing
+  spec.rotor_failure.rotor = -1;
+  EXPECT_FALSE(ExperimentRecorder(spec).compute().rotor_failure.present);
+}

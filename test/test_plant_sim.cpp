@@ -341,6 +341,46 @@ TEST(PlantSim, RotorStepFollowsThePlantsOwnLagAfterItsOwnDelay) {
   EXPECT_GT(model - w_at_41ms, 0.07 * (1000.0 - w0));
 }
 
+// A failed rotor (issue 16) ignores its command and spins down with the plant's time constant: after n physics
+// steps w0 exp(-n dt / tau) by the closed form of the lag; its partner and the others follow their commands; it
+// restarts on restoreRotor; a bad index is refused.
+TEST(PlantSim, AFailedRotorSpinsDownWithTheRotorTimeConstant) {
+  const VehicleModel v = vehicle();
+  PlantParams p = idealParams();
+  p.rotor_time_constant_s = 0.035;
+  PlantSim sim(v, p, scene("free_flight"));
+  const ActuatorState hover = nominalHoverCommand(v);
+  sim.reset(Vector3(0, 0, 20), 0.0, hover);
+  EXPECT_THROW(sim.failRotor(12, 0.0), std::invalid_argument);
+  EXPECT_THROW(sim.failRotor(-1, 0.0), std::invalid_argument);
+  EXPECT_THROW(sim.failRotor(3, std::nan("")), std::invalid_argument);
+  const double dt = sim.physicsDt(), w0 = hover.rotor_speed_rad_s[4];
+  sim.failRotor(4, 0.01);  // 20 physics steps from now
+  EXPECT_FALSE(sim.rotorFailed(4));
+  for (int n = 1; n <= 220; ++n) {  // 0.11 s
+    sim.setCommand(hover);
+    sim.step(dt);
+    const ActuatorState a = sim.actuatorState();
+    const int down = std::max(0, n - 20);  // steps since the failure
+    EXPECT_NEAR(a.rotor_speed_rad_s[4], w0 * std::exp(-down * dt / 0.035), 1e-9) << "step " << n;
+    EXPECT_EQ(a.rotor_speed_rad_s[5], w0) << "the partner follows its command";
+  }
+  EXPECT_TRUE(sim.rotorFailed(4));
+  EXPECT_LT(sim.actuatorState().rotor_speed_rad_s[4], 0.06 * w0);  // 0.1 s = 2.9 tau
+  // The thrust is gone from the applied wrench: the group gives half, the drag no longer cancels.
+  const Wrench w = sim.actuatorWrench_B();
+  EXPECT_LT(w[2], 46.5975 - 0.99 * 3.883) << "one rotor's hover thrust missing";
+  sim.restoreRotor(4);
+  for (int n = 0; n < 400; ++n) {
+    sim.setCommand(hover);
+    sim.step(dt);
+  }
+  EXPECT_NEAR(sim.actuatorState().rotor_speed_rad_s[4], w0, 0.01 * w0) << "restarted: follows its command again";
+  sim.failRotor(2, 0.0);
+  sim.reset(Vector3(0, 0, 20), 0.0, hover);
+  EXPECT_FALSE(sim.rotorFailed(2)) << "reset clears failures";
+}
+
 TEST(PlantSim, RotorThrustUsesThePlantsPerRotorCoefficients) {
   const VehicleModel v = vehicle();
   const PlantParams file = loadPlantParams(sourcePath("config/plant.yaml"));

@@ -49,27 +49,69 @@ Allocator::Allocator(const VehicleModel& vehicle, const Params& params)
   vehicle_.validate();
   params_.validate();
   phase_.fill(Phase::kTracking);
-  // Each group's force = vertical * z_b + lateral * e_t,g, applied at p_g; with the two rotors of a group at
-  // equal speed their drag torques cancel, so the map [vertical; lateral] -> wrench is constant.
-  for (int g = 0; g < kNumGroups; ++g) {
-    const Vector3 p = vehicle_.groupPosition_B(g);
-    const Vector3 vertical = Vector3::UnitZ();
-    const Vector3 lateral = vehicle_.groupTangential_B(g);
-    A_.block<3, 1>(0, 2 * g) = vertical;
-    A_.block<3, 1>(3, 2 * g) = p.cross(vertical);
-    A_.block<3, 1>(0, 2 * g + 1) = lateral;
-    A_.block<3, 1>(3, 2 * g + 1) = p.cross(lateral);
-  }
-  // Minimum-norm right inverse (minimum sum of squared group forces), computed once.
-  const Matrix6 AAt = A_ * A_.transpose();
-  Eigen::FullPivLU<Matrix6> lu(AAt);
-  if (!lu.isInvertible()) throw std::invalid_argument("allocator: the allocation matrix is rank deficient");
-  A_pinv_ = A_.transpose() * lu.inverse();
   f_max_ = vehicle_.groupThrustMax_n();
   f_min_ = vehicle_.groupThrustMin_n();
   weight_n_ = vehicle_.mass_kg * vehicle_.gravity_m_s2;
   force_limit_n_ = kNumGroups * f_max_;                            // every group at f_max, all aligned
   torque_limit_nm_ = kNumGroups * f_max_ * vehicle_.arm_length_m;  // every group at f_max, all tangential
+  setFailedRotors(RotorSet());
+}
+
+// Each group's force = vertical * z_b + lateral * e_t,g, applied at p_g; with the two rotors of a group at equal
+// speed their drag torques cancel, so the map [vertical; lateral] -> wrench is constant. A group with one rotor
+// left carries its force f d_g on that rotor alone, whose drag torque -s k_d w^2 d_g = -s (k_d / k_f) f d_g is
+// along the same axis: still linear in [vertical; lateral], one more term in the torque rows. No rotor left: zero.
+AllocationMatrix Allocator::buildMatrix(const VehicleModel& vehicle, const RotorSet& failed) {
+  AllocationMatrix A;
+  const double drag_per_thrust_m = vehicle.drag_coefficient_nm_s2 / vehicle.thrust_coefficient_n_s2;
+  for (int g = 0; g < kNumGroups; ++g) {
+    const Vector3 p = vehicle.groupPosition_B(g);
+    const Vector3 vertical = Vector3::UnitZ();
+    const Vector3 lateral = vehicle.groupTangential_B(g);
+    int healthy = 0;
+    double spin = 0.0;  // the survivor's spin direction, if one is left
+    for (int r = 0; r < kRotorsPerGroup; ++r)
+      if (!failed[static_cast<std::size_t>(kRotorsPerGroup * g + r)]) {
+        ++healthy;
+        spin = vehicle.rotor_spin_direction[static_cast<std::size_t>(r)];
+      }
+    const double drag = healthy == 1 ? -spin * drag_per_thrust_m : 0.0;  // [m] torque per newton along d_g
+    A.block<3, 1>(0, 2 * g) = vertical;
+    A.block<3, 1>(3, 2 * g) = p.cross(vertical) + drag * vertical;
+    A.block<3, 1>(0, 2 * g + 1) = lateral;
+    A.block<3, 1>(3, 2 * g + 1) = p.cross(lateral) + drag * lateral;
+    if (healthy == 0) A.middleCols<2>(2 * g).setZero();
+  }
+  return A;
+}
+
+void Allocator::setFailedRotors(const RotorSet& failed) {
+  const AllocationMatrix A = buildMatrix(vehicle_, failed);
+  // Minimum-norm right inverse (minimum sum of squared group forces), computed once per declaration.
+  const Matrix6 AAt = A * A.transpose();
+  Eigen::FullPivLU<Matrix6> lu(AAt);
+  lu.setThreshold(1e-6);
+  if (!lu.isInvertible())
+    throw std::invalid_argument("allocator: failed rotors " + failed.to_string() +
+                                " (bit 2 g + r): the rest cannot span the body wrench; declaration refused");
+  A_ = A;
+  A_pinv_ = A_.transpose() * lu.inverse();
+  failed_ = failed;
+  degraded_ = failed.any();
+  const double rotor_max_n = std::min(vehicle_.rotorThrustMax_n(), f_max_);
+  const double rotor_min_n =
+      vehicle_.thrust_coefficient_n_s2 * vehicle_.rotor_speed_min_rad_s * vehicle_.rotor_speed_min_rad_s;
+  for (int g = 0; g < kNumGroups; ++g) {
+    healthy_rotors_[g] = kRotorsPerGroup - static_cast<int>(failed_[2 * g]) - static_cast<int>(failed_[2 * g + 1]);
+    group_max_n_[g] = healthy_rotors_[g] == 2 ? f_max_ : healthy_rotors_[g] * rotor_max_n;
+    group_min_n_[g] = healthy_rotors_[g] == 2 ? f_min_ : healthy_rotors_[g] * rotor_min_n;
+  }
+  for (int g = 0; g < kNumGroups; ++g) {
+    if (healthy_rotors_[g] != 1) continue;
+    GroupShares shares = GroupShares::Ones();
+    shares[g] = 0.0;
+    if (!sharedInverse(shares, &without_group_inverse_[g])) without_group_inverse_[g] = A_pinv_;  // see redistribute
+  }
 }
 
 // What no combination of actuator states can exceed: a vector beyond `limit` is scaled back to it, direction
@@ -207,7 +249,7 @@ double Allocator::swingStep(int g, double vertical, double lateral, double max_s
   return std::isfinite(step) ? tilt + step : tilt;
 }
 
-// Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= f_max, where a is what is kept
+// Largest s in [0, 1] such that every group force |a_g + s b_g| stays <= its limit, where a is what is kept
 // already and b the part being added; |a_g| <= f_max holds on entry. Per group the bound is the larger root
 // of |b|^2 s^2 + 2 (a.b) s + |a|^2 - f_max^2 = 0.
 double Allocator::largestFeasibleScale(const GroupVector& base, const GroupVector& addition) const {
@@ -215,10 +257,11 @@ double Allocator::largestFeasibleScale(const GroupVector& base, const GroupVecto
   for (int g = 0; g < kNumGroups; ++g) {
     const Eigen::Vector2d a = base.segment<2>(2 * g);
     const Eigen::Vector2d b = addition.segment<2>(2 * g);
-    if ((a + scale * b).squaredNorm() <= f_max_ * f_max_) continue;
+    const double f_max = group_max_n_[g];
+    if ((a + scale * b).squaredNorm() <= f_max * f_max) continue;
     const double bb = b.squaredNorm();
     const double ab = a.dot(b);
-    const double c = std::min(0.0, a.squaredNorm() - f_max_ * f_max_);
+    const double c = std::min(0.0, a.squaredNorm() - f_max * f_max);
     const double root = (-ab + std::sqrt(std::max(0.0, ab * ab - bb * c))) / bb;
     scale = std::min(scale, std::max(0.0, root));
   }
@@ -227,7 +270,7 @@ double Allocator::largestFeasibleScale(const GroupVector& base, const GroupVecto
 
 bool Allocator::feasible(const GroupVector& u) const {
   for (int g = 0; g < kNumGroups; ++g)
-    if (u.segment<2>(2 * g).squaredNorm() > f_max_ * f_max_) return false;
+    if (u.segment<2>(2 * g).squaredNorm() > group_max_n_[g] * group_max_n_[g]) return false;
   return true;
 }
 
@@ -242,8 +285,11 @@ Eigen::Vector2d Allocator::commandGroup(int g, const Eigen::Vector2d& u_g, const
   double tilt = tilt_rad_[g];
   double cos_tilt = 0.0, sin_tilt = 0.0;
   bool on_target = false;
-  double group_thrust = f_min_;
-  if (phase_[g] == Phase::kSwinging) {  // share 0: idle thrust while it swings a turn back
+  double group_thrust = group_min_n_[g];
+  if (healthy_rotors_[g] == 0) {  // both rotors failed: nothing to command, the tilt is held
+    cos_tilt = std::cos(tilt);
+    sin_tilt = std::sin(tilt);
+  } else if (phase_[g] == Phase::kSwinging) {  // share 0: idle thrust while it swings a turn back
     tilt = swingStep(g, direction[0], direction[1], max_step);
     cos_tilt = std::cos(tilt);
     sin_tilt = std::sin(tilt);
@@ -273,16 +319,18 @@ Eigen::Vector2d Allocator::commandGroup(int g, const Eigen::Vector2d& u_g, const
     // along the old axis until the tilt arrives.
     if (!on_target && vertical > 0.0 && cos_tilt > kMinCosForLift)
       along_axis = std::max(along_axis, vertical / cos_tilt);
-    group_thrust = std::clamp(along_axis, f_min_, f_max_);
+    group_thrust = std::clamp(along_axis, group_min_n_[g], group_max_n_[g]);
   }
   tilt_rad_[g] = tilt;
-  const double speed_per_thrust = 1.0 / (kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2);
-  const double speed = std::clamp(std::sqrt(group_thrust * speed_per_thrust), vehicle_.rotor_speed_min_rad_s,
-                                  vehicle_.rotor_speed_max_rad_s);
+  // The healthy rotors share the group's thrust equally; a failed one is commanded 0.
+  const int healthy = healthy_rotors_[g];
+  const double speed = healthy == 0 ? 0.0
+                                    : std::clamp(std::sqrt(group_thrust / (healthy * vehicle_.thrust_coefficient_n_s2)),
+                                                 vehicle_.rotor_speed_min_rad_s, vehicle_.rotor_speed_max_rad_s);
   result->command.tilt_rad[g] = tilt;
-  result->command.rotor_speed_rad_s[2 * g] = speed;
-  result->command.rotor_speed_rad_s[2 * g + 1] = speed;
-  const double thrust = kRotorsPerGroup * vehicle_.thrust_coefficient_n_s2 * speed * speed;
+  for (int r = 0; r < kRotorsPerGroup; ++r)
+    result->command.rotor_speed_rad_s[2 * g + r] = failed_[static_cast<std::size_t>(2 * g + r)] ? 0.0 : speed;
+  const double thrust = healthy * vehicle_.thrust_coefficient_n_s2 * speed * speed;
   return Eigen::Vector2d(thrust * cos_tilt, thrust * sin_tilt);
 }
 
@@ -298,6 +346,10 @@ void Allocator::distribute(const Request& request, AllocationResult* result, Gro
   GroupVector columns = GroupVector::Ones();
   if (sharing)
     for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(share_[g]);
+  if (degraded_) {
+    distributeDegraded(request, inverse, sharing ? share_ : GroupShares::Ones(), result, u, direction);
+    return;
+  }
   const GroupVector d_torque = inverse.rightCols<3>() * request.torque_B;
   *direction = d_torque + inverse.leftCols<3>() * request.force_B;
   *u = sharing ? GroupVector(columns.cwiseProduct(*direction)) : *direction;
@@ -314,6 +366,89 @@ void Allocator::distribute(const Request& request, AllocationResult* result, Gro
   result->force_scale = largestFeasibleScale(kept_torque, u_rest);
   *u = kept_torque + result->force_scale * u_rest;
   *direction = result->weight_scale * d_weight + result->torque_scale * d_torque + result->force_scale * d_rest;
+}
+
+// ---- with a failed rotor ----
+
+// The group forces for w: `inverse`'s share-weighted solution, then every degraded group (one rotor left) beyond
+// its limit is held at it, direction kept, and the groups not held take the rest of w, minimum norm among them
+// (the redistributed pseudo-inverse). At most one pass per group. If the groups not held cannot span the wrench
+// at all, the held groups keep their limit and the wrench falls short (the caller's feasibility check and
+// desaturation decide). `held` counts the groups held.
+Allocator::GroupForces Allocator::redistribute(const Wrench& w, const InverseMatrix& inverse, const GroupShares& shares,
+                                               int* held) const {
+  GroupVector columns;
+  for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(shares[g]);
+  GroupVector u = columns.cwiseProduct(inverse * w);
+  GroupShares free = shares;
+  int num_held = 0, last_held = -1;
+  for (int pass = 0; pass < kNumGroups; ++pass) {
+    bool more = false;
+    for (int g = 0; g < kNumGroups; ++g) {
+      if (healthy_rotors_[g] != 1 || free[g] == 0.0) continue;
+      const double magnitude = u.segment<2>(2 * g).norm();
+      if (!(magnitude > group_max_n_[g])) continue;
+      u.segment<2>(2 * g) *= group_max_n_[g] / magnitude;
+      free[g] = 0.0;
+      ++num_held;
+      last_held = g;
+      more = true;
+    }
+    if (!more) break;
+    Wrench rest = w;
+    for (int g = 0; g < kNumGroups; ++g)
+      if (free[g] == 0.0) rest -= A_.middleCols<2>(2 * g) * u.segment<2>(2 * g);
+    const bool all_tracking = !unwinding_ && shares == GroupShares::Ones();
+    InverseMatrix computed;
+    const InverseMatrix* others = nullptr;
+    if (num_held == 1 && all_tracking) {
+      others = &without_group_inverse_[last_held];  // the common case, inverted at the declaration
+    } else if (sharedInverse(free, &computed)) {
+      others = &computed;
+    }
+    if (others == nullptr) break;
+    const GroupVector u_others = others->operator*(rest);
+    for (int g = 0; g < kNumGroups; ++g)
+      if (free[g] != 0.0) u.segment<2>(2 * g) = free[g] * u_others.segment<2>(2 * g);
+  }
+  if (held != nullptr) *held = num_held;
+  return u;
+}
+
+// Largest s in [0, 1] with redistribute(base + s addition) feasible; redistribute(base) is. Bisection to 2^-17.
+double Allocator::largestRedistributedScale(const Wrench& base, const Wrench& addition, const InverseMatrix& inverse,
+                                            const GroupShares& shares) const {
+  if (feasible(redistribute(base + addition, inverse, shares))) return 1.0;
+  double feasible_scale = 0.0, infeasible_scale = 1.0;
+  for (int i = 0; i < 17; ++i) {
+    const double s = 0.5 * (feasible_scale + infeasible_scale);
+    (feasible(redistribute(base + s * addition, inverse, shares)) ? feasible_scale : infeasible_scale) = s;
+  }
+  return feasible_scale;
+}
+
+// distribute() with a failed rotor: the redistributed solution if it is feasible, else the same priority as the
+// healthy allocator (weight share, torque, rest), each part's scale the largest that keeps every group within
+// its limit on top of the parts before it.
+void Allocator::distributeDegraded(const Request& request, const InverseMatrix& inverse, const GroupShares& shares,
+                                   AllocationResult* result, GroupForces* u, GroupForces* direction) const {
+  Wrench full;
+  full << request.force_B, request.torque_B;
+  *direction = inverse * full;
+  *u = redistribute(full, inverse, shares, &result->redistributed_groups);
+  if (feasible(*u)) return;
+  Wrench weight = Wrench::Zero(), torque = Wrench::Zero(), rest = Wrench::Zero();
+  weight.head<3>() = request.weight_share_B;
+  torque.tail<3>() = request.torque_B;
+  rest.head<3>() = request.rest_B;
+  result->weight_scale = largestRedistributedScale(Wrench::Zero(), weight, inverse, shares);
+  Wrench kept = result->weight_scale * weight;
+  result->torque_scale = largestRedistributedScale(kept, torque, inverse, shares);
+  kept += result->torque_scale * torque;
+  result->force_scale = largestRedistributedScale(kept, rest, inverse, shares);
+  kept += result->force_scale * rest;
+  *u = redistribute(kept, inverse, shares, &result->redistributed_groups);
+  *direction = inverse * kept;
 }
 
 AllocationResult Allocator::allocate(const Wrench& request_B, double dt_request_s, const Vector3& up_request_B) {
@@ -358,7 +493,8 @@ AllocationResult Allocator::allocate(const Wrench& request_B, double dt_request_
     u_achieved.segment<2>(2 * g) = commandGroup(g, u.segment<2>(2 * g), direction.segment<2>(2 * g), max_step, &result);
   }
   // Both rotors of a group get the same speed and counter-rotate (validated), so their drag torques cancel and
-  // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested).
+  // the forward model of the command reduces to the allocation matrix (ForwardModel gives the same; tested); a
+  // group with one rotor left has that rotor's drag in its columns of A.
   result.achieved_B = A_ * u_achieved;
   return result;
 }

@@ -140,6 +140,24 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
     for (const MissionStep& step : e.mission) drawn = drawn || step.kind == MissionStep::Kind::kPath;
     if (!drawn) y.fail("evaluation", "needs a mission with a path step (the drawing it evaluates)");
   }
+  if (y.has("rotor_failure")) {
+    ExperimentSpec::RotorFailure& f = e.rotor_failure;
+    const double rotor = y.number("rotor_failure.rotor");
+    f.at_s = y.number("rotor_failure.at_s");
+    f.declared_at_s = y.number("rotor_failure.declared_at_s");
+    if (y.has("rotor_failure.window_s")) f.window_s = y.number("rotor_failure.window_s");
+    if (y.has("rotor_failure.large_force_n")) f.large_force_n = y.number("rotor_failure.large_force_n");
+    if (!(rotor >= 0.0 && rotor < kNumRotors && rotor == std::floor(rotor)))
+      y.fail("rotor_failure.rotor", "= " + std::to_string(rotor) + " must be a rotor index 0..11 (2 g + r)");
+    else
+      f.rotor = static_cast<int>(rotor);
+    if (!(f.at_s >= 0.0)) y.fail("rotor_failure.at_s", "= " + std::to_string(f.at_s) + " must be >= 0 s");
+    if (!(f.declared_at_s >= f.at_s))
+      y.fail("rotor_failure.declared_at_s", "= " + std::to_string(f.declared_at_s) + " must be >= at_s");
+    if (!(f.window_s > 0.0)) y.fail("rotor_failure.window_s", "= " + std::to_string(f.window_s) + " must be > 0 s");
+    if (!(f.large_force_n > 0.0))
+      y.fail("rotor_failure.large_force_n", "= " + std::to_string(f.large_force_n) + " must be > 0 N");
+  }
   if (y.has("checks")) e.checks = checksFromYaml(y);
   y.throwIfProblems();
   if (!(e.duration_s > 0.0)) throw std::invalid_argument(y.context() + ": duration_s must be > 0");
@@ -151,6 +169,8 @@ ExperimentSpec experimentFromYaml(const YAML::Node& root, const std::string& sou
     throw std::invalid_argument(y.context() + ": the first pull starts before measure_from_s");
   if (!e.pulls.empty() && e.pulls.back().end_s() > e.duration_s)
     throw std::invalid_argument(y.context() + ": the last pull ends after duration_s");
+  if (e.rotor_failure.rotor >= 0 && e.rotor_failure.at_s + e.rotor_failure.window_s > e.duration_s)
+    throw std::invalid_argument(y.context() + ": rotor_failure.at_s + window_s is after duration_s");
   return e;
 }
 

@@ -89,10 +89,55 @@ PullMetrics ExperimentRecorder::pullMetrics(const PullSpec& pull) const {
   return m;
 }
 
+RotorFailureMetrics ExperimentRecorder::rotorFailureMetrics() const {
+  RotorFailureMetrics m;
+  const ExperimentSpec::RotorFailure& f = spec_.rotor_failure;
+  if (f.rotor < 0) return m;
+  // the pose at the failure: the last sample at or before it
+  const ExperimentSample* at = nullptr;
+  for (const auto& s : samples_)
+    if (s.t <= f.at_s) at = &s;
+  if (at == nullptr) return m;
+  m.present = true;
+  const double end_s = f.at_s + f.window_s;
+  Vector3 end_sum = Vector3::Zero();
+  int end_n = 0;
+  double previous_t = at->t;
+  for (const auto& s : samples_) {
+    const double dt = s.t - previous_t;
+    previous_t = s.t;
+    if (s.t < f.at_s - f.window_s || s.t > end_s) continue;
+    const double translation = (s.position_W - at->position_W).norm();
+    const double attitude = attitudeDeviation(s.q_WB, at->q_WB);
+    const double error = (s.estimate_B - s.expectedEstimate_B()).head<3>().norm();
+    if (s.t <= f.at_s) {
+      m.before_peak_translation_m = std::max(m.before_peak_translation_m, translation);
+      m.before_peak_attitude_rad = std::max(m.before_peak_attitude_rad, attitude);
+      m.before_peak_estimate_error_n = std::max(m.before_peak_estimate_error_n, error);
+      continue;
+    }
+    m.peak_translation_m = std::max(m.peak_translation_m, translation);
+    m.peak_attitude_rad = std::max(m.peak_attitude_rad, attitude);
+    m.peak_estimate_error_n = std::max(m.peak_estimate_error_n, error);
+    if (error > f.large_force_n) m.estimate_error_above_s += dt;
+    if (s.t >= end_s - 0.5) {
+      end_sum += s.position_W - at->position_W;
+      ++end_n;
+    }
+  }
+  if (end_n > 0) m.end_translation_m = (end_sum / end_n).norm();
+  const ExperimentSample* last = at;
+  for (const auto& s : samples_)
+    if (s.t <= end_s) last = &s;
+  m.model_error_change_n = (last->model_error_B - at->model_error_B).head<3>().norm();
+  return m;
+}
+
 ExperimentMetrics ExperimentRecorder::compute(double settle_s) const {
   ExperimentMetrics out;
   out.samples = static_cast<int>(samples_.size());
   for (const auto& pull : spec_.pulls) out.pulls.push_back(pullMetrics(pull));
+  out.rotor_failure = rotorFailureMetrics();
   const double quiet_from = spec_.pulls.empty() ? settle_s : 1e300;
   Wrench sq = Wrench::Zero();
   int measured = 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -121,6 +122,7 @@ void PlantSim::reset(const Vector3& position_W, double yaw_rad, const ActuatorSt
   servos_.reset(actual_.tilt_rad);  // at rest
   queue_head_ = queue_len_ = 0;
   clearDisturbances();
+  rotor_fails_at_s_.fill(std::numeric_limits<double>::infinity());
   step_count_ = 0;
   target_time_s_ = 0.0;
   computeRotorLoads(bodyPosition_W(), bodyRotation_W(), loads_);
@@ -182,9 +184,30 @@ void PlantSim::activateDueCommands() {
   }
 }
 
+void PlantSim::failRotor(int rotor, double at_s) {
+  if (rotor < 0 || rotor >= kNumRotors)
+    throw std::invalid_argument("plant: rotor = " + std::to_string(rotor) + " is not a rotor index (0..11)");
+  if (!std::isfinite(at_s)) throw std::invalid_argument("plant: rotor failure time must be finite");
+  rotor_fails_at_s_[static_cast<std::size_t>(rotor)] = at_s;
+}
+
+void PlantSim::restoreRotor(int rotor) {
+  if (rotor < 0 || rotor >= kNumRotors)
+    throw std::invalid_argument("plant: rotor = " + std::to_string(rotor) + " is not a rotor index (0..11)");
+  rotor_fails_at_s_[static_cast<std::size_t>(rotor)] = std::numeric_limits<double>::infinity();
+}
+
+bool PlantSim::rotorFailed(int rotor) const {
+  return rotor >= 0 && rotor < kNumRotors && time() >= rotor_fails_at_s_[static_cast<std::size_t>(rotor)];
+}
+
 void PlantSim::updateActuators() {
-  // exact discretisation of dw/dt = (w_cmd - w) / tau over one step
-  actual_.rotor_speed_rad_s += rotor_alpha_ * (active_.rotor_speed_rad_s - actual_.rotor_speed_rad_s);
+  // exact discretisation of dw/dt = (w_cmd - w) / tau over one step; a failed rotor spins down to 0
+  const double t = time();
+  for (int i = 0; i < kNumRotors; ++i) {
+    const double target = t >= rotor_fails_at_s_[static_cast<std::size_t>(i)] ? 0.0 : active_.rotor_speed_rad_s[i];
+    actual_.rotor_speed_rad_s[i] += rotor_alpha_ * (target - actual_.rotor_speed_rad_s[i]);
+  }
   servos_.step(active_.tilt_rad);
   actual_.tilt_rad = servos_.angle_rad();
 }

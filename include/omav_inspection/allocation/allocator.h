@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <bitset>
 
 #include "omav_inspection/allocation/forward_model.h"
 #include "omav_inspection/common/types.h"
@@ -29,6 +30,7 @@ struct AllocationResult {
   int rate_limited_groups = 0;         // groups whose tilt was clipped by the rate limit
   int held_groups = 0;                 // groups whose tilt was held (force near zero)
   int unwinding_groups = 0;            // groups handing their share to the others to unwind a turn (below)
+  int redistributed_groups = 0;        // groups with a failed rotor held at their limit, the others taking the rest
   bool request_limited = false;        // the request was beyond what the actuators can produce at all (scaled back
                                        // to it, direction kept) or not finite (treated as zero)
   double envelope_force_scale = 1.0;   // the fraction of the requested force beyond the weight share (of the
@@ -56,7 +58,15 @@ struct AllocationResult {
 //    while carrying its share, as it always did (that cost ~2 s of thrust pointing anywhere, four groups at
 //    once). A target (nearly) opposite the tilt, a group's force reversing through zero, is taken toward zero;
 //  - a group whose tilt lags its target produces the projection of its force on its actual axis, but at
-//    least its requested vertical force while its axis is within 78 deg of z_b (the weight comes first).
+//    least its requested vertical force while its axis is within 78 deg of z_b (the weight comes first);
+//  - rotors declared failed (setFailedRotors: ESC telemetry, the operator, an experiment) are commanded to 0 and
+//    their group is carried by its partner alone: half the thrust (k_f w_max^2), and the partner's drag torque
+//    -s k_d/k_f f d_g is no longer cancelled, so that group's two columns of A gain it (still constant: the drag
+//    is along the group's force). A is re-inverted once per declaration. A degraded group asked for more than its
+//    partner can give is held at that limit, direction kept, and the other groups take the rest of the wrench
+//    (their minimum-norm share of it: the redistributed pseudo-inverse); only what they cannot take either is
+//    desaturated, by the same priority (weight share, torque, rest), each part's scale found by bisection to
+//    1e-5 (the redistribution is not linear, so the closed form does not apply).
 class Allocator {
  public:
   struct Params {
@@ -85,8 +95,17 @@ class Allocator {
   // torque) is scaled back to it first, a non-finite one is zero (request_limited), and no non-finite tilt is stored.
   AllocationResult allocate(const Wrench& wrench_B, double dt_s, const Vector3& up_B = Vector3::UnitZ());
 
-  // Sets the current tilts (e.g. from the actuator feedback or a restart).
+  // Sets the current tilts (e.g. from the actuator feedback or a restart). The failed rotors stay declared.
   void reset(const TiltAngles& tilt_rad = TiltAngles::Zero());
+
+  // Declares rotors failed (bit 2 g + r) or healthy again; the next allocate() uses them. Throws
+  // std::invalid_argument, changing nothing, if the remaining rotors cannot span the body wrench (e.g. two whole
+  // groups lost). Not for the 250 Hz path: it re-inverts A.
+  using RotorSet = std::bitset<kNumRotors>;
+  void setFailedRotors(const RotorSet& failed);
+  const RotorSet& failedRotors() const { return failed_; }
+  double groupThrustMax_n(int g) const { return group_max_n_[g]; }  // [N] with its healthy rotors
+  double groupThrustMin_n(int g) const { return group_min_n_[g]; }  // [N] their idle
 
   const AllocationMatrix& matrix() const { return A_; }
   const TiltAngles& tilt() const { return tilt_rad_; }
@@ -118,6 +137,14 @@ class Allocator {
   void distribute(const Request& request, AllocationResult* result, GroupForces* u, GroupForces* direction) const;
   Eigen::Vector2d commandGroup(int g, const Eigen::Vector2d& u_g, const Eigen::Vector2d& direction, double max_step,
                                AllocationResult* result);
+  // With a failed rotor (see the class comment).
+  static AllocationMatrix buildMatrix(const VehicleModel& vehicle, const RotorSet& failed);
+  void distributeDegraded(const Request& request, const InverseMatrix& inverse, const GroupShares& shares,
+                          AllocationResult* result, GroupForces* u, GroupForces* direction) const;
+  GroupForces redistribute(const Wrench& w, const InverseMatrix& inverse, const GroupShares& shares,
+                           int* held = nullptr) const;
+  double largestRedistributedScale(const Wrench& base, const Wrench& addition, const InverseMatrix& inverse,
+                                   const GroupShares& shares) const;
 
   VehicleModel vehicle_;
   Params params_;
@@ -129,10 +156,18 @@ class Allocator {
   GroupShares share_ = GroupShares::Ones();          // 1: the group carries its share of the pseudo-inverse
   TiltAngles unwind_goal_rad_ = TiltAngles::Zero();  // [rad] where a swinging group goes (the other branch)
   bool unwinding_ = false;                           // some group is not tracking
-  double f_max_ = 0.0;                               // [N] per group
-  double f_min_ = 0.0;                               // [N] per group (idle)
-  double weight_n_ = 0.0;                            // [N] m g
-  double force_limit_n_ = 0.0;                       // [N] 6 f_max: no actuator state gives more force
+  double f_max_ = 0.0;                               // [N] per healthy group
+  double f_min_ = 0.0;                               // [N] per healthy group (idle)
+  RotorSet failed_;                                  // declared failed: commanded 0
+  std::array<int, kNumGroups> healthy_rotors_;       // per group: 2, 1 (degraded) or 0
+  std::array<double, kNumGroups> group_max_n_;       // [N] per group, with its healthy rotors
+  std::array<double, kNumGroups> group_min_n_;       // [N] per group, idle of its healthy rotors
+  bool degraded_ = false;                            // some rotor is declared failed
+  // The inverse without degraded group g (it held at its limit, no unwind under way), per group; valid if
+  // degraded_ and healthy_rotors_[g] == 1.
+  std::array<InverseMatrix, kNumGroups> without_group_inverse_;
+  double weight_n_ = 0.0;         // [N] m g
+  double force_limit_n_ = 0.0;    // [N] 6 f_max: no actuator state gives more force
   double torque_limit_nm_ = 0.0;  // [N m] 6 f_max arm_length: no actuator state gives more torque about O_b
 };
 

@@ -75,7 +75,18 @@ struct ExperimentSpec {
   // positions, forces and classes against (experiments/ndt_metrics.h); surface_normal into surface_normal_W
   bool has_ndt_evaluation = false;
   std::vector<Vector3> ndt_points_W;  // [m]
-  std::vector<Check> checks;          // what the closed-loop test asserts on the results (besides universalChecks())
+  // `rotor_failure:` (issue 16): rotor 2 g + r stops at at_s (the plant spins it down with the rotor time
+  // constant) and the stack is told at declared_at_s >= at_s (the allocator's ~declared_failure_*, standing in
+  // for ESC telemetry and its detection delay). The recorder's rotor_failure metrics cover [at_s, at_s +
+  // window_s]; an estimate error beyond large_force_n there is the failure mistaken for an external force.
+  struct RotorFailure {
+    int rotor = -1;              // -1: none
+    double at_s = 0.0;           // [s] sim time
+    double declared_at_s = 0.0;  // [s] sim time
+    double window_s = 3.0;       // [s]
+    double large_force_n = 1.0;  // [N]
+  } rotor_failure;
+  std::vector<Check> checks;  // what the closed-loop test asserts on the results (besides universalChecks())
 };
 
 // Reads an experiment; `name_or_path` is a file path or a name looked up in `experiments_dir`. Pull starts are

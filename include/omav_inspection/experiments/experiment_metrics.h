@@ -47,8 +47,27 @@ struct PullMetrics {
   Wrench end_hold_disturbance_B = Wrench::Zero();        // [N, N m] mean applied pull over the last 1 s, at O_b
 };
 
+// What a rotor failure did (`rotor_failure:`, issue 16), from ground truth: over the window after it, the
+// displacement from the pose at the failure, and over a window as long before it, the same (the run's own
+// motion without the failure: tremor, noise); and the force estimate's error against what it should see.
+struct RotorFailureMetrics {
+  bool present = false;
+  double peak_translation_m = 0.0;            // [m] max |p(t) - p(t_f)| over [t_f, t_f + window]
+  double peak_attitude_rad = 0.0;             // [rad] max angle of R(t_f)^T R(t) there
+  double before_peak_translation_m = 0.0;     // [m] max |p(t) - p(t_f)| over [t_f - window, t_f]
+  double before_peak_attitude_rad = 0.0;      // [rad]
+  double end_translation_m = 0.0;             // [m] |mean(p) - p(t_f)| over the window's last 0.5 s
+  double peak_estimate_error_n = 0.0;         // [N] max |f_est - f_expected| over [t_f, t_f + window]
+  double before_peak_estimate_error_n = 0.0;  // [N] over [t_f - window, t_f]
+  double estimate_error_above_s = 0.0;        // [s] time with |f_est - f_expected| > large_force_n in the window
+  // [N] |model-error force at the window's end - at the failure|: what the survivor's true thrust coefficient
+  // (the plant's, not the stack's k_f) adds to what the estimator must report as external from now on
+  double model_error_change_n = 0.0;
+};
+
 struct ExperimentMetrics {
   std::vector<PullMetrics> pulls;
+  RotorFailureMetrics rotor_failure;
   // [N, N m] per axis over the measured window (t >= measure_from_s): the estimate against what it should see,
   // the external wrench plus the plant's model-error wrench
   Wrench estimate_rmse = Wrench::Zero();
@@ -73,6 +92,7 @@ class ExperimentRecorder {
 
  private:
   PullMetrics pullMetrics(const PullSpec& pull) const;
+  RotorFailureMetrics rotorFailureMetrics() const;
   ExperimentSpec spec_;
   std::vector<ExperimentSample> samples_;
 };

@@ -141,6 +141,13 @@ class PlantSim {
   const std::array<double, kNumRotors>& thrustCoefficients() const { return thrust_coefficient_; }
   const TiltAngles& tiltRates_rad_s() const { return servos_.rate_rad_s(); }  // [rad/s] actual servo rates
 
+  // A rotor failure (index 2 g + r): from sim time at_s on, the rotor ignores its command and its speed decays
+  // with the rotor time constant to 0 (its thrust with half of it); at_s <= time() fails it now. Throws
+  // std::invalid_argument for an index outside [0, 12) or a non-finite time. Cleared by reset().
+  void failRotor(int rotor, double at_s);
+  void restoreRotor(int rotor);       // follows its command again (throws like failRotor)
+  bool rotorFailed(int rotor) const;  // at time()
+
   ActuatorState actuatorState() const { return actual_; }  // real rotor speeds and tilts
   const ActuatorState& activeCommand() const { return active_; }
   const VehicleModel& vehicle() const { return vehicle_; }
@@ -198,6 +205,7 @@ class PlantSim {
   double dt_s_ = 0.0005;
   std::array<double, kNumRotors> thrust_coefficient_{};  // [N/(rad/s)^2] the plant's true k_i per rotor
   double rotor_alpha_ = 0.0;                             // [-] 1 - exp(-dt/tau)
+  std::array<double, kNumRotors> rotor_fails_at_s_{};    // [s] sim time each rotor fails (+inf: healthy)
   TiltServos servos_;
   long delay_steps_ = 0;
   long step_count_ = 0;
