@@ -3,9 +3,12 @@
 # make test-asan: the whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer in build-asan/.
 #  1. every gtest binary, run directly, with leak detection on;
 #  2. everything else under ctest (rostests, closed-loop runs, the fault suite, the Python tests). Their nodelets
-#     are loaded into Debian's uninstrumented `nodelet` binary, so the sanitizer runtimes are preloaded
-#     (LD_PRELOAD=libasan.so:libubsan.so) into every process ctest starts. Leak detection is off here: the
-#     Python processes (rostest, roslaunch) and ROS's class_loader keep memory to the end by design.
+#     are loaded into Debian's uninstrumented `nodelet` binary, so the sanitizer runtimes are preloaded into it
+#     (LD_PRELOAD=libasan.so:libubsan.so) by a wrapper, $BUILD/devel/lib/nodelet/nodelet, which roslaunch finds
+#     first (the first catkin workspace on CMAKE_PREFIX_PATH) and which execs /usr/lib/nodelet/nodelet. Not
+#     into every process: a Python launcher (rostest, roslaunch) with ASan loaded forked a child that deadlocked
+#     before its exec (fault_stamp_lag hung 9 minutes). The project's own executables are instrumented. Leak
+#     detection is off here: ROS's class_loader and the nodelets' singletons keep memory to the end by design.
 # Every report is written to build-asan/sanitizer/ (log_path) and the first error stops its process
 # (halt_on_error, -fno-sanitize-recover): any report, or any failing test, fails the target.
 # Environment: ASAN_BUILD (build-asan), JOBS (2), ASAN_CTEST_ARGS (extra ctest arguments, e.g. "-R fault_"),
@@ -42,11 +45,23 @@ for t in "$BUILD"/devel/lib/omav_inspection/test_*; do
   fi
 done
 echo "test-asan: $gtests gtest binaries run (leaks checked)"
-# 2. the rest under ctest, runtimes preloaded
+# 2. the rest under ctest, the runtimes preloaded into the nodelet processes by the wrapper
 preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
+mkdir -p "$BUILD/devel/lib/nodelet"
+cat > "$BUILD/devel/lib/nodelet/nodelet" <<WRAPPER
+#!/bin/sh
+# written by scripts/test_asan.sh: Debian's nodelet with the sanitizer runtimes for the instrumented nodelets
+LD_PRELOAD="$preload" exec /usr/lib/nodelet/nodelet "\$@"
+WRAPPER
+chmod +x "$BUILD/devel/lib/nodelet/nodelet"
 # shellcheck disable=SC1090
+set +u  # ROS's profile scripts read unset variables (ROS_DISTRO)
 source "$BUILD/devel/setup.bash"
-if ! LD_PRELOAD="$preload" ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=0:halt_on_error=1" \
+set -u
+found_nodelet=$(/usr/bin/python3 -c "import roslib.packages as p; print(p.find_node('nodelet', 'nodelet')[0])")
+[ "$found_nodelet" = "$PWD/$BUILD/devel/lib/nodelet/nodelet" ] \
+  || { echo "test-asan: roslaunch would start $found_nodelet, not the wrapper"; exit 1; }
+if ! ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=0:halt_on_error=1" \
   ctest --test-dir "$BUILD" -j"$JOBS" -E "_gtest_" --output-on-failure ${ASAN_CTEST_ARGS:-} > "$reports/ctest.out" 2>&1; then
   echo "test-asan: ctest failed (see $reports/ctest.out):"
   grep -E "\(Failed\)|\(Timeout\)|\(SEGFAULT\)|Exception" "$reports/ctest.out" | head -30

@@ -53,9 +53,11 @@ run() {
 
 run refused_preset
 [[ $status == failed:* ]] || fail "a refused preset did not fail the run"
-# the controller and the recorder both refuse the preset; whichever reports first names it and the reason
+# the controller, the surface planner and the recorder all refuse the preset; whichever reports first names it and
+# the reason (under make test-asan the planner came first)
 [[ $status == *tof_servoing*arm_pitch_deg\ =\ 30*90\ deg* ]] || fail "the refusal is not named: $status"
-[[ $status == *impedance_controller*refusing* || $status == *recorder*error* ]] || fail "no refusing nodelet named: $status"
+[[ $status == *impedance_controller*refusing* || $status == *surface_planner*refusing* || $status == *recorder*error* ]] \
+  || fail "no refusing nodelet named: $status"
 ((elapsed < 200)) || fail "the refused run took $elapsed s: the runner did not end it"
 grep -q "the run FAILED" "$work/refused_preset.log" || fail "the runner printed no failure"
 
