@@ -18,7 +18,11 @@ export PATH=/usr/bin:$PATH
 cd "$(dirname "$0")/.."
 BUILD=${ASAN_BUILD:-build-asan}
 JOBS=${JOBS:-2}
-SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under __SANITIZE_ADDRESS__ Eigen switches to its own aligned malloc (an offset
+# stored before the block), while Debian's uninstrumented PCL uses glibc's (16-byte aligned on x86_64, as Eigen needs
+# without AVX). A cloud grown inside libpcl_io and freed here was then read 8 bytes before its block, in every
+# SurfaceEstimator's destructor (a report of the mismatch, not of the flight code). The flag keeps both sides on malloc.
+SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCATKIN_ENABLE_TESTING=ON -DCMAKE_C_FLAGS="$SAN" \
     -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
