@@ -223,14 +223,17 @@ class RecorderLaunchAndRefusals(unittest.TestCase):
                      ({"topics": ["odometry"], "wait_for": ["tf"]}, "~wait_for holds 'tf'"),
                      ({"topics": "odometry"}, "~topics (the topics to record) has the wrong type"),
                      ({}, "~topics (the topics to record) is missing")]
+            import roslib.packages
             import yaml
+            # the nodelet executable as roslaunch finds it (make test-asan puts a wrapper first)
+            nodelet = roslib.packages.find_node("nodelet", "nodelet")[0]
             for params, expected in cases:
                 subprocess.call(["rosparam", "delete", "/flight_recorder"], env=env, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
                 if params:
                     subprocess.check_call(["rosparam", "set", "/flight_recorder", yaml.safe_dump(params)], env=env)
                 try:
-                    out = subprocess.run(["/usr/lib/nodelet/nodelet", "standalone", "omav_inspection/FlightRecorder",
+                    out = subprocess.run([nodelet, "standalone", "omav_inspection/FlightRecorder",
                                           "__name:=flight_recorder"], env=env, stdout=subprocess.PIPE,
                                          stderr=subprocess.STDOUT, text=True, timeout=2.5).stdout
                 except subprocess.TimeoutExpired as e:  # refused: inert, alive until stopped
