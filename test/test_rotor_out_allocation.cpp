@@ -37,6 +37,13 @@ Allocator::RotorSet failed(int rotor) {
   return s;
 }
 
+// An allocator with `rotor` declared failed.
+Allocator withFailed(const VehicleModel& v, int rotor, const Allocator::Params& params = staticParams()) {
+  Allocator alloc(v, params);
+  alloc.setFailedRotors(failed(rotor));
+  return alloc;
+}
+
 double groupThrust(const VehicleModel& v, const ActuatorState& s, int g) {
   return v.thrust_coefficient_n_s2 *
          (std::pow(s.rotor_speed_rad_s[2 * g], 2) + std::pow(s.rotor_speed_rad_s[2 * g + 1], 2));
@@ -74,8 +81,7 @@ TEST(RotorOutAllocation, HoverWithEachRotorFailedInTurn) {
   const ForwardModel forward(v);
   for (int rotor = 0; rotor < kNumRotors; ++rotor) {
     const std::string what = "rotor " + std::to_string(rotor) + " failed";
-    Allocator alloc(v, staticParams());
-    alloc.setFailedRotors(failed(rotor));
+    Allocator alloc = withFailed(v, rotor);
     const Wrench hover = wrench(0, 0, kWeightN, 0, 0, 0);
     const AllocationResult r = alloc.allocate(hover, 0.004);
     expectWithinLimits(v, r.command, rotor, what);
@@ -102,8 +108,7 @@ TEST(RotorOutAllocation, WhatThePartnerCannotGiveTheOtherGroupsTake) {
   const Wrench request = wrench(24, 0, kWeightN, 0, 0, 0);
   Allocator healthy(v, staticParams());
   EXPECT_NEAR(groupThrust(v, healthy.allocate(request, 0.004).command, 1), std::hypot(kHoverGroupN, 8.0), 1e-6);
-  Allocator alloc(v, staticParams());
-  alloc.setFailedRotors(failed(2));
+  Allocator alloc = withFailed(v, 2);
   const AllocationResult r = alloc.allocate(request, 0.004);
   expectWithinLimits(v, r.command, 2, "rotor 2, F_x 24 N");
   EXPECT_NEAR(groupThrust(v, r.command, 1), kRotorMaxN, 1e-6) << "the partner at its limit";
@@ -120,8 +125,7 @@ TEST(RotorOutAllocation, LateralForceWithEachRotorFailedInTurn) {
   const ForwardModel forward(v);
   for (int rotor = 0; rotor < kNumRotors; ++rotor) {
     const std::string what = "rotor " + std::to_string(rotor) + " failed";
-    Allocator alloc(v, staticParams());
-    alloc.setFailedRotors(failed(rotor));
+    Allocator alloc = withFailed(v, rotor);
     for (const Wrench& w : {wrench(6, 0, kWeightN, 0, 0, 0.5), wrench(0, -6, kWeightN, 0.3, 0, 0),
                             wrench(-4, 4, kWeightN + 5, 0, -0.3, -0.5)}) {
       const AllocationResult r = alloc.allocate(w, 0.004);
@@ -139,8 +143,7 @@ TEST(RotorOutAllocation, AnInfeasibleRequestKeepsTheWeightFirst) {
   const ForwardModel forward(v);
   for (int rotor : {0, 3, 7, 10}) {
     const std::string what = "rotor " + std::to_string(rotor) + " failed";
-    Allocator alloc(v, staticParams());
-    alloc.setFailedRotors(failed(rotor));
+    Allocator alloc = withFailed(v, rotor);
     const AllocationResult side = alloc.allocate(wrench(150, 0, kWeightN, 0, 0, 0), 0.004);
     expectWithinLimits(v, side.command, rotor, what);
     EXPECT_TRUE(side.saturated()) << what;
@@ -200,8 +203,7 @@ TEST(RotorOutAllocation, RandomRequestsStayWithinTheLimits) {
   int achieved = 0, unsaturated = 0;
   for (int trial = 0; trial < 12; ++trial) {
     const int rotor = which(rng);
-    Allocator alloc(v, Allocator::Params());
-    alloc.setFailedRotors(failed(rotor));
+    Allocator alloc = withFailed(v, rotor, Allocator::Params());  // rate limited, as flown
     for (int i = 0; i < 300; ++i) {
       const Wrench w = wrench(force(rng), force(rng), kWeightN + force(rng), torque(rng), torque(rng), torque(rng));
       AllocationResult r;

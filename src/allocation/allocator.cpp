@@ -97,7 +97,6 @@ void Allocator::setFailedRotors(const RotorSet& failed) {
   A_ = A;
   A_pinv_ = A_.transpose() * lu.inverse();
   failed_ = failed;
-  degraded_ = failed.any();
   const double rotor_max_n = std::min(vehicle_.rotorThrustMax_n(), f_max_);
   const double rotor_min_n =
       vehicle_.thrust_coefficient_n_s2 * vehicle_.rotor_speed_min_rad_s * vehicle_.rotor_speed_min_rad_s;
@@ -107,10 +106,9 @@ void Allocator::setFailedRotors(const RotorSet& failed) {
     group_min_n_[g] = healthy_rotors_[g] == 2 ? f_min_ : healthy_rotors_[g] * rotor_min_n;
   }
   for (int g = 0; g < kNumGroups; ++g) {
-    if (healthy_rotors_[g] != 1) continue;
     GroupShares shares = GroupShares::Ones();
     shares[g] = 0.0;
-    if (!sharedInverse(shares, &without_group_inverse_[g])) without_group_inverse_[g] = A_pinv_;  // see redistribute
+    has_without_group_inverse_[g] = healthy_rotors_[g] == 1 && sharedInverse(shares, &without_group_inverse_[g]);
   }
 }
 
@@ -159,10 +157,14 @@ bool Allocator::canUnwindFrom(double tilt) const {
   return other >= vehicle_.tilt_min_rad && other <= vehicle_.tilt_max_rad;
 }
 
-bool Allocator::sharedInverse(const GroupShares& shares, InverseMatrix* inverse) const {
+GroupVector Allocator::perColumn(const GroupShares& shares) {
   GroupVector columns;
   for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(shares[g]);
-  const Matrix6 ASAt = A_ * columns.asDiagonal() * A_.transpose();
+  return columns;
+}
+
+bool Allocator::sharedInverse(const GroupShares& shares, InverseMatrix* inverse) const {
+  const Matrix6 ASAt = A_ * perColumn(shares).asDiagonal() * A_.transpose();
   Eigen::FullPivLU<Matrix6> lu(ASAt);
   lu.setThreshold(1e-6);  // relative to the largest pivot: two groups alone do not span the wrench
   if (!lu.isInvertible()) return false;
@@ -343,13 +345,12 @@ void Allocator::distribute(const Request& request, AllocationResult* result, Gro
   InverseMatrix shared;
   const bool sharing = unwinding_ && sharedInverse(share_, &shared);
   const InverseMatrix& inverse = sharing ? shared : A_pinv_;
-  GroupVector columns = GroupVector::Ones();
-  if (sharing)
-    for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(share_[g]);
-  if (degraded_) {
-    distributeDegraded(request, inverse, sharing ? share_ : GroupShares::Ones(), result, u, direction);
+  const GroupShares shares = sharing ? share_ : GroupShares::Ones();
+  if (failed_.any()) {
+    distributeDegraded(request, inverse, shares, result, u, direction);
     return;
   }
+  const GroupVector columns = perColumn(shares);
   const GroupVector d_torque = inverse.rightCols<3>() * request.torque_B;
   *direction = d_torque + inverse.leftCols<3>() * request.force_B;
   *u = sharing ? GroupVector(columns.cwiseProduct(*direction)) : *direction;
@@ -377,11 +378,10 @@ void Allocator::distribute(const Request& request, AllocationResult* result, Gro
 // desaturation decide). `held` counts the groups held.
 Allocator::GroupForces Allocator::redistribute(const Wrench& w, const InverseMatrix& inverse, const GroupShares& shares,
                                                int* held) const {
-  GroupVector columns;
-  for (int g = 0; g < kNumGroups; ++g) columns.segment<2>(2 * g).setConstant(shares[g]);
-  GroupVector u = columns.cwiseProduct(inverse * w);
+  GroupVector u = perColumn(shares).cwiseProduct(inverse * w);
   GroupShares free = shares;
   int num_held = 0, last_held = -1;
+  const bool all_tracking = !unwinding_ && shares == GroupShares::Ones();
   for (int pass = 0; pass < kNumGroups; ++pass) {
     bool more = false;
     for (int g = 0; g < kNumGroups; ++g) {
@@ -398,10 +398,9 @@ Allocator::GroupForces Allocator::redistribute(const Wrench& w, const InverseMat
     Wrench rest = w;
     for (int g = 0; g < kNumGroups; ++g)
       if (free[g] == 0.0) rest -= A_.middleCols<2>(2 * g) * u.segment<2>(2 * g);
-    const bool all_tracking = !unwinding_ && shares == GroupShares::Ones();
     InverseMatrix computed;
     const InverseMatrix* others = nullptr;
-    if (num_held == 1 && all_tracking) {
+    if (num_held == 1 && all_tracking && has_without_group_inverse_[last_held]) {
       others = &without_group_inverse_[last_held];  // the common case, inverted at the declaration
     } else if (sharedInverse(free, &computed)) {
       others = &computed;

@@ -103,10 +103,12 @@ RotorFailureMetrics ExperimentRecorder::rotorFailureMetrics() const {
   Vector3 end_sum = Vector3::Zero();
   int end_n = 0;
   double previous_t = at->t;
+  const ExperimentSample* last = at;  // the window's last sample
   for (const auto& s : samples_) {
     const double dt = s.t - previous_t;
     previous_t = s.t;
     if (s.t < f.at_s - f.window_s || s.t > end_s) continue;
+    last = &s;
     const double translation = (s.position_W - at->position_W).norm();
     const double attitude = attitudeDeviation(s.q_WB, at->q_WB);
     const double error = (s.estimate_B - s.expectedEstimate_B()).head<3>().norm();
@@ -126,9 +128,6 @@ RotorFailureMetrics ExperimentRecorder::rotorFailureMetrics() const {
     }
   }
   if (end_n > 0) m.end_translation_m = (end_sum / end_n).norm();
-  const ExperimentSample* last = at;
-  for (const auto& s : samples_)
-    if (s.t <= end_s) last = &s;
   m.model_error_change_n = (last->model_error_B - at->model_error_B).head<3>().norm();
   return m;
 }

@@ -184,17 +184,22 @@ void PlantSim::activateDueCommands() {
   }
 }
 
-void PlantSim::failRotor(int rotor, double at_s) {
+namespace {
+std::size_t checkedRotor(int rotor) {
   if (rotor < 0 || rotor >= kNumRotors)
     throw std::invalid_argument("plant: rotor = " + std::to_string(rotor) + " is not a rotor index (0..11)");
+  return static_cast<std::size_t>(rotor);
+}
+}  // namespace
+
+void PlantSim::failRotor(int rotor, double at_s) {
+  const std::size_t i = checkedRotor(rotor);
   if (!std::isfinite(at_s)) throw std::invalid_argument("plant: rotor failure time must be finite");
-  rotor_fails_at_s_[static_cast<std::size_t>(rotor)] = at_s;
+  rotor_fails_at_s_[i] = at_s;
 }
 
 void PlantSim::restoreRotor(int rotor) {
-  if (rotor < 0 || rotor >= kNumRotors)
-    throw std::invalid_argument("plant: rotor = " + std::to_string(rotor) + " is not a rotor index (0..11)");
-  rotor_fails_at_s_[static_cast<std::size_t>(rotor)] = std::numeric_limits<double>::infinity();
+  rotor_fails_at_s_[checkedRotor(rotor)] = std::numeric_limits<double>::infinity();
 }
 
 bool PlantSim::rotorFailed(int rotor) const {

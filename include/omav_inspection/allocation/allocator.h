@@ -128,6 +128,8 @@ class Allocator {
   // with no force from a group at share 0 (A^T (...)^-1 w still gives its direction). False if A S A^T is
   // singular (too few groups carry).
   bool sharedInverse(const GroupShares& shares, InverseMatrix* inverse) const;
+  // Each group's share on both of its columns: [s_0, s_0, s_1, s_1, ...].
+  static Eigen::Matrix<double, 2 * kNumGroups, 1> perColumn(const GroupShares& shares);
   bool canUnwindFrom(double tilt) const;
   double swingStep(int g, double vertical, double lateral, double max_step);
   struct Request {  // after the envelope
@@ -162,10 +164,10 @@ class Allocator {
   std::array<int, kNumGroups> healthy_rotors_;       // per group: 2, 1 (degraded) or 0
   std::array<double, kNumGroups> group_max_n_;       // [N] per group, with its healthy rotors
   std::array<double, kNumGroups> group_min_n_;       // [N] per group, idle of its healthy rotors
-  bool degraded_ = false;                            // some rotor is declared failed
-  // The inverse without degraded group g (it held at its limit, no unwind under way), per group; valid if
-  // degraded_ and healthy_rotors_[g] == 1.
+  // The inverse without degraded group g (it held at its limit, no unwind under way), per group; valid where
+  // has_without_group_inverse_[g] (healthy_rotors_[g] == 1 and the other groups span the wrench).
   std::array<InverseMatrix, kNumGroups> without_group_inverse_;
+  std::array<bool, kNumGroups> has_without_group_inverse_{};
   double weight_n_ = 0.0;         // [N] m g
   double force_limit_n_ = 0.0;    // [N] 6 f_max: no actuator state gives more force
   double torque_limit_nm_ = 0.0;  // [N m] 6 f_max arm_length: no actuator state gives more torque about O_b
