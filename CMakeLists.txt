@@ -43,6 +43,7 @@ add_library(omav_core
   src/common/input_watchdog.cpp
   src/common/envelope.cpp
   src/common/vehicle_model.cpp
+  src/common/robot_description.cpp
   src/common/rigid_body_dynamics.cpp
   src/allocation/forward_model.cpp
   src/allocation/allocator.cpp
@@ -111,6 +112,7 @@ add_library(omav_flight_nodelets
   nodelets/impedance_controller_nodelet.cpp
   nodelets/allocator_nodelet.cpp
   nodelets/frame_publisher_nodelet.cpp
+  nodelets/joint_state_nodelet.cpp
   nodelets/surface_estimator_nodelet.cpp
   nodelets/surface_planner_nodelet.cpp
   nodelets/ndt_mapper_nodelet.cpp)
@@ -131,12 +133,15 @@ endforeach()
 add_executable(experiment_runner tools/experiment_runner.cpp)
 target_include_directories(experiment_runner SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(experiment_runner ${catkin_LIBRARIES})
+# The URDF for robot_description, made at launch from vehicle.yaml (no ROS: omav_core only).
+add_executable(robot_description tools/robot_description.cpp)
+target_link_libraries(robot_description omav_core)
 
 install(TARGETS omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
   omav_record_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS experiment_runner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS experiment_runner robot_description RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -10,6 +10,9 @@
     <class name="omav_inspection/Allocator" type="omav_inspection::AllocatorNodelet" base_class_type="nodelet::Nodelet">
       <description>Tilt-rotor allocation: command/wrench to 12 rotor speeds and 6 tilt angles, within limits; publishes wrench_applied.</description>
     </class>
+    <class name="omav_inspection/JointStates" type="omav_inspection::JointStatesNodelet" base_class_type="nodelet::Nodelet">
+      <description>The groups' tilt as sensor_msgs/JointState (joints group_g_tilt of the robot_description) from actuators (command/actuators on the vehicle, ground_truth/actuators in sim), for robot_state_publisher and rviz.</description>
+    </class>
     <class name="omav_inspection/SurfaceEstimator" type="omav_inspection::SurfaceEstimatorNodelet" base_class_type="nodelet::Nodelet">
       <description>ToF surface estimation (Section IV-D): tof/points to surface/estimate (contact point, normal, distance in the tool frame), surface/markers, surface/points.</description>
     </class>

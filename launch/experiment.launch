@@ -38,7 +38,10 @@
   <param name="plant_sim/experiment" value="$(arg name)"/>
   <param name="plant_sim/experiments_dir" value="$(arg experiments_dir)"/>
   <!-- The experiment's choices as plain parameters of the onboard nodelets (and the plant's arm). -->
-  <param name="frame_publisher/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <param name="joint_states/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
+  <!-- replaces stack.launch's robot_description (made with vehicle.yaml's arm): the experiment's arm -->
+  <param name="robot_description"
+         command="$(find omav_inspection)/scripts/robot_description.py $(find omav_inspection)/config/vehicle.yaml --experiment $(arg name) $(arg experiments_dir)"/>
   <param name="wrench_estimator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="impedance_controller/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>
   <param name="allocator/arm_pitch_deg" type="double" command="$(arg resolve) number arm_pitch_deg"/>

@@ -50,6 +50,7 @@
     <arg name="start_in_flight" value="$(eval arg('start') == 'hover')"/>
     <arg name="mission_yaml" value="$(arg mission_yaml)"/>
     <arg name="mission_start_s" value="$(arg mission_start_s)"/>
+    <arg name="joint_states_from" value="ground_truth/actuators"/>  <!-- the plant's servos, not the command -->
   </include>
 
   <!-- no bond, and a failed load is retried, like the stack's nodelets (stack.launch) -->

@@ -30,6 +30,11 @@
                                                   stack is engaged in hover (a pilot placed it): the actuator
                                                   predictor starts from the hover command -->
 
+  <arg name="joint_states_from" default="command/actuators"/>  <!-- the tilts rviz shows: the allocator's command (no
+                                                  servo feedback topic on the vehicle); sim.launch: the plant's servos -->
+  <arg name="joint_states_rate_hz" default="50.0"/>  <!-- [Hz] of ROS time, joint_states and the groups' tf; 0: every
+                                                  actuator message (250 Hz) -->
+
   <arg name="load" value="$(eval 'standalone' if arg('standalone') else 'load')"/>
   <!-- Loaded without a bond: a flight nodelet lives as long as its manager (required), never less. With a bond the
        manager unloads a nodelet whose loader goes silent past the bond's timeouts (4 s heartbeat, 10 s connect:
@@ -44,11 +49,22 @@
        standalone nodelet is not respawned: it is there to be debugged. -->
   <arg name="respawn" value="$(eval not arg('standalone'))"/>
 
+  <!-- tf: world -> base_link from odometry (frame_publisher); the robot (base_link -> group_<g>, tool, tof) from
+       robot_description, a URDF made here from vehicle.yaml and the arm (tools/robot_description.cpp), through
+       robot_state_publisher, the tilt joints from joint_states (the JointStates nodelet, from $(arg joint_states_from)).
+       One owner per transform. -->
+  <param name="robot_description" command="$(find omav_inspection)/scripts/robot_description.py $(arg vehicle_config) '$(arg arm_pitch_deg)'"/>
   <node pkg="nodelet" type="nodelet" name="frame_publisher" args="$(arg load) omav_inspection/FramePublisher $(arg into)"
+        respawn="$(arg respawn)" respawn_delay="2"/>
+  <node pkg="nodelet" type="nodelet" name="joint_states" args="$(arg load) omav_inspection/JointStates $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap from="actuators" to="$(arg joint_states_from)"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
+    <param name="max_rate_hz" value="$(arg joint_states_rate_hz)"/>
   </node>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher" respawn="true"
+        respawn_delay="2"/>
   <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="$(arg load) omav_inspection/WrenchEstimator $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
     <param name="vehicle_config" value="$(arg vehicle_config)"/>

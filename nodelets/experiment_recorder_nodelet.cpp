@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <memory>
 
@@ -88,6 +89,7 @@ class ExperimentRecording {
     model_error_sub_ =
         nh.subscribe("ground_truth/model_error_wrench", 100000, &ExperimentRecording::onModelError, this);
     estimate_sub_ = nh.subscribe("wrench_estimate", 100000, &ExperimentRecording::onEstimate, this);
+    setpoint_sub_ = nh.subscribe("impedance_controller/reference", 100000, &ExperimentRecording::onSetpoint, this);
     actuators_sub_ = nh.subscribe("command/actuators", 100000, &ExperimentRecording::onActuators, this);
     diag_sub_ = nh.subscribe("/diagnostics", 1000, &ExperimentRecording::onDiagnostics, this);
     if (!spec_.mission.empty()) {
@@ -129,7 +131,8 @@ class ExperimentRecording {
     Wrench disturbance = Wrench::Zero();
     Wrench model_error = Wrench::Zero();
     Vector3 contact_force_T = Vector3::Zero();  // [N] ground truth at the tool tip (mission runs only)
-    bool have_contact = false;
+    geometry_msgs::Pose setpoint;               // the controller's set point (impedance_controller/reference)
+    bool have_contact = false, have_setpoint = false;
     bool have_odometry = false, have_external = false, have_estimate = false;
     bool have_disturbance = false, have_model_error = false;
     bool complete() const {
@@ -141,6 +144,13 @@ class ExperimentRecording {
   void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
     if (done_) return;
     samples_[m->header.stamp].odometry = *m, samples_[m->header.stamp].have_odometry = true;
+    // a long run says where it is (make demo shows these lines): every kProgressPeriod_s of sim time
+    constexpr double kProgressPeriod_s = 10.0;
+    const double t_s = m->header.stamp.toSec();
+    if (t_s >= next_progress_s_) {
+      ROS_INFO("progress: %s at %.0f of %.0f s (sim)", spec_.name.c_str(), t_s, spec_.duration_s);
+      next_progress_s_ = (std::floor(t_s / kProgressPeriod_s) + 1.0) * kProgressPeriod_s;
+    }
   }
   void onStackOdometry(const nav_msgs::Odometry::ConstPtr& m) {
     if (done_) return;
@@ -166,6 +176,10 @@ class ExperimentRecording {
     if (done_) return;
     samples_[m->header.stamp].model_error = toWrench(m->wrench);
     samples_[m->header.stamp].have_model_error = true;
+  }
+  void onSetpoint(const geometry_msgs::PoseStamped::ConstPtr& m) {
+    if (done_) return;
+    samples_[m->header.stamp].setpoint = m->pose, samples_[m->header.stamp].have_setpoint = true;
   }
   void onEstimate(const geometry_msgs::WrenchStamped::ConstPtr& m) {
     if (done_) return;
@@ -248,6 +262,11 @@ class ExperimentRecording {
       s.external_truth_B = j.external;
       s.disturbance_B = j.disturbance;
       s.model_error_B = j.model_error;
+      if (j.have_setpoint) {
+        const auto& sp = j.setpoint;
+        s.setpoint_position_W = Vector3(sp.position.x, sp.position.y, sp.position.z);
+        s.setpoint_q_WB = Quaternion(sp.orientation.w, sp.orientation.x, sp.orientation.y, sp.orientation.z);
+      }
       recorder_->add(s);
       if (j.have_contact) {
         ContactSample c;
@@ -531,6 +550,9 @@ class ExperimentRecording {
     const double to = retreat >= 0.0 ? retreat : spec_.duration_s;
     double sum = 0.0, worst = 0.0;
     int n = 0;
+    // <name>_normals.csv: each estimate placed in the world (the report's vault figure)
+    std::ofstream csv(results_dir_ + "/" + spec_.name + "_normals.csv");
+    csv << "t,px,py,pz,nx,ny,nz,true_nx,true_ny,true_nz,error_deg\n" << std::setprecision(9);
     for (const SurfaceSeen& e : surface_estimates_) {
       if (from < 0.0 || e.t_s < from || e.t_s > to) continue;
       auto it = samples_.upper_bound(ros::Time(e.t_s));
@@ -542,6 +564,15 @@ class ExperimentRecording {
           Vector3(pose.position.x, pose.position.y, pose.position.z),
           Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z).normalized(),
           e.normal_T, e.point_T, spec_.surface_cylinder, vehicle_);
+      const Quaternion q_WB =
+          Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z).normalized();
+      const Matrix3 R_WT = q_WB.toRotationMatrix() * vehicle_.R_BT();  // as normalEstimateError places it
+      const Vector3 point_W =
+          Vector3(pose.position.x, pose.position.y, pose.position.z) + q_WB * vehicle_.toolTip_B() + R_WT * e.point_T;
+      const Vector3 n_W = (R_WT * e.normal_T).normalized(), true_W = spec_.surface_cylinder.normalAt(point_W);
+      csv << e.t_s << ',' << point_W.x() << ',' << point_W.y() << ',' << point_W.z() << ',' << n_W.x() << ',' << n_W.y()
+          << ',' << n_W.z() << ',' << true_W.x() << ',' << true_W.y() << ',' << true_W.z() << ',' << err * 180.0 / M_PI
+          << '\n';
       sum += err;
       worst = std::max(worst, err);
       ++n;
@@ -559,7 +590,7 @@ class ExperimentRecording {
   Quaternion reference_q_;
   std::string results_dir_;
   ros::Publisher pose_pub_;
-  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
+  ros::Subscriber truth_sub_, external_sub_, estimate_sub_, setpoint_sub_, actuators_sub_, diag_sub_, disturbance_sub_,
       model_error_sub_, contact_wrench_sub_, contact_state_sub_, planner_status_sub_, stack_odometry_sub_, surface_sub_,
       ndt_points_sub_, ndt_map_sub_;
   std::unique_ptr<ForceEvalRecording> force_eval_;
@@ -572,6 +603,7 @@ class ExperimentRecording {
     double t_s;
     Vector3 normal_T, point_T;
   };
+  double next_progress_s_ = 10.0;                      // [s] sim time of the next progress line
   std::vector<SurfaceSeen> surface_estimates_;         // valid ToF estimates (servoing runs only)
   std::vector<std::pair<double, std::string>> steps_;  // (stamp, step) at each change
   double law_push_n_per_m_ = 0.0;                      // [N/m] m*_z K~_z

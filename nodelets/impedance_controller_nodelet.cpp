@@ -60,6 +60,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
       return;
     }
     wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
+    reference_pub_ = pnh.advertise<geometry_msgs::PoseStamped>("reference", 10);
     preset_srv_ = pnh.advertiseService("set_preset", &ImpedanceControllerNodelet::onSetPreset, this);
     reconfigure_ = std::make_unique<dynamic_reconfigure::Server<ImpedanceControllerConfig>>(reconfigure_mutex_, pnh);
     reconfigure_->updateConfig(toConfig());
@@ -307,8 +308,23 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
                        policy_->params().recovery_samples);
         }
         publish(wrench_B, sample.stamp);
+        publishReference(reference, sample.stamp);
         return;
     }
+  }
+
+  // ~reference: the set point this sample's command flew to (rviz, the experiment recorder), only if someone listens.
+  void publishReference(const ControlReference& r, const ros::Time& stamp) {
+    if (reference_pub_.getNumSubscribers() == 0) return;
+    auto m = boost::make_shared<geometry_msgs::PoseStamped>();
+    m->header.stamp = stamp;
+    m->header.frame_id = kWorldFrame;
+    m->pose.position = toPoint(r.p_W);
+    m->pose.orientation.w = r.q_WB.w();
+    m->pose.orientation.x = r.q_WB.x();
+    m->pose.orientation.y = r.q_WB.y();
+    m->pose.orientation.z = r.q_WB.z();
+    reference_pub_.publish(geometry_msgs::PoseStamped::ConstPtr(m));
   }
 
   // [s] The stamp of the fresh odometry sample before `stamp` in the ring (0 if none).
@@ -573,7 +589,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<dynamic_reconfigure::Server<ImpedanceControllerConfig>> reconfigure_;
   boost::recursive_mutex reconfigure_mutex_;
   ros::Timer diagnostics_timer_, watchdog_;
-  ros::Publisher wrench_pub_;
+  ros::Publisher wrench_pub_, reference_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_, bias_sub_;
   ros::ServiceServer preset_srv_;
   OdometryRing odometry_;

@@ -27,6 +27,7 @@ struct PlantSnapshot {
   OdometrySample truth, measured;
   Wrench external_B = Wrench::Zero(), contact_T = Wrench::Zero(), disturbance_B = Wrench::Zero(),
          model_error_B = Wrench::Zero();
+  ActuatorState actuators;  // the real rotor speeds and servo tilts (what rviz shows tilting)
 
   void take(PlantSim& sim) {
     stamp = ros::Time(sim.time());
@@ -36,6 +37,7 @@ struct PlantSnapshot {
     contact_T = sim.contactWrench_T();
     disturbance_B = sim.disturbanceWrench_B();
     model_error_B = sim.modelErrorWrench_B();
+    actuators = sim.actuatorState();
   }
 };
 
@@ -48,6 +50,7 @@ class PlantPublishers {
     truth_contact_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/contact_wrench", 100);
     truth_disturbance_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/disturbance", 100);
     truth_model_error_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("ground_truth/model_error_wrench", 100);
+    truth_actuators_pub_ = nh.advertise<Actuators>("ground_truth/actuators", 10);
     tof_pub_ = nh.advertise<sensor_msgs::PointCloud2>("tof/points", 2);
     tof_depth_pub_ = nh.advertise<sensor_msgs::Image>("tof/depth", 2);
     tof_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("tof/camera_info", 2);
@@ -60,6 +63,12 @@ class PlantPublishers {
     truth_contact_pub_.publish(wrench(snap.contact_T, snap.stamp, kToolFrame));
     truth_disturbance_pub_.publish(wrench(snap.disturbance_B, snap.stamp, kBodyFrame));
     truth_model_error_pub_.publish(wrench(snap.model_error_B, snap.stamp, kBodyFrame));
+    if (truth_actuators_pub_.getNumSubscribers() > 0) {
+      auto a = boost::make_shared<Actuators>();
+      a->header.stamp = snap.stamp;
+      toMsg(snap.actuators, a.get());
+      truth_actuators_pub_.publish(Actuators::ConstPtr(a));
+    }
     odometry_pub_.publish(toOdometry(snap.measured, snap.stamp));
   }
 
@@ -145,7 +154,7 @@ class PlantPublishers {
   }
 
   ros::Publisher odometry_pub_, truth_odometry_pub_, truth_external_pub_, truth_contact_pub_, truth_disturbance_pub_,
-      truth_model_error_pub_, tof_pub_, tof_depth_pub_, tof_info_pub_;
+      truth_actuators_pub_, truth_model_error_pub_, tof_pub_, tof_depth_pub_, tof_info_pub_;
 };
 
 }  // namespace omav_inspection

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -497,6 +498,25 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     m.lifetime = ros::Duration(0.5);
     for (const auto& k : t.knots()) m.points.push_back(toPoint(planner_->tipOf(k.state)));
     array->markers.push_back(m);
+    // The contact state and the mission's step, as text beside the tool tip: red in contact, white free.
+    visualization_msgs::Marker text;
+    text.header.stamp = stamp;
+    text.header.frame_id = kToolFrame;
+    text.ns = "contact_state";
+    text.id = 1;
+    text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+    text.pose.position.x = -0.15;  // [m] beside the tip, off the surface
+    text.pose.orientation.w = 1.0;
+    text.scale.z = 0.06;  // [m] letter height
+    const bool touching = contact_->inContact();
+    text.color.a = 1.0, text.color.r = 1.0f, text.color.g = touching ? 0.2f : 1.0f,
+    text.color.b = touching ? 0.2f : 1.0f;
+    char label[96];
+    std::snprintf(label, sizeof(label), "%s %.1f N | %s", touching ? "CONTACT" : "free", contact_->pushForce_n(),
+                  mission_.empty() ? "no mission" : planner_->stepName().c_str());
+    text.text = label;
+    text.lifetime = ros::Duration(0.5);
+    array->markers.push_back(text);
     return array;
   }
 

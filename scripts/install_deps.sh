@@ -17,9 +17,9 @@ PACKAGES=(
   ros-message-generation ros-message-runtime ros-std-srvs libstd-srvs-dev
   python3-dynamic-reconfigure libdynamic-reconfigure-config-init-mutex-dev
   libdiagnostic-aggregator-tools libdiagnostic-aggregator-dev rosdiagnostic python3-diagnostic-msgs
-  libdiagnostic-updater-dev libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib ros-robot-state-publisher liburdf-dev
+  libdiagnostic-updater-dev libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib ros-robot-state-publisher liburdf-dev liburdfdom-dev
   libgtest-dev libbenchmark-dev libyaml-cpp-dev libmujoco-dev
-  python3-yaml python3-numpy python3-scipy clang-format
+  python3-yaml python3-numpy python3-scipy python3-matplotlib python3-pil clang-format
   clang libclang-rt-14-dev
   rviz xvfb
 )

@@ -1,13 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Wiring of the frame publisher nodelet (arm_pitch_deg = 30, overriding the vehicle file's 90):
-//  - static base_link -> tool and base_link -> tof match the 30 deg geometry computed by hand here;
+// The robot in tf (arm_pitch_deg = 30, overriding the vehicle file's 90): the frame publisher nodelet, the
+// JointStates nodelet and robot_state_publisher on the generated robot_description (rostest_frame_publisher.test):
+//  - static base_link -> tool and base_link -> tof (the URDF's fixed joints) match the 30 deg geometry computed by
+//    hand here;
 //  - odometry becomes world -> base_link at the odometry's stamp, and world -> tool is that pose composed with
 //    the static base_link -> tool (the chain is consistent);
-//  - an odometry with a NaN position, or repeating the last stamp, is not broadcast.
+//  - an odometry with a NaN position, or repeating the last stamp, is not broadcast;
+//  - actuator tilts become joint_states and base_link -> group_<g>: each group at its arm's end, its z axis the
+//    thrust axis d_g(alpha) = cos(alpha) z_b + sin(alpha) e_t,g computed by hand; an actuator message with a NaN
+//    tilt, a tilt beyond the servo's travel or the wrong size is not published.
 #include <geometry_msgs/TransformStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -18,6 +24,7 @@
 #include <vector>
 
 #include "../nodelets/ros_conversions.h"  // toMsg, as the plant builds odometry
+#include "omav_inspection/Actuators.h"
 #include "omav_inspection/common/types.h"
 #include "ros_test_helpers.h"
 
@@ -53,6 +60,8 @@ class FramePublisherWiring : public ::testing::Test {
 
   void SetUp() override {
     odometry_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry", 10);
+    actuators_pub_ = nh_.advertise<Actuators>("actuators", 10);
+    joints_sub_ = nh_.subscribe("joint_states", 100, &FramePublisherWiring::onJoints, this);
     tf_sub_ = nh_.subscribe("/tf", 100, &FramePublisherWiring::onTf, this);
     ASSERT_TRUE(waitFor([&] { return odometry_pub_.getNumSubscribers() > 0 && tf_sub_.getNumPublishers() > 0; }))
         << "frame publisher nodelet did not come up (odometry subscribers " << odometry_pub_.getNumSubscribers()
@@ -78,6 +87,14 @@ class FramePublisherWiring : public ::testing::Test {
     for (const auto& t : m->transforms)
       if (t.header.frame_id == "world" && t.child_frame_id == "base_link") odometry_tfs_.push_back(t);
   }
+  void onJoints(const sensor_msgs::JointState::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    joint_states_.push_back(*m);
+  }
+  std::vector<sensor_msgs::JointState> jointStates() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return joint_states_;
+  }
   size_t odometryTfCount() {
     std::lock_guard<std::mutex> lock(mutex_);
     return odometry_tfs_.size();
@@ -98,10 +115,11 @@ class FramePublisherWiring : public ::testing::Test {
   ros::NodeHandle nh_;
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
-  ros::Publisher odometry_pub_;
-  ros::Subscriber tf_sub_;
+  ros::Publisher odometry_pub_, actuators_pub_;
+  ros::Subscriber tf_sub_, joints_sub_;
   std::mutex mutex_;
   std::vector<geometry_msgs::TransformStamped> odometry_tfs_;
+  std::vector<sensor_msgs::JointState> joint_states_;
 };
 
 TEST_F(FramePublisherWiring, StaticToolAndTofFramesFollowThe30DegArm) {
@@ -180,6 +198,57 @@ TEST_F(FramePublisherWiring, OdometryBecomesWorldToBaseLinkAndDropsBadOdometry) 
   EXPECT_EQ(tfs[0].header.stamp, t1);
   EXPECT_EQ(tfs[1].header.stamp, t3);
   for (const auto& t : tfs) EXPECT_TRUE(translation(t).allFinite());
+}
+
+TEST_F(FramePublisherWiring, TiltJointsTurnEachGroupAboutItsArm) {
+  ASSERT_TRUE(waitFor([&] { return actuators_pub_.getNumSubscribers() > 0 && joints_sub_.getNumPublishers() > 0; }))
+      << "the JointStates nodelet did not come up";
+  ros::WallDuration(0.2).sleep();
+  const std::vector<double> tilts = {0.0, 0.3, -0.7, 1.2, 3.0, -2.0};  // [rad]
+  Actuators a;
+  a.angles = tilts;
+  a.angular_velocities.assign(12, 500.0);
+  a.header.stamp = ros::Time::now();
+  actuators_pub_.publish(a);
+  ASSERT_TRUE(waitFor([&] { return jointStates().size() == 1; })) << "no joint_states";
+  const sensor_msgs::JointState js = jointStates()[0];
+  EXPECT_EQ(js.header.stamp, a.header.stamp);
+  ASSERT_EQ(js.name.size(), 6u);
+  ASSERT_EQ(js.position.size(), 6u);
+  for (int g = 0; g < 6; ++g) {
+    EXPECT_EQ(js.name[g], "group_" + std::to_string(g) + "_tilt");
+    EXPECT_EQ(js.position[g], tilts[g]);
+  }
+
+  // By hand: group g at azimuth 30 + 60 g deg, 0.3 m out; e_t = z_b x e_r; d_g = cos(alpha) z_b + sin(alpha) e_t.
+  for (int g = 0; g < 6; ++g) {
+    const std::string link = "group_" + std::to_string(g);
+    ASSERT_TRUE(waitFor([&] { return buffer_.canTransform("base_link", link, a.header.stamp); })) << "no " << link;
+    const auto t = buffer_.lookupTransform("base_link", link, a.header.stamp);
+    const double gamma = (30.0 + 60.0 * g) * M_PI / 180.0;
+    const Vector3 e_r(std::cos(gamma), std::sin(gamma), 0.0), e_t(-std::sin(gamma), std::cos(gamma), 0.0);
+    expectNear(translation(t), 0.3 * e_r, 1e-9, link + " origin");
+    const Matrix3 R = rotation(t).toRotationMatrix();
+    expectNear(R.col(2), std::cos(tilts[g]) * Vector3::UnitZ() + std::sin(tilts[g]) * e_t, 1e-9, link + " thrust axis");
+    expectNear(R.col(0), e_r, 1e-9, link + " tilt axis (x = e_r, turning about -x)");
+  }
+
+  // Refused: a NaN tilt, a tilt beyond the servo's travel (vehicle.yaml: +/- 360 deg), 5 angles. Then a good one.
+  Actuators nan = a, far = a, short_one = a;
+  nan.angles[2] = std::numeric_limits<double>::quiet_NaN();
+  far.angles[4] = 6.3;
+  short_one.angles.resize(5);
+  for (Actuators* bad : {&nan, &far, &short_one}) {
+    bad->header.stamp = ros::Time::now();
+    actuators_pub_.publish(*bad);
+  }
+  EXPECT_FALSE(waitFor([&] { return jointStates().size() > 1; }, 0.5)) << "a bad actuator message became joint_states";
+  Actuators next = a;
+  next.angles[0] = 0.5;
+  next.header.stamp = ros::Time::now();
+  actuators_pub_.publish(next);
+  ASSERT_TRUE(waitFor([&] { return jointStates().size() == 2; })) << "the good message after the bad ones was lost";
+  EXPECT_EQ(jointStates()[1].position[0], 0.5);
 }
 
 }  // namespace

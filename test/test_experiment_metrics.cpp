@@ -248,8 +248,12 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
   s.external_truth_B = wrench(-7, -8, -9, -10, -11, -12);
   s.model_error_B = wrench(0.1, 0.2, 0.3, 0.4, 0.5, 0.6);
   s.disturbance_B = wrench(-1, -2, -3, -4, -5, -6);
+  s.setpoint_position_W = Vector3(0.125, 0.375, 0.875);
+  s.setpoint_q_WB = Quaternion(0.5, 0.5, 0.5, -0.5);
   rec.add(s);
   s.t = 1.5;
+  s.setpoint_position_W = ExperimentSample().setpoint_position_W;
+  s.setpoint_q_WB = ExperimentSample().setpoint_q_WB;
   rec.add(s);
   rec.writeCsv(path);
 
@@ -265,10 +269,11 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
   ASSERT_EQ(lines.size(), 3u);  // header and two samples
   // The columns of config/experiments/README.md.
   const std::vector<std::string> header = {
-      "t",      "x",      "y",      "z",       "qw",      "qx",      "qy",      "qz",      "x_ref",  "y_ref",
-      "z_ref",  "qw_ref", "qx_ref", "qy_ref",  "qz_ref",  "est_fx",  "est_fy",  "est_fz",  "est_tx", "est_ty",
-      "est_tz", "gt_fx",  "gt_fy",  "gt_fz",   "gt_tx",   "gt_ty",   "gt_tz",   "me_fx",   "me_fy",  "me_fz",
-      "me_tx",  "me_ty",  "me_tz",  "pull_fx", "pull_fy", "pull_fz", "pull_tx", "pull_ty", "pull_tz"};
+      "t",      "x",      "y",      "z",       "qw",      "qx",      "qy",      "qz",      "x_ref",   "y_ref",
+      "z_ref",  "qw_ref", "qx_ref", "qy_ref",  "qz_ref",  "est_fx",  "est_fy",  "est_fz",  "est_tx",  "est_ty",
+      "est_tz", "gt_fx",  "gt_fy",  "gt_fz",   "gt_tx",   "gt_ty",   "gt_tz",   "me_fx",   "me_fy",   "me_fz",
+      "me_tx",  "me_ty",  "me_tz",  "pull_fx", "pull_fy", "pull_fz", "pull_tx", "pull_ty", "pull_tz", "x_sp",
+      "y_sp",   "z_sp",   "qw_sp",  "qx_sp",   "qy_sp",   "qz_sp"};
   ASSERT_EQ(lines[0], header);
   ASSERT_EQ(lines[1].size(), header.size());
   std::map<std::string, double> row;
@@ -280,9 +285,12 @@ TEST(ExperimentMetrics, CsvHeaderAndRowReadBackByName) {
       {"est_tx", 2},   {"est_ty", 2.5}, {"est_tz", 3},    {"gt_fx", -7},   {"gt_fy", -8},   {"gt_fz", -9},
       {"gt_tx", -10},  {"gt_ty", -11},  {"gt_tz", -12},   {"me_fx", 0.1},  {"me_fy", 0.2},  {"me_fz", 0.3},
       {"me_tx", 0.4},  {"me_ty", 0.5},  {"me_tz", 0.6},   {"pull_fx", -1}, {"pull_fy", -2}, {"pull_fz", -3},
-      {"pull_tx", -4}, {"pull_ty", -5}, {"pull_tz", -6}};
+      {"pull_tx", -4}, {"pull_ty", -5}, {"pull_tz", -6},  {"x_sp", 0.125}, {"y_sp", 0.375}, {"z_sp", 0.875},
+      {"qw_sp", 0.5},  {"qx_sp", 0.5},  {"qy_sp", 0.5},   {"qz_sp", -0.5}};
   for (const auto& [column, value] : expected) EXPECT_NEAR(row.at(column), value, 1e-9) << column;
   EXPECT_NEAR(std::stod(lines[2][0]), 1.5, 1e-12);
+  // The second sample has no set point (the controller commanded nothing): NaN, as the CSV's readers expect.
+  for (std::size_t i = header.size() - 7; i < header.size(); ++i) EXPECT_EQ(lines[2][i], "nan") << header[i];
   EXPECT_THROW(rec.writeCsv("/nonexistent_dir_omav/run.csv"), std::runtime_error);
 }
 

@@ -162,7 +162,8 @@ void ExperimentRecorder::writeCsv(const std::string& path) const {
   if (!f) throw std::runtime_error("cannot write " + path);
   f << "t,x,y,z,qw,qx,qy,qz,x_ref,y_ref,z_ref,qw_ref,qx_ref,qy_ref,qz_ref,"
        "est_fx,est_fy,est_fz,est_tx,est_ty,est_tz,gt_fx,gt_fy,gt_fz,gt_tx,gt_ty,gt_tz,"
-       "me_fx,me_fy,me_fz,me_tx,me_ty,me_tz,pull_fx,pull_fy,pull_fz,pull_tx,pull_ty,pull_tz\n";
+       "me_fx,me_fy,me_fz,me_tx,me_ty,me_tz,pull_fx,pull_fy,pull_fz,pull_tx,pull_ty,pull_tz,"
+       "x_sp,y_sp,z_sp,qw_sp,qx_sp,qy_sp,qz_sp\n";
   f << std::setprecision(9);
   for (const auto& s : samples_) {
     f << s.t << ',' << s.position_W.x() << ',' << s.position_W.y() << ',' << s.position_W.z() << ',' << s.q_WB.w()
@@ -173,6 +174,8 @@ void ExperimentRecorder::writeCsv(const std::string& path) const {
     for (int i = 0; i < 6; ++i) f << ',' << s.external_truth_B[i];
     for (int i = 0; i < 6; ++i) f << ',' << s.model_error_B[i];
     for (int i = 0; i < 6; ++i) f << ',' << s.disturbance_B[i];
+    f << ',' << s.setpoint_position_W.x() << ',' << s.setpoint_position_W.y() << ',' << s.setpoint_position_W.z() << ','
+      << s.setpoint_q_WB.w() << ',' << s.setpoint_q_WB.x() << ',' << s.setpoint_q_WB.y() << ',' << s.setpoint_q_WB.z();
     f << '\n';
   }
 }

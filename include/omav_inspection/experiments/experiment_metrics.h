@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,10 @@ struct ExperimentSample {
   Quaternion q_WB = Quaternion::Identity();        // ground-truth attitude
   Vector3 reference_position_W = Vector3::Zero();  // [m]
   Quaternion reference_q_WB = Quaternion::Identity();
+  // [m] the controller's set point at this sample (impedance_controller/reference: the shaped take-off, the
+  // planner's trajectory), NaN where it commanded nothing (before its first command, in a failsafe)
+  Vector3 setpoint_position_W = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());
+  Quaternion setpoint_q_WB = Quaternion(Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN()));
   Wrench estimate_B = Wrench::Zero();        // [N, N m] wrench_estimate
   Wrench external_truth_B = Wrench::Zero();  // [N, N m] ground_truth/external_wrench
   Wrench disturbance_B = Wrench::Zero();     // [N, N m] ground_truth/disturbance: the pull as applied, at O_b
