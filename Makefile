@@ -7,7 +7,7 @@ BUILD ?= build
 JOBS ?= 2
 SETUP := source $(BUILD)/devel/setup.bash
 
-.PHONY: all deps build test test-asan fuzz bench demo format clean
+.PHONY: all deps build test test-asan fuzz bench demo report format clean
 
 all: build
 
@@ -55,14 +55,15 @@ RESULTS ?= $(CURDIR)/results
 # The five rope-pull experiments of Section VI-B (realistic: rope, tremor, plant lags, model errors), the law
 # checks (clean pulls, every axis, body and tool frame) and the contact experiments (the surface planner's
 # missions, Section VI-C), the force evaluation (Section VI-F, its analysis scripts/force_eval.py), headless,
-# then the tables (results/*.yaml, *.csv, *.log).
+# then the tables (results/*.yaml, *.csv, *.log) and `make report` (results/figures/*.png, results/index.html).
 demo: build
 	@mkdir -p $(RESULTS)
 	@$(SETUP) && for e in $(ROPE_PULLS) $(LAW_CHECKS) $(CONTACT) $(FORCE) $(FAST_ROPE) $(ROTOR_OUT); do \
 	  echo "demo: running $$e"; \
 	  rm -f $(RESULTS)/$$e.status $(RESULTS)/$$e.yaml; \
 	  roslaunch omav_inspection experiment.launch name:=$$e results_dir:=$(RESULTS) \
-	    status_file:=$(RESULTS)/$$e.status > $(RESULTS)/$$e.log 2>&1; \
+	    status_file:=$(RESULTS)/$$e.status 2>&1 | tee $(RESULTS)/$$e.log \
+	    | sed -nu 's/.*progress: \([^ ]* at [0-9]* of [0-9]* s (sim)\).*/  demo: \1/p'; \
 	  grep -q '^ok ' $(RESULTS)/$$e.status 2>/dev/null && [ -f $(RESULTS)/$$e.yaml ] \
 	    || { echo "demo: $$e failed ($$(cat $(RESULTS)/$$e.status 2>/dev/null || echo 'no status: the run never started')), see $(RESULTS)/$$e.log"; exit 1; }; \
 	  a=$$(scripts/experiment_param.py $$e config/experiments text analysis none) || exit 1; \
@@ -72,6 +73,12 @@ demo: build
 	@/usr/bin/python3 scripts/demo_table.py $(RESULTS) config/experiments --rope $(ROPE_PULLS) --law $(LAW_CHECKS) \
 	  --contact $(CONTACT) --force $(FORCE) --compare rope_pull_3:rope_pull_3_fast rope_pull_5:rope_pull_5_fast \
 	  --rotor-out $(ROTOR_OUT)
+	@$(MAKE) --no-print-directory report
+
+# The figures of whatever $(RESULTS) holds (matplotlib PNGs in $(RESULTS)/figures/) and $(RESULTS)/index.html with
+# the tables, every figure and each experiment's status (scripts/report.py). Only reads the results: no build.
+report:
+	@/usr/bin/python3 scripts/report.py $(RESULTS) config/experiments
 
 # Formats every tracked C++ file in place (`make test` fails on an unformatted one).
 format:
