@@ -498,7 +498,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     m.lifetime = ros::Duration(0.5);
     for (const auto& k : t.knots()) m.points.push_back(toPoint(planner_->tipOf(k.state)));
     array->markers.push_back(m);
-    // The contact state and the mission's step, as text beside the tool tip: red in contact, white free.
+    // The contact state and the mission's step, as text beside the tool tip: orange in contact, white free.
     visualization_msgs::Marker text;
     text.header.stamp = stamp;
     text.header.frame_id = kToolFrame;
@@ -509,8 +509,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     text.pose.orientation.w = 1.0;
     text.scale.z = 0.06;  // [m] letter height
     const bool touching = contact_->inContact();
-    text.color.a = 1.0, text.color.r = 1.0f, text.color.g = touching ? 0.2f : 1.0f,
-    text.color.b = touching ? 0.2f : 1.0f;
+    text.color.a = 1.0, text.color.r = 1.0f, text.color.g = touching ? 0.45f : 1.0f,
+    text.color.b = touching ? 0.0f : 1.0f;
     char label[96];
     std::snprintf(label, sizeof(label), "%s %.1f N | %s", touching ? "CONTACT" : "free", contact_->pushForce_n(),
                   mission_.empty() ? "no mission" : planner_->stepName().c_str());

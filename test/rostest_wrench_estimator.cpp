@@ -294,6 +294,10 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
   ASSERT_GT(e->wrench.force.x, 0.5);
   const long resets_before = g_h->freshDiagnostic("time_resets");
   ASSERT_GE(resets_before, 0);
+  // Counted from here: a sample before the jump may have gone on without its wrench_applied (an instrumented
+  // build's timing, make test-asan); what this test asserts is that the jump itself loses none.
+  const long missing_before = g_h->freshDiagnostic("missing_applied");
+  ASSERT_GE(missing_before, 0);
 
   g_h->jump(-1'000'000'000);  // a bag loop: the next stamp and the clock 1 s before the last ones
   const std::int64_t t_ns = g_h->next_ns_;
@@ -305,7 +309,7 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
   EXPECT_EQ(g_h->freshDiagnostic("time_resets"), resets_before + 1);
   e = g_h->step();
   expectEstimate(e, g_h->core_->estimate_B(), 1e-9, "second sample after the jump back, vs the core");
-  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), 0);
+  EXPECT_EQ(g_h->freshDiagnostic("missing_applied"), missing_before);
 }
 
 // Odometry and wrench_applied arrive on separate connections: odometry k can come before the wrench_applied k-1

@@ -11,7 +11,9 @@ the test's artefact (~image; also the last grab beside it) whatever the verdict.
 
 Colours (rviz/omav.rviz, the nodelets' markers, common/robot_description.cpp), matched by hue / channel ranges
 because lit surfaces shade: A0_t points (flat 255,170,0), the surface normal (green arrow, 0.1,0.9,0.1), the planned
-trajectory (line 0.2,0.6,1.0), the reference pose (yellow arrow 255,230,0), the tool arm (0.85,0.1,0.6).
+trajectory (line 0.2,0.6,1.0), the reference pose (yellow arrow 255,230,0), the tool arm (0.85,0.1,0.6). Each needs
+well over what tf's small axes (red, green, blue) could give. Not asserted: the wrench arrows (WrenchStamped in
+base_link), which did not appear in the lockstep screenshots although their displays report OK.
 """
 import os
 import subprocess
@@ -47,11 +49,11 @@ def in_range(img, lo, hi):
 def colour_masks(img):
     r, g, b = (img[:, :, i].astype(np.int16) for i in range(3))
     return {
-        "A0_t points (255,170,0)": (in_range(img, (225, 140, 0), (255, 200, 40)), 10),
-        "surface normal (green)": ((g > 120) & (r < 0.45 * g) & (b < 0.45 * g), 30),
-        "planned trajectory (0.2,0.6,1.0)": (in_range(img, (20, 110, 200), (90, 190, 255)), 10),
-        "reference pose (yellow)": ((r > 150) & (g > 0.8 * r) & (b < 0.35 * r), 30),
-        "tool arm (0.85,0.1,0.6)": ((r > 110) & (g < 0.3 * r) & (b > 0.4 * r) & (b < 0.9 * r), 30),
+        "A0_t points (255,170,0)": (in_range(img, (225, 140, 0), (255, 200, 40)), 100),
+        "surface normal (green)": ((g > 120) & (r < 0.45 * g) & (b < 0.45 * g), 150),
+        "planned trajectory (0.2,0.6,1.0)": (in_range(img, (20, 110, 200), (90, 190, 255)), 100),
+        "reference pose (yellow)": ((r > 150) & (g > 0.8 * r) & (b < 0.35 * r), 60),
+        "tool arm (0.85,0.1,0.6)": ((r > 110) & (g < 0.3 * r) & (b > 0.4 * r) & (b < 0.9 * r), 100),
     }
 
 
