@@ -101,7 +101,7 @@ def load_csv(path, required, min_rows=2):
         raise InputError("%s: too short (%d sample(s), at least %d needed)" % (path, data.shape[0], min_rows))
     bad = ~np.isfinite(data[:, [header.index(c) for c in required]]).all(axis=1)
     if bad.any():
-        raise InputError("%s: a value that is not finite in row %d" % (path, 2 + int(np.argmax(bad))))
+        raise InputError("%s: a value that is not finite at data row %d" % (path, 1 + int(np.argmax(bad))))
     d = {c: data[:, i] for i, c in enumerate(header)}
     if np.any(np.diff(d["t"]) <= 0):
         raise InputError("%s: t does not increase at row %d" % (path, 3 + int(np.argmax(np.diff(d["t"]) <= 0))))
@@ -817,6 +817,8 @@ def main():
         return 2
     fig_dir = os.path.join(results_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
+    for stale in glob.glob(os.path.join(fig_dir, "*.png")):  # figures/ is this report's: none left from an earlier one
+        os.remove(stale)
     configured = sorted(os.path.basename(p)[:-5] for p in glob.glob(os.path.join(experiments_dir, "*.yaml")))
     errors, absent, rows, figures, results, runs = [], [], [], [], {}, {}
     row = {}

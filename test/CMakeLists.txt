@@ -53,6 +53,8 @@ omav_add_gtest(test_impedance_law omav_experiments)
 add_test(NAME test_record_replay_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_record_replay.py 11497)
 # the force evaluation's analysis (scripts/force_eval.py) on made-up results with known answers
 add_test(NAME test_force_eval_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_force_eval.py)
+# the figures and index.html of scripts/report.py on made-up results with known phases, and its bad inputs
+add_test(NAME test_report_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_report.py)
 
 # rostest of one nodelet in a real manager: test/<name>.test starts it, test/<name>.cpp asserts.
 function(omav_add_rostest name)
