@@ -493,7 +493,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     m.id = 0;
     m.type = visualization_msgs::Marker::LINE_STRIP;
     m.pose.orientation.w = 1.0;
-    m.scale.x = 0.01;
+    m.scale.x = 0.02;  // [m] line width
     m.color.a = 1.0, m.color.r = 0.2f, m.color.g = 0.6f, m.color.b = 1.0f;
     m.lifetime = ros::Duration(0.5);
     for (const auto& k : t.knots()) m.points.push_back(toPoint(planner_->tipOf(k.state)));

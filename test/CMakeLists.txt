@@ -128,7 +128,7 @@ foreach(file ${EXPERIMENT_FILES})
   endif()
 endforeach()
 
-# rviz with rviz/omav.rviz on a running push_and_slide under Xvfb: a screenshot in contact, not blank, every display's
+# rviz with rviz/omav.rviz on a running force_eval_1 under Xvfb: a screenshot in contact, not blank, every display's
 # colour in it (issue 15); the image stays in test_results/omav_inspection/rviz_screenshot.png
 set(IMAGE ${PROJECT_BINARY_DIR}/test_results/${PROJECT_NAME}/rviz_screenshot.png)
 set(RESULTS ${PROJECT_BINARY_DIR}/rviz_screenshot_results)

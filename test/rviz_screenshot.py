@@ -1,19 +1,23 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-"""rviz with rviz/omav.rviz on a running simulation (push_and_slide in lockstep), under Xvfb: screenshots while
+"""rviz with rviz/omav.rviz on a running simulation (force_eval_1 in lockstep: 10.8 N on the force wall for 10 s), under Xvfb: screenshots while
 the tool pushes on the whiteboard, and the best of them asserted not blank and showing each display's colour.
 
 The lockstep plant waits for this node (plant_sim's ~lockstep_waits_for names it, rviz_screenshot.test.in): it
 starts Xvfb and rviz first and sets ~wired once rviz subscribes to every topic it draws, so the run cannot pass
-before rviz is up, however slow the machine. From the first contact on, the screen is grabbed every ~0.3 s wall
-until the mission retreats or the run ends; each grab is scored by the colours it shows. The best image is kept as
+before rviz is up, however slow the machine. While the tool's true contact force (ground_truth/contact_wrench) is
+above 5 N (the push is 10.8 N), the screen is grabbed every ~0.3 s wall, 12 times at most or until the run ends; each grab is scored by
+the colours it shows. The best image is kept as
 the test's artefact (~image; also the last grab beside it) whatever the verdict.
 
 Colours (rviz/omav.rviz, the nodelets' markers, common/robot_description.cpp), matched by hue / channel ranges
 because lit surfaces shade: A0_t points (flat 255,170,0), the surface normal (green arrow, 0.1,0.9,0.1), the planned
-trajectory (line 0.2,0.6,1.0), the reference pose (yellow arrow 255,230,0), the tool arm (0.85,0.1,0.6). Each needs
-well over what tf's small axes (red, green, blue) could give. Not asserted: the wrench arrows (WrenchStamped in
-base_link), which did not appear in the lockstep screenshots although their displays report OK.
+trajectory (line 0.2,0.6,1.0), the reference pose (yellow arrow 255,230,0), the tool arm (0.85,0.1,0.6), the wrench
+estimate (purple arrow 170,60,255) and the true external wrench (cyan 0,200,200, thinner and longer), both 5-11 N in
+contact (rviz draws a force above 3 N, 1.5 N for the truth, with omav.rviz's arrow widths). Purple and cyan are no
+axis colour of tf. Each needs well over what tf's small axes (red,
+green, blue) could give; the boxes are narrow enough that a screenshot of the robot and tf alone (a rope pull)
+matches none of the marker colours.
 """
 import os
 import subprocess
@@ -24,7 +28,7 @@ import unittest
 import rosgraph
 import rospy
 import rostest
-from omav_inspection.msg import ContactState, PlannerStatus
+from geometry_msgs.msg import WrenchStamped
 from std_msgs.msg import String
 
 try:
@@ -37,6 +41,8 @@ NAME = "rviz_screenshot"
 RVIZ_TOPICS = ["/surface/markers", "/surface/points", "/planner/markers", "/tof/points",
                "/impedance_controller/reference", "/wrench_estimate", "/tf"]
 WALL_LIMIT_S = 240.0  # [s] wall: rviz up, then the run
+CONTACT_N = 5.0  # [N] the true contact force from which a grab counts (force_eval_1 pushes 10.8 N)
+GRABS = 12  # screenshots in contact, at most
 
 
 def in_range(img, lo, hi):
@@ -49,11 +55,17 @@ def in_range(img, lo, hi):
 def colour_masks(img):
     r, g, b = (img[:, :, i].astype(np.int16) for i in range(3))
     return {
-        "A0_t points (255,170,0)": (in_range(img, (225, 140, 0), (255, 200, 40)), 100),
-        "surface normal (green)": ((g > 120) & (r < 0.45 * g) & (b < 0.45 * g), 150),
-        "planned trajectory (0.2,0.6,1.0)": (in_range(img, (20, 110, 200), (90, 190, 255)), 100),
-        "reference pose (yellow)": ((r > 150) & (g > 0.8 * r) & (b < 0.35 * r), 60),
-        "tool arm (0.85,0.1,0.6)": ((r > 110) & (g < 0.3 * r) & (b > 0.4 * r) & (b < 0.9 * r), 100),
+        # unlit, drawn in their exact colours: a narrow box
+        "A0_t points (255,170,0)": (in_range(img, (240, 155, 0), (255, 185, 15)), 100),
+        "planned trajectory (0.2,0.6,1.0)": (in_range(img, (39, 141, 243), (63, 165, 255)), 30),
+        # lit: by hue, shading scales the channels together. tf's axes are pure red, green, blue (two channels 0)
+        "surface normal (green 0.1,0.9,0.1)":
+            ((g > 100) & (r > 0.05 * g) & (r < 0.2 * g) & (b > 0.05 * g) & (b < 0.2 * g), 150),
+        "reference pose (yellow 255,230,0)": ((r > 150) & (g > 0.8 * r) & (g < r) & (b < 0.1 * r), 60),
+        "tool arm (0.85,0.1,0.6)": ((r > 110) & (g > 0.05 * r) & (g < 0.2 * r) & (b > 0.55 * r) & (b < 0.85 * r), 100),
+        "wrench estimate (purple 170,60,255)":
+            ((b > 150) & (r > 0.55 * b) & (r < 0.8 * b) & (g > 0.15 * b) & (g < 0.35 * b), 60),
+        "true external wrench (cyan 0,200,200)": ((g > 100) & (b > 100) & (r < 0.1 * g) & (np.abs(g - b) < 0.1 * g), 60),
     }
 
 
@@ -68,10 +80,10 @@ class RvizScreenshot(unittest.TestCase):
         self.image_path = rospy.get_param("~image")
         self.rviz_config = rospy.get_param("~rviz_config")
         self.contact = False
-        self.step = ""
         self.done = None
-        rospy.Subscriber("contact_state", ContactState, self.on_contact, queue_size=100)
-        rospy.Subscriber("planner/status", PlannerStatus, self.on_status, queue_size=100)
+        # The plant's contact force (standard messages only: this node runs before a clean build's devel space is on
+        # the cached PYTHONPATH of ctest, so it cannot import omav_inspection.msg)
+        rospy.Subscriber("ground_truth/contact_wrench", WrenchStamped, self.on_contact, queue_size=100)
         rospy.Subscriber("experiment/done", String, self.on_done, queue_size=1)
         self.procs = []
 
@@ -84,10 +96,8 @@ class RvizScreenshot(unittest.TestCase):
                 p.kill()
 
     def on_contact(self, m):
-        self.contact = m.in_contact
-
-    def on_status(self, m):
-        self.step = m.step
+        f = m.wrench.force
+        self.contact = (f.x * f.x + f.y * f.y + f.z * f.z) > CONTACT_N ** 2
 
     def on_done(self, m):
         self.done = m.data
@@ -125,7 +135,7 @@ class RvizScreenshot(unittest.TestCase):
 
         best, best_score, best_counts, last = None, -1, {}, None
         grabs = 0
-        while time.time() < deadline and self.done is None and self.step != "retreat":
+        while time.time() < deadline and self.done is None and grabs < GRABS:
             if not self.contact:
                 time.sleep(0.05)
                 continue
@@ -136,8 +146,8 @@ class RvizScreenshot(unittest.TestCase):
             shown, counts = score(img)
             if shown > best_score:
                 best, best_score, best_counts = img, shown, counts
-        self.assertIsNotNone(best, "no screenshot: the run never reached contact (done: %s, step %r)"
-                             % (self.done, self.step))
+        self.assertIsNotNone(best, "no screenshot: the run never pushed %.0f N on the board (done: %s)"
+                             % (CONTACT_N, self.done))
         os.makedirs(os.path.dirname(self.image_path), exist_ok=True)
         Image.fromarray(best).save(self.image_path)
         Image.fromarray(last).save(self.image_path.replace(".png", "_last.png"))

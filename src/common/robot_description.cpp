@@ -76,8 +76,9 @@ std::string robotDescriptionUrdf(const VehicleModel& v) {
     << "<robot name=\"omav\">\n"
     << "  <material name=\"hull\"><color rgba=\"0.25 0.25 0.28 1\"/></material>\n"
     << "  <material name=\"arm\"><color rgba=\"0.6 0.6 0.6 1\"/></material>\n"
-    << "  <material name=\"upper_rotor\"><color rgba=\"0.15 0.35 0.9 0.6\"/></material>\n"
-    << "  <material name=\"lower_rotor\"><color rgba=\"0.9 0.9 0.95 0.6\"/></material>\n"
+    // rotor discs in greys: seen through them the markers keep their hue (rviz/omav.rviz, test/rviz_screenshot.py)
+    << "  <material name=\"upper_rotor\"><color rgba=\"0.45 0.45 0.5 0.5\"/></material>\n"
+    << "  <material name=\"lower_rotor\"><color rgba=\"0.8 0.8 0.85 0.5\"/></material>\n"
     << "  <material name=\"servo\"><color rgba=\"0.1 0.1 0.1 1\"/></material>\n"
     << "  <material name=\"tool\"><color rgba=\"0.85 0.1 0.6 1\"/></material>\n"
     << "  <material name=\"camera\"><color rgba=\"0.05 0.05 0.05 1\"/></material>\n";
