@@ -560,18 +560,14 @@ class ExperimentRecording {
       --it;
       if (!it->second.have_odometry || e.t_s - it->first.toSec() > 0.02) continue;
       const auto& pose = it->second.odometry.pose.pose;
-      const double err = normalEstimateError(
+      const PlacedNormal placed = placeNormalEstimate(
           Vector3(pose.position.x, pose.position.y, pose.position.z),
           Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z).normalized(),
           e.normal_T, e.point_T, spec_.surface_cylinder, vehicle_);
-      const Quaternion q_WB =
-          Quaternion(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z).normalized();
-      const Matrix3 R_WT = q_WB.toRotationMatrix() * vehicle_.R_BT();  // as normalEstimateError places it
-      const Vector3 point_W =
-          Vector3(pose.position.x, pose.position.y, pose.position.z) + q_WB * vehicle_.toolTip_B() + R_WT * e.point_T;
-      const Vector3 n_W = (R_WT * e.normal_T).normalized(), true_W = spec_.surface_cylinder.normalAt(point_W);
-      csv << e.t_s << ',' << point_W.x() << ',' << point_W.y() << ',' << point_W.z() << ',' << n_W.x() << ',' << n_W.y()
-          << ',' << n_W.z() << ',' << true_W.x() << ',' << true_W.y() << ',' << true_W.z() << ',' << err * 180.0 / M_PI
+      const Vector3 &p_W = placed.point_W, &n_W = placed.normal_W, &true_W = placed.true_W;
+      const double err = placed.error_rad;
+      csv << e.t_s << ',' << p_W.x() << ',' << p_W.y() << ',' << p_W.z() << ',' << n_W.x() << ',' << n_W.y() << ','
+          << n_W.z() << ',' << true_W.x() << ',' << true_W.y() << ',' << true_W.z() << ',' << err * 180.0 / M_PI
           << '\n';
       sum += err;
       worst = std::max(worst, err);

@@ -483,7 +483,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     return o;
   }
 
-  // The planned tool-tip path (world) and the trajectory's end pose.
+  // The planned tool-tip path (world), and the contact state and the mission's step as text beside the tool tip.
   visualization_msgs::MarkerArray::Ptr markers(const Trajectory& t, const ros::Time& stamp) const {
     auto array = boost::make_shared<visualization_msgs::MarkerArray>();
     visualization_msgs::Marker m;
@@ -498,15 +498,15 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     m.lifetime = ros::Duration(0.5);
     for (const auto& k : t.knots()) m.points.push_back(toPoint(planner_->tipOf(k.state)));
     array->markers.push_back(m);
-    // The contact state and the mission's step, as text beside the tool tip: orange in contact, white free.
-    visualization_msgs::Marker text;
-    text.header.stamp = stamp;
+    // the text: the line's stamp, orientation and lifetime; orange in contact, white free
+    visualization_msgs::Marker text = m;
+    text.points.clear();
     text.header.frame_id = kToolFrame;
     text.ns = "contact_state";
     text.id = 1;
     text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
     text.pose.position.x = -0.15;  // [m] beside the tip, off the surface
-    text.pose.orientation.w = 1.0;
+    text.scale.x = 0.0;
     text.scale.z = 0.06;  // [m] letter height
     const bool touching = contact_->inContact();
     text.color.a = 1.0, text.color.r = 1.0f, text.color.g = touching ? 0.45f : 1.0f,
@@ -515,7 +515,6 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     std::snprintf(label, sizeof(label), "%s %.1f N | %s", touching ? "CONTACT" : "free", contact_->pushForce_n(),
                   mission_.empty() ? "no mission" : planner_->stepName().c_str());
     text.text = label;
-    text.lifetime = ros::Duration(0.5);
     array->markers.push_back(text);
     return array;
   }

@@ -79,12 +79,20 @@ Vector3 SurfaceCylinder::normalAt(const Vector3& p_W) const {
   return r.normalized();
 }
 
+PlacedNormal placeNormalEstimate(const Vector3& p_W, const Quaternion& q_WB, const Vector3& normal_T,
+                                 const Vector3& point_T, const SurfaceCylinder& surface, const VehicleModel& vehicle) {
+  const Matrix3 R_WT = q_WB.toRotationMatrix() * vehicle.R_BT();
+  PlacedNormal n;
+  n.point_W = p_W + q_WB * vehicle.toolTip_B() + R_WT * point_T;
+  n.normal_W = (R_WT * normal_T).normalized();
+  n.true_W = surface.normalAt(n.point_W);
+  n.error_rad = std::acos(std::clamp(n.normal_W.dot(n.true_W), -1.0, 1.0));
+  return n;
+}
+
 double normalEstimateError(const Vector3& p_W, const Quaternion& q_WB, const Vector3& normal_T, const Vector3& point_T,
                            const SurfaceCylinder& surface, const VehicleModel& vehicle) {
-  const Matrix3 R_WT = q_WB.toRotationMatrix() * vehicle.R_BT();
-  const Vector3 point_W = p_W + q_WB * vehicle.toolTip_B() + R_WT * point_T;
-  const Vector3 n_W = (R_WT * normal_T).normalized();
-  return std::acos(std::clamp(n_W.dot(surface.normalAt(point_W)), -1.0, 1.0));
+  return placeNormalEstimate(p_W, q_WB, normal_T, point_T, surface, vehicle).error_rad;
 }
 
 ServoingMetrics computeServoingMetrics(const std::vector<ContactSample>& samples, double from_s, double to_s,

@@ -85,9 +85,18 @@ struct ServoingMetrics {
   double worst_tilt_about_x_t_rad = 0.0;
   int episodes = 0;  // as ContactMetrics
 };
-// [rad] The angle between a surface estimate's normal and the true one: the estimate in the tool frame (origin at
-// the tip; `normal_T` out of the surface, `point_T` where z_t meets the fitted plane) placed in the world with the
-// true pose of its stamp, against the cylinder's normal at that point.
+// A surface estimate in the tool frame (origin at the tip; `normal_T` out of the surface, `point_T` where z_t meets
+// the fitted plane) placed in the world with the true pose of its stamp, beside the cylinder's normal there.
+struct PlacedNormal {
+  Vector3 point_W = Vector3::Zero();    // [m]
+  Vector3 normal_W = Vector3::UnitZ();  // [-] unit, the estimate's
+  Vector3 true_W = Vector3::UnitZ();    // [-] unit, the cylinder's at point_W
+  double error_rad = 0.0;               // [rad] the angle between them
+};
+PlacedNormal placeNormalEstimate(const Vector3& p_W, const Quaternion& q_WB, const Vector3& normal_T,
+                                 const Vector3& point_T, const SurfaceCylinder& surface, const VehicleModel& vehicle);
+
+// [rad] placeNormalEstimate(...).error_rad: the angle between a surface estimate's normal and the true one.
 double normalEstimateError(const Vector3& p_W, const Quaternion& q_WB, const Vector3& normal_T, const Vector3& point_T,
                            const SurfaceCylinder& surface, const VehicleModel& vehicle);
 
