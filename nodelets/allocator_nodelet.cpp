@@ -33,12 +33,12 @@ class AllocatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("allocator");
     diagnostics_->add("allocation", this, &AllocatorNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("allocator: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;  // inert: no publishers, so nothing reaches the actuators
     }
     actuators_pub_ = nh.advertise<Actuators>("command/actuators", 100);
@@ -56,6 +56,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     markWired(pnh);
     NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N",
                  vehicle_.tool_pitch_rad * 180.0 / M_PI, vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `allocator` section), ~start_in_flight
@@ -222,11 +224,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!initialized_)
-      if (refused_)
-        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
-      else
-        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
+    if (refused_)  // the timer starts after onInit(): refused or initialized
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
     else if (watchdog_->refused() > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                    "dropped wrench commands: non-finite, mis-framed, or stamps repeated, old or off the clock");

@@ -23,6 +23,8 @@ inline double diagnosticPeriod(const ros::NodeHandle& pnh) {
 
 // A ROS-time timer of ~diagnostic_period calling update(). After the clock went back (a bag loop) it calls
 // force_update(): Updater alone would stay silent until the clock reached the old timeline's next report.
+// Create it last in onInit() (and on the refusal path): the manager's worker threads run it at once, while
+// onInit() would still be building what diagnose() reads (test/rostest_load_race.test).
 inline ros::Timer createDiagnosticsTimer(ros::NodeHandle& nh, const ros::NodeHandle& pnh,
                                          diagnostic_updater::Updater* updater) {
   auto last = std::make_shared<ros::Time>();

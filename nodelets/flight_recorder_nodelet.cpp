@@ -57,7 +57,6 @@ class FlightRecorderNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("flight_recorder");
     diagnostics_->add("flight_recorder", this, &FlightRecorderNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     std::vector<std::string> topics, wait_for;
     int queue_size = 0;
     try {
@@ -86,6 +85,7 @@ class FlightRecorderNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {  // std::invalid_argument, rosbag::BagException
       NODELET_FATAL("flight_recorder: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     open_ = true;
@@ -105,6 +105,8 @@ class FlightRecorderNodelet : public nodelet::Nodelet {
     // advertised connects only when the master tells this process): the lockstep plant waits for it.
     wired_timer_ = nh.createWallTimer(ros::WallDuration(0.02), [this](const ros::WallTimerEvent&) { checkWired(); });
     NODELET_INFO("flight_recorder: %zu topics to %s", topics_.size(), path_.c_str());
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   static std::string defaultPath() {

@@ -51,12 +51,12 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("impedance_controller");
     diagnostics_->add("impedance_controller", this, &ImpedanceControllerNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("impedance_controller: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("command/wrench", 100);
@@ -79,6 +79,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     markWired(pnh);
     NODELET_INFO("impedance_controller: preset '%s' (%s frame)", controller_->preset().name.c_str(),
                  frameName(controller_->preset().frame));
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (sections impedance_controller, failsafe,
@@ -540,11 +542,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!initialized_) {
-      if (refused_)
-        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
-      else
-        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
+    if (refused_) {  // the timer starts after onInit(): refused or initialized
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
       return;
     }
     // ERROR while engaged, and once after an episode shorter than the diagnostics period (latched).

@@ -31,7 +31,6 @@ class JointStatesNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("joint_states");
     diagnostics_->add("joint_states", this, &JointStatesNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       ParamLoader params(pnh);  // ~vehicle_config (the servo travel), ~arm_pitch_deg (optional), ~max_rate_hz
       vehicle_ = loadVehicle(params);
@@ -43,11 +42,14 @@ class JointStatesNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_FATAL("joint_states: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     for (int g = 0; g < kNumGroups; ++g) names_[g] = tiltJointName(g);
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
     actuators_sub_ = nh.subscribe("actuators", 10, &JointStatesNodelet::onActuators, this);
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   void onActuators(const Actuators::ConstPtr& msg) {

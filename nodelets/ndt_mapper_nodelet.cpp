@@ -51,7 +51,6 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("ndt_mapper");
     diagnostics_->add("ndt_mapper", this, &NdtMapperNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {  // ~map_path (optional: PNG), ~pixels_per_m [px/m]
       ParamLoader params(pnh);
       map_path_ = params.optional<std::string>("map_path", "");
@@ -61,6 +60,7 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_FATAL("ndt_mapper: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     map_pub_ = nh.advertise<sensor_msgs::Image>("ndt/map", 1, /*latch=*/true);
@@ -68,6 +68,8 @@ class NdtMapperNodelet : public nodelet::Nodelet {
     points_sub_ = nh.subscribe("ndt/points", 50, &NdtMapperNodelet::onPoint, this);
     worker_ = std::thread(&NdtMapperNodelet::drawLoop, this);
     NODELET_INFO("ndt_mapper: map %s", map_path_.empty() ? "on ndt/map only" : map_path_.c_str());
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   void onPoint(const NdtPoint::ConstPtr& msg) {

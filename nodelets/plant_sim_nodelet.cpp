@@ -50,13 +50,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("plant_sim");
     diagnostics_->add("plant", this, &PlantSimNodelet::diagnose);
-    diagnostics_timer_ =
-        nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->update(); });
     try {
       loadParams(pnh);
     } catch (const std::exception& e) {
       NODELET_FATAL("plant_sim: refusing to start: %s", e.what());
       refused_ = true;
+      startDiagnostics(nh);  // reports the refusal
       return;
     }
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
@@ -69,6 +68,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     rotor_srv_ = pnh.advertiseService("fail_rotor", &PlantSimNodelet::onFailRotor, this);
     running_ = true;
     thread_ = std::thread(&PlantSimNodelet::run, this);
+    startDiagnostics(nh);  // only now: the timer's thread would read what onInit() still builds
     NODELET_INFO("plant_sim: scene '%s', %s start, %s mode, %.0f Hz odometry %.1f ms late, physics dt %.4f s",
                  scene_name_.c_str(), start_.c_str(), lockstep_ ? "lockstep" : "realtime",
                  sim_->params().odometry_rate_hz, 1e3 * static_cast<double>(latency_steps_) * sim_->physicsDt(),
@@ -422,12 +422,15 @@ class PlantSimNodelet : public nodelet::Nodelet {
     rotor_requests_.clear();
   }
 
+  // Every 0.5 s of wall time: lockstep sim time can stand still while the plant waits for the stack.
+  void startDiagnostics(ros::NodeHandle& nh) {
+    diagnostics_timer_ =
+        nh.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->update(); });
+  }
+
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
-    if (!sim_) {
-      if (refused_)
-        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
-      else
-        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
+    if (refused_) {  // the timer starts after onInit(): refused or initialized
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
       return;
     }
     if (missed_steps_ > 0)

@@ -47,7 +47,6 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("surface_estimator");
     diagnostics_->add("surface_estimator", this, &SurfaceEstimatorNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~perception_config (camera, surface_estimator, input)
       ParamLoader params(pnh);
@@ -62,6 +61,7 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_FATAL("surface_estimator: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     estimate_pub_ = nh.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", 10);
@@ -73,6 +73,8 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
     NODELET_INFO("surface_estimator: %dx%d camera, tool tip at (%.3f, %.3f, %.3f) m in %s", config_.camera.width_px,
                  config_.camera.height_px, config_.camera.tool_tip_C_m.x(), config_.camera.tool_tip_C_m.y(),
                  config_.camera.tool_tip_C_m.z(), kTofFrame);
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   // x, y and z as float32 scalars inside the point (what fromROSMsg reads; it only warns when one is missing).

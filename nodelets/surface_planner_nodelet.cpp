@@ -103,7 +103,6 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("surface_planner");
     diagnostics_->add("surface_planner", this, &SurfacePlannerNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (`surface_planner`, `contact`),
       // ~mission_yaml (optional, a YAML list of steps), ~mission_start_s [s], ~update_every [samples],
@@ -157,6 +156,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_FATAL("surface_planner: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     trajectory_pub_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("command/trajectory", 10);
@@ -183,6 +183,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         " along z_t, %.1f N push at most",
         mission_.size(), mission_start_s_, update_every_, law_.push_n_per_m,
         planner_->params().max_push_fraction * law_.max_push_n);
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   // The impedance law along z_t (control/impedance_presets.h, from the preset's and the gains' numbers) and the

@@ -32,7 +32,6 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("wrench_estimator");
     diagnostics_->add("wrench_estimator", this, &WrenchEstimatorNodelet::diagnose);
-    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
     try {
       // ~vehicle_config, ~arm_pitch_deg (optional), ~controller_config (its `wrench_estimator` section),
       // ~configuration (optional, default "paper"): which K_I of that section; ~replay (optional, default false).
@@ -59,6 +58,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     } catch (const std::exception& e) {
       NODELET_FATAL("wrench_estimator: refusing to start: %s", e.what());
       refused_ = true;
+      diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
     estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
@@ -73,6 +73,8 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     odometry_sub_ =
         nh.subscribe("odometry", queue, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
     markWired(pnh);
+    // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
+    diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
 
   void onApplied(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
@@ -198,11 +200,8 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!initialized_) {
-      if (refused_)
-        stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
-      else
-        stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "starting: loading parameters");
+    if (refused_) {  // the timer starts after onInit(): refused or initialized
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "refused its parameters: inert (see the FATAL log)");
       return;
     }
     if (odometry_watchdog_->refused() + applied_watchdog_->refused() > 0)

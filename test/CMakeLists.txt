@@ -74,6 +74,8 @@ omav_add_rostest(rostest_ndt omav_flight_nodelets)
 omav_add_rostest(rostest_surface_whiteboard omav_flight_nodelets omav_sim_nodelets)
 # the stack's nodelets outlive a stalled loader process (loaded without a bond: launch/stack.launch)
 omav_add_rostest(rostest_loader_stall omav_flight_nodelets)
+# nodelets loaded while their diagnostics timers fire on a running sim clock: all load, report, and survive
+omav_add_rostest(rostest_load_race omav_flight_nodelets)
 
 # The CTest name add_rostest gives a launch file: its path without the source (or binary) directory, / as _.
 function(omav_rostest_name launch out)
