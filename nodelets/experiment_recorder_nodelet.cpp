@@ -238,7 +238,12 @@ class ExperimentRecording {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
     for (const auto& s : m->status)
       for (const auto& kv : s.values)
-        if (kv.key == "missed_steps") missed_steps_ = std::stol(kv.value);
+        if (kv.key == "missed_steps")
+          missed_steps_ = std::stol(kv.value);
+        else if (kv.key == "surface_estimates_late")
+          surface_estimates_late_ = std::stol(kv.value);
+        else if (kv.key == "planner_late")
+          planner_late_ = std::stol(kv.value);
   }
 
   void record() {
@@ -300,6 +305,8 @@ class ExperimentRecording {
     out << YAML::Key << "preset" << YAML::Value << spec_.preset;
     out << YAML::Key << "estimator" << YAML::Value << spec_.estimator;  // the K_I (controller.yaml)
     out << YAML::Key << "missed_lockstep_steps" << YAML::Value << missed_steps_;
+    out << YAML::Key << "lockstep_surface_estimates_late" << YAML::Value << surface_estimates_late_;
+    out << YAML::Key << "lockstep_planner_late" << YAML::Value << planner_late_;
     out << YAML::Key << "measure_from_s" << YAML::Value << spec_.measure_from_s;
     out << YAML::Key << "unmatched_samples" << YAML::Value << unmatched_;
     out << YAML::Key << "longest_actuator_limit_s" << YAML::Value << longest_limit_s_;
@@ -609,6 +616,8 @@ class ExperimentRecording {
   ros::WallTime finish_wall_;
   long unmatched_ = 0, missing_odometry_ = 0, missing_external_ = 0, missing_estimate_ = 0;
   long missed_steps_ = 0;
+  long surface_estimates_late_ = 0;  // the plant's: clouds whose surface estimate did not come in time
+  long planner_late_ = 0;            // the plant's: samples whose planner/progress did not come in time
   double limit_since_ = -1.0, longest_limit_s_ = 0.0;
   bool done_ = false;
   std::string result_;

@@ -1,16 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The MuJoCo plant as a nodelet: publishes /clock, odometry, ToF points and ground truth, applies
-// command/actuators. In lockstep mode it waits, after each odometry sample, for the actuators stamped for it.
+// command/actuators. In lockstep mode it waits, after each odometry sample, for the actuators stamped for it, and
+// for what the nodelets beside the chain make (the surface estimate of each ToF cloud, the planner's progress
+// through the odometry) before the samples that could use it.
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Header.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -21,6 +25,7 @@
 #include "omav_inspection/ApplyDisturbance.h"
 #include "omav_inspection/NdtMeasurement.h"
 #include "omav_inspection/SetRotorFailed.h"
+#include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/yaml_reader.h"
 #include "omav_inspection/experiments/experiment.h"
 #include "omav_inspection/sim/force_sensor.h"
@@ -44,6 +49,20 @@ class PlantSimNodelet : public nodelet::Nodelet {
   }
 
  private:
+  // Lockstep: a nodelet beside the chain whose answers the plant awaits (what it answers, in order: a cloud, an
+  // odometry sample), and how late they may come.
+  struct BesideTheChain {
+    BesideTheChain(const char* what_, const char* param_, double wait_s_)
+        : what(what_), param(param_), wait_s(wait_s_) {}
+    const char* what;   // for the log
+    const char* param;  // ~<param>: wait_s
+    double wait_s;      // [s] of sim time
+    ros::Subscriber sub;
+    std::deque<std::pair<ros::Time, ros::Time>> awaiting;  // (published at, the stamp to be answered): run() only
+    ros::Time newest;                                      // the newest answer, under mutex_
+    std::atomic<unsigned long> late{0};
+  };
+
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
@@ -64,6 +83,14 @@ class PlantSimNodelet : public nodelet::Nodelet {
     force_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("force_sensor/wrench", 100);
     actuators_sub_ =
         nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
+    if (lockstep_ && publish_tof_)
+      surface_.sub = nh.subscribe<SurfaceEstimate>(
+          "surface/estimate", 10, [this](const SurfaceEstimate::ConstPtr& m) { answered(surface_, m->header.stamp); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    if (lockstep_)
+      planner_.sub = nh.subscribe<std_msgs::Header>(
+          "planner/progress", 10, [this](const std_msgs::Header::ConstPtr& m) { answered(planner_, m->stamp); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
     rotor_srv_ = pnh.advertiseService("fail_rotor", &PlantSimNodelet::onFailRotor, this);
     running_ = true;
@@ -77,8 +104,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~plant_config, ~scene and ~scenes_dir, ~experiment and
   // ~experiments_dir (optional: scene, estimation, model errors and the pinned pulls), ~mode, ~estimation,
-  // ~seed, ~lockstep_timeout_s, ~publish_tof, ~min_truth_subscribers, ~min_odometry_subscribers,
-  // ~lockstep_waits_for (defaults in sim.launch).
+  // ~seed, ~lockstep_timeout_s, ~lockstep_surface_wait_s, ~publish_tof, ~min_truth_subscribers,
+  // ~min_odometry_subscribers, ~lockstep_waits_for (defaults in sim.launch).
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string plant_config = params.required<std::string>("plant_config", "path to plant.yaml");
@@ -90,6 +117,16 @@ class PlantSimNodelet : public nodelet::Nodelet {
     std::string start = params.optional<std::string>("start", "hover");  // an experiment's own `start` wins
     std::string estimation = params.optional<std::string>("estimation", "");
     lockstep_timeout_s_ = params.optional("lockstep_timeout_s", 5.0);
+    // [s] of sim time: lockstep, a cloud's surface estimate is awaited before anything is published this long
+    // after the cloud. 0.04 s is within the planner's ~estimate_lag_s (0.05 s; odometry stamps are older still by
+    // the latency), so the planner's update at t sees every estimate of a cloud up to t - 0.05 s however slow the
+    // machine is; and the surface estimator never has more than two clouds waiting (its queue: none is dropped).
+    surface_.wait_s = params.optional("lockstep_surface_wait_s", 0.04);
+    // [s] of sim time: lockstep, the planner's planner/progress for an odometry sample is awaited before anything
+    // is published this long after the sample. 0.03 s is well within the planner's start_delay_s (0.1 s, the
+    // odometry latency of 0.01 s less): the trajectory and tare of an update are in before the controller flies
+    // them; and it keeps at most 8 samples waiting at the planner, below its odometry queue of 10 (none dropped).
+    planner_.wait_s = params.optional("lockstep_planner_wait_s", 0.03);
     publish_tof_ = params.optional("publish_tof", true);
     min_truth_subscribers_ = params.optional("min_truth_subscribers", 0);        // experiments: wait for the recorder
     min_odometry_subscribers_ = params.optional("min_odometry_subscribers", 0);  // lockstep: other processes
@@ -99,6 +136,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
     if (start != "hover" && start != "ground") params.refuse("start", "= '" + start + "' (hover|ground)");
     if (!(lockstep_timeout_s_ > 0.0)) params.refuse("lockstep_timeout_s", "must be > 0");
+    for (const auto* b : {&surface_, &planner_})
+      if (!(b->wait_s >= 0.0 && b->wait_s <= 0.5))
+        params.refuse(b->param, "= " + std::to_string(b->wait_s) + " is not in [0, 0.5] s");
     const VehicleModel vehicle =
         loadVehicle(params, /*reads_experiment=*/true);  // throws the parameter problems collected so far
     lockstep_ = (mode == "lockstep");
@@ -194,6 +234,33 @@ class PlantSimNodelet : public nodelet::Nodelet {
       have_pending_ = true;
     }
     cv_.notify_all();
+  }
+
+  // Lockstep: what a nodelet beside the chain answered (the newest stamp: it covers every older one).
+  void answered(BesideTheChain& b, const ros::Time& stamp) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      b.newest = std::max(b.newest, stamp);
+    }
+    cv_.notify_all();
+  }
+
+  // Lockstep, before anything goes out at `now`: the answers to what went out at least b.wait_s before are in
+  // (that of a stamp or of a later one: a surface estimator behind drops the oldest cloud), when that nodelet
+  // runs. One that does not come within ~lockstep_timeout_s is counted (b.late) and not waited for again.
+  void await(BesideTheChain& b, const ros::Time& now) {
+    while (!b.awaiting.empty() && (now - b.awaiting.front().first).toSec() >= b.wait_s - 1e-9) {
+      const ros::Time stamp = b.awaiting.front().second;
+      b.awaiting.pop_front();
+      if (b.sub.getNumPublishers() == 0) continue;  // not running (or it refused to start)
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
+                       [&] { return !running_ || b.newest >= stamp; }))
+        continue;
+      ++b.late;
+      NODELET_ERROR_THROTTLE(1.0, "plant_sim: lockstep: no %s for t = %.3f s within %.1f s", b.what, stamp.toSec(),
+                             lockstep_timeout_s_);
+    }
   }
 
   bool onApplyDisturbance(ApplyDisturbance::Request& req, ApplyDisturbance::Response& res) {
@@ -331,7 +398,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
     clock_pub_.publish(clock);
     waitForClock(now);
     addRequestedDisturbances();
+    if (lockstep_) {
+      await(surface_, now);
+      await(planner_, now);
+    }
     publishers_->publish(snap);
+    if (lockstep_ && planner_.sub.getNumPublishers() > 0) planner_.awaiting.emplace_back(now, snap.stamp);
     if (ndt_) measureNdt(snap);
     if (force_sensor_) publishForceSamples();
     if (publish_tof_ && sim_->time() >= next_tof_s_) {
@@ -340,6 +412,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
       sim_->tofPose_W(p_WC, R_WC);
       tof_->cast(sim_->model(), sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC);
       publishers_->publishTof(*tof_, now);
+      if (lockstep_ && surface_.sub.getNumPublishers() > 0) surface_.awaiting.emplace_back(now, now);
       next_tof_s_ = std::max(next_tof_s_ + 1.0 / sim_->params().tof.rate_hz, sim_->time());  // 45 Hz on average
     }
     if (lockstep_) {
@@ -437,6 +510,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "lockstep steps missed");
     else if (dropped_actuators_ > 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "dropped bad actuator commands");
+    else if (surface_.late + planner_.late > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "lockstep went on without a cloud's surface estimate or the planner");
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
     stat.add("missed_steps", missed_steps_.load());
@@ -445,6 +521,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("samples", samples_.load());
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
     stat.add("clock_lags", clock_lags_);
+    stat.add("surface_estimates_late", surface_.late.load());
+    stat.add("planner_late", planner_.late.load());
     stat.add("odometry_latency_s", static_cast<double>(latency_steps_) * sim_->physicsDt());
   }
 
@@ -494,6 +572,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true;
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
+  BesideTheChain surface_{"surface estimate of the cloud", "lockstep_surface_wait_s", 0.04};
+  BesideTheChain planner_{"planner/progress of the odometry sample", "lockstep_planner_wait_s", 0.03};
   ros::WallTime last_missed_report_;  // the last missed-step ERROR
   int min_truth_subscribers_ = 0;
   int min_odometry_subscribers_ = 0;

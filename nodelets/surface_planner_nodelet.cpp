@@ -21,6 +21,7 @@
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
+#include <std_msgs/Header.h>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 #include <visualization_msgs/MarkerArray.h>
 #include <yaml-cpp/yaml.h>
@@ -164,6 +165,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     status_pub_ = nh.advertise<omav_inspection::PlannerStatus>("planner/status", 10);
     bias_pub_ = nh.advertise<omav_inspection::WrenchBias>("command/wrench_bias", 2);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
+    progress_pub_ = nh.advertise<std_msgs::Header>("planner/progress", 10);
     ndt_ = std::make_unique<NdtReadings>(nh, gate_params_);
     initialized_ = true;
     estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
@@ -357,6 +359,8 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     }
     have_odometry_ = true;
     last_odometry_ = msg->header.stamp;
+    // planner/progress: this sample is done, whatever it sent (the lockstep plant waits for it; nothing else needs it)
+    const ProgressOnExit progress(progress_pub_, msg->header.stamp);
     poses_.push(msg->header.stamp, Pose{s.p_W, s.q_WB});
     if (!onUpdateGrid(msg->header.stamp.toSec())) return;
     const double t_k = msg->header.stamp.toSec();
@@ -440,6 +444,25 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
         "cancelled from t = %.2f s",
         t_k.toSec(), n, b[0], b[1], b[2], b[3], b[4], b[5], t_plan.toSec());
   }
+
+  // Publishes planner/progress, stamped like the odometry sample, when onOdometry() leaves: after the trajectory,
+  // tare and status of an update, and after a sample that was not one. Only while someone listens.
+  class ProgressOnExit {
+   public:
+    ProgressOnExit(const ros::Publisher& pub, const ros::Time& stamp) : pub_(pub), stamp_(stamp) {}
+    ~ProgressOnExit() {
+      if (pub_.getNumSubscribers() == 0) return;
+      auto h = boost::make_shared<std_msgs::Header>();
+      h->stamp = stamp_;
+      pub_.publish(std_msgs::Header::ConstPtr(h));
+    }
+    ProgressOnExit(const ProgressOnExit&) = delete;
+    ProgressOnExit& operator=(const ProgressOnExit&) = delete;
+
+   private:
+    const ros::Publisher& pub_;
+    ros::Time stamp_;
+  };
 
   // The 5 Hz grid on the stamps: every update_every-th odometry period from the first sample (of the timeline). A
   // sample dropped at a grid time (an input queue overrun on a loaded machine) delays that update to the next
@@ -612,7 +635,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   unsigned long odometry_invalid_ = 0, odometry_old_ = 0, wrench_invalid_ = 0, time_resets_ = 0;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_;
+  ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_, progress_pub_;
   ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_, ndt_sub_;
   std::mutex mutex_;
 };

@@ -121,13 +121,10 @@ foreach(file ${EXPERIMENT_FILES})
     list(APPEND fixtures closed_loop_${CMAKE_MATCH_1})
   endforeach()
   set_tests_properties(${test_name} PROPERTIES FIXTURES_SETUP closed_loop_${EXPERIMENT} FIXTURES_REQUIRED "${fixtures}")
-  # The force evaluations (an `analysis:`) run alone: their RMSEs are compared across runs (fast against K_I = 1),
-  # and beside another closed-loop run the ToF estimator falls behind and the mission takes another path (a
-  # force_eval_2 under ctest -j2 held its contact 3 s for an unstable estimate: fx RMSE 1.18 instead of 1.38).
-  file(STRINGS ${file} analysis REGEX "^analysis:")
-  if(analysis)
-    set_tests_properties(${test_name} PROPERTIES PROCESSORS 2)
-  endif()
+  # The force evaluations (an `analysis:`) compare their RMSEs across runs (fast against K_I = 1). They ran alone
+  # (PROCESSORS 2) while the surface estimator and the planner ran beside the lockstep chain (a force_eval_2 beside
+  # another run held its contact 3 s: fx RMSE 1.18 instead of 1.38); the plant now waits for both, and a
+  # force_eval_2 beside contact_ndt is bit-identical to one alone.
 endforeach()
 
 # rviz with rviz/omav.rviz on a running force_eval_1 under Xvfb: a screenshot in contact, not blank, every display's

@@ -13,6 +13,11 @@
 //   5 s        apply_disturbance 10 N along +y (world) at the tool tip, starting 0.3 s later, ramp 0.2 s,
 //              hold 1 s; DisturbancePushesAlongPlusY checks the ground-truth y during the push
 //   7 s        ClockAdvancesInLockstep checks odometry stamps, /clock and the plant's missed_steps
+//   [0, 7] s   this node is also a slow surface estimator (a surface/estimate per ToF cloud) and a slow planner
+//              (a planner/progress per odometry sample), each answering late at times and falling silent once
+//              (SlowAnswerer); the plant must hold what it publishes until the answers it waits for are out
+//              (~lockstep_surface_wait_s, ~lockstep_planner_wait_s) and go on once, late, after each silence
+//              (SurfaceEstimatesAndPlannerAreAwaited)
 //   15 s       the controller stops answering (guard)
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/WrenchStamped.h>
@@ -20,16 +25,21 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Header.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "omav_inspection/ApplyDisturbance.h"
+#include "omav_inspection/SurfaceEstimate.h"
 #include "omav_inspection/common/vehicle_model.h"
 
 namespace omav_inspection {
@@ -41,6 +51,79 @@ constexpr double kLatency_s = 0.010;     // [s] config/plant.yaml odometry.exter
                                          // goes out when /clock shows t + 10 ms
 constexpr double kSimLimit_s = 15.0;     // [s] the controller stops answering after this
 constexpr double kWallTimeout_s = 60.0;  // [s] per wait; the whole test has 120 s
+constexpr double kStall_s = 1.0;  // [s] wall: a silent answerer speaks again once the clock stood still this long
+
+// A slow nodelet beside the chain, played by this node: it answers each of its inputs (a ToF cloud; an odometry
+// sample) with a message stamped like it, `fast_s` of wall time later, every `slow_every`-th `slow_s` later, in
+// order. From its first input after `silent_from_s` it falls silent until the clock has stood still kStall_s (the
+// plant waiting for it), then answers what comes after. The plant must hold everything it publishes `wait_s` or
+// more after an input until that input's answer (or a later one) is out; it goes on once, late, after the silence.
+class SlowAnswerer {
+ public:
+  SlowAnswerer(double wait_s, double fast_s, double slow_s, int slow_every, double silent_from_s)
+      : wait_s_(wait_s), fast_s_(fast_s), slow_s_(slow_s), slow_every_(slow_every), silent_from_s_(silent_from_s) {}
+
+  // An input stamped t_s, published when the clock showed t_s + latency_s. Under the caller's mutex, as all below.
+  void input(double t_s, double latency_s) {
+    Input in;
+    in.t = t_s;
+    in.published = t_s + latency_s;
+    const bool slow = static_cast<int>(inputs_.size() % slow_every_) == slow_every_ - 1;
+    in.due = ros::WallTime::now() + ros::WallDuration(slow ? slow_s_ : fast_s_);
+    if (!inputs_.empty()) in.due = std::max(in.due, inputs_.back().due);  // in order, as one thread
+    if (t_s > silent_from_s_ && !was_silent_) silent_ = was_silent_ = true;
+    in.unanswered = silent_;
+    inputs_.push_back(in);
+  }
+  // The plant published something at clock time `now_s`: every input published wait_s before must be answered.
+  void published(double now_s) {
+    double covered_s = -1.0;  // an answer covers its input and every earlier one
+    for (auto it = inputs_.rbegin(); it != inputs_.rend(); ++it)
+      if (it->answered) {
+        covered_s = it->t;
+        break;
+      }
+    for (const Input& in : inputs_)
+      if (now_s >= in.published + wait_s_ - kStampTol_s && in.t > covered_s && !in.unanswered) {
+        if (early_++ == 0) first_early_s_ = now_s;
+        return;
+      }
+  }
+  // The stamps whose answer is due now (marked answered: the plant can go on only after it arrives).
+  std::vector<ros::Time> due(const ros::WallTime& last_clock_wall) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (silent_ && now - last_clock_wall > ros::WallDuration(kStall_s)) silent_ = false;
+    std::vector<ros::Time> out;
+    for (Input& in : inputs_)
+      if (!in.answered && !in.unanswered && in.due <= now) {
+        in.answered = true;
+        out.emplace_back(in.t);
+      }
+    return out;
+  }
+
+  std::size_t inputs() const { return inputs_.size(); }
+  long unanswered() const {
+    return std::count_if(inputs_.begin(), inputs_.end(), [](const Input& in) { return in.unanswered; });
+  }
+  bool silent() const { return silent_; }
+  int early() const { return early_; }  // things the plant published before an answer it had to wait for
+  double firstEarly_s() const { return first_early_s_; }
+
+ private:
+  struct Input {
+    double t = 0.0, published = 0.0;  // [s] its stamp; the clock when the plant published it
+    ros::WallTime due;                // when its answer goes out
+    bool answered = false, unanswered = false;
+  };
+  double wait_s_, fast_s_, slow_s_;
+  int slow_every_;
+  double silent_from_s_;
+  std::vector<Input> inputs_;
+  bool silent_ = false, was_silent_ = false;
+  int early_ = 0;
+  double first_early_s_ = -1.0;
+};
 
 struct TruthSample {
   double t;
@@ -94,7 +177,15 @@ class ClosedLoop {
     disturbance_sub_ = nh_.subscribe("ground_truth/disturbance", 10000, &ClosedLoop::onDisturbance, this, fast);
     clock_sub_ = nh_.subscribe("/clock", 10000, &ClosedLoop::onClock, this, fast);
     diagnostics_sub_ = nh_.subscribe("/diagnostics", 100, &ClosedLoop::onDiagnostics, this);
+    estimate_pub_ = nh_.advertise<SurfaceEstimate>("surface/estimate", 100);
+    progress_pub_ = nh_.advertise<std_msgs::Header>("planner/progress", 1000);
+    cloud_sub_ = nh_.subscribe("tof/points", 100, &ClosedLoop::onCloud, this, fast);
+    estimator_ = std::thread([this] { answer(); });
     spinner_.start();
+  }
+  ~ClosedLoop() {
+    running_ = false;
+    estimator_.join();
   }
 
   template <typename Pred>
@@ -125,11 +216,21 @@ class ClosedLoop {
   ros::WallTime first_wall_, last_wall_;  // wall time of the first and the latest odometry message
   int clock_count_ = 0, clock_backwards_ = 0;
   long missed_steps_ = -1, dropped_actuators_ = -1, plant_samples_ = -1;  // latest plant diagnostics
+  long surface_estimates_late_ = -1, planner_late_ = -1;                  // latest plant diagnostics
+  // The surface estimator (~lockstep_surface_wait_s 0.04 s; every 10th cloud 150 ms late; silent from 2 s) and the
+  // planner (~lockstep_planner_wait_s 0.03 s; every 50th sample 100 ms late: about its 5 Hz update; silent
+  // from 3 s). Without the plant's waits the chain runs far more than 0.04 s of sim time in 100 ms.
+  SlowAnswerer surface_{0.04, 0.002, 0.15, 10, 2.0};
+  SlowAnswerer planner_{0.03, 0.0005, 0.10, 50, 3.0};
+  ros::WallTime last_clock_wall_;
 
  private:
   void onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
     const double t = m->header.stamp.toSec();
     std::lock_guard<std::mutex> lock(mutex_);
+    surface_.published(t + kLatency_s);
+    planner_.published(t + kLatency_s);
+    planner_.input(t, kLatency_s);
     const double dt = odometry_stamps_.empty() ? 0.0 : std::max(0.0, t - odometry_stamps_.back());
     odometry_stamps_.push_back(t);
     last_wall_ = ros::WallTime::now();
@@ -154,6 +255,35 @@ class ClosedLoop {
     wrench_pub_.publish(out);
   }
 
+  void onCloud(const sensor_msgs::PointCloud2::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    surface_.input(m->header.stamp.toSec(), 0.0);  // a cloud goes out stamped with the clock
+  }
+
+  // The slow surface estimator and planner: their answers once their time has come.
+  void answer() {
+    while (running_) {
+      ros::WallDuration(0.0005).sleep();
+      std::vector<ros::Time> estimates, progress;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        estimates = surface_.due(last_clock_wall_);
+        progress = planner_.due(last_clock_wall_);
+      }
+      for (const ros::Time& t : estimates) {
+        SurfaceEstimate e;  // nothing found
+        e.header.stamp = t;
+        e.header.frame_id = "tool";
+        estimate_pub_.publish(e);
+      }
+      for (const ros::Time& t : progress) {
+        std_msgs::Header h;
+        h.stamp = t;
+        progress_pub_.publish(h);
+      }
+    }
+  }
+
   void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
     const auto& p = m->pose.pose.position;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -172,6 +302,7 @@ class ClosedLoop {
     std::lock_guard<std::mutex> lock(mutex_);
     if (clock_count_ > 0 && t < last_clock_s_) ++clock_backwards_;
     max_clock_lead_s_ = std::max(max_clock_lead_s_, t - last_answered_s_);
+    last_clock_wall_ = ros::WallTime::now();
     last_clock_s_ = t;
     ++clock_count_;
   }
@@ -184,14 +315,18 @@ class ClosedLoop {
         if (kv.key == "missed_steps") missed_steps_ = std::stol(kv.value);
         if (kv.key == "dropped_actuators") dropped_actuators_ = std::stol(kv.value);
         if (kv.key == "samples") plant_samples_ = std::stol(kv.value);
+        if (kv.key == "surface_estimates_late") surface_estimates_late_ = std::stol(kv.value);
+        if (kv.key == "planner_late") planner_late_ = std::stol(kv.value);
       }
     }
   }
 
   ros::NodeHandle nh_;
   ros::AsyncSpinner spinner_{1};
-  ros::Publisher wrench_pub_;
-  ros::Subscriber odometry_sub_, truth_sub_, disturbance_sub_, clock_sub_, diagnostics_sub_;
+  ros::Publisher wrench_pub_, estimate_pub_, progress_pub_;
+  ros::Subscriber odometry_sub_, truth_sub_, disturbance_sub_, clock_sub_, diagnostics_sub_, cloud_sub_;
+  std::atomic<bool> running_{true};
+  std::thread estimator_;
   std::mutex mutex_;
   HoverPid controller_;
 };
@@ -316,6 +451,31 @@ TEST(PlantClosedLoop, ClockAdvancesInLockstep) {
   EXPECT_EQ(g_loop->missed_steps_, 0);
   EXPECT_EQ(g_loop->dropped_actuators_, 0);
   std::printf("[lockstep] diagnostics: samples %ld, missed_steps %ld\n", g_loop->plant_samples_, g_loop->missed_steps_);
+}
+
+TEST(PlantClosedLoop, SurfaceEstimatesAndPlannerAreAwaited) {
+  ASSERT_TRUE(g_loop->waitForSimTime(7.0));
+  long samples_at_check = 0;
+  {
+    std::lock_guard<std::mutex> lock(g_loop->mutex());
+    const std::pair<const char*, const SlowAnswerer*> answerers[] = {{"surface estimator", &g_loop->surface_},
+                                                                     {"planner", &g_loop->planner_}};
+    for (const auto& [name, a] : answerers) {
+      EXPECT_GE(a->unanswered(), 1) << name << ": inputs during its silence";
+      EXPECT_FALSE(a->silent()) << "the plant never stood still for the silent " << name;
+      EXPECT_EQ(a->early(), 0) << "the plant published before the " << name << "'s answer it had to wait for, first at "
+                               << a->firstEarly_s() << " s";
+      std::printf("[beside] %s: %zu inputs, %ld unanswered, %d published early\n", name, a->inputs(), a->unanswered(),
+                  a->early());
+    }
+    EXPECT_GT(g_loop->surface_.inputs(), 250u) << "ToF clouds over 7 s (45 Hz)";
+    samples_at_check = static_cast<long>(g_loop->odometry_stamps_.size());
+  }
+  ASSERT_TRUE(g_loop->waitFor([&] { return g_loop->plant_samples_ >= samples_at_check; }));
+  std::lock_guard<std::mutex> lock(g_loop->mutex());
+  EXPECT_EQ(g_loop->surface_estimates_late_, 1) << "the surface estimator's silence, counted once by the plant";
+  EXPECT_EQ(g_loop->planner_late_, 1) << "the planner's silence, counted once by the plant";
+  EXPECT_EQ(g_loop->missed_steps_, 0);
 }
 
 }  // namespace

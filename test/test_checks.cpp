@@ -379,9 +379,9 @@ TEST(Checks, LoadsResultsAndRefusesMissingFiles) {
   EXPECT_NE(refusal([&] { loadExperimentResults(dir.path(), "half"); }).find("half.csv"), std::string::npos);
 }
 
-TEST(Checks, UniversalChecksAssertNoMissedLockstepStep) {
+TEST(Checks, UniversalChecksAssertNoMissedLockstepStepAndNothingLateBesideTheChain) {
   const std::vector<Check> u = universalChecks();
-  ASSERT_EQ(u.size(), 1u);
+  ASSERT_EQ(u.size(), 3u);
   EXPECT_EQ(u[0].quantity.path, "missed_lockstep_steps");
   EXPECT_EQ(u[0].relation, R::kEqual);
   ASSERT_TRUE(u[0].number.has_value());
@@ -390,4 +390,12 @@ TEST(Checks, UniversalChecksAssertNoMissedLockstepStep) {
   EXPECT_EQ(passed(evaluateCheck(u[0], results("missed_lockstep_steps: 0"), none)), (Flags{true}));
   EXPECT_EQ(passed(evaluateCheck(u[0], results("missed_lockstep_steps: 3"), none)), (Flags{false}));
   EXPECT_EQ(passed(evaluateCheck(u[0], results("samples: 10"), none)), (Flags{false}));
+  EXPECT_EQ(u[1].quantity.path, "lockstep_surface_estimates_late");
+  EXPECT_EQ(u[1].relation, R::kEqual);
+  EXPECT_EQ(passed(evaluateCheck(u[1], results("lockstep_surface_estimates_late: 0"), none)), (Flags{true}));
+  EXPECT_EQ(passed(evaluateCheck(u[1], results("lockstep_surface_estimates_late: 1"), none)), (Flags{false}));
+  EXPECT_EQ(u[2].quantity.path, "lockstep_planner_late");
+  EXPECT_EQ(u[2].relation, R::kEqual);
+  EXPECT_EQ(passed(evaluateCheck(u[2], results("lockstep_planner_late: 0"), none)), (Flags{true}));
+  EXPECT_EQ(passed(evaluateCheck(u[2], results("lockstep_planner_late: 2"), none)), (Flags{false}));
 }

@@ -279,7 +279,13 @@ std::vector<Check> universalChecks() {
   missed.relation = Check::Relation::kEqual;
   missed.number = 0.0;
   missed.source = "lockstep: every sample answered (README.md, Frames and time)";
-  return {missed};
+  Check late = missed;  // the planner saw the same surface estimates as on an idle machine
+  late.quantity.path = "lockstep_surface_estimates_late";
+  late.source = "lockstep: every ToF cloud's surface estimate in before it is due (README.md, Frames and time)";
+  Check planner = missed;  // the controller flew the same trajectories as on an idle machine
+  planner.quantity.path = "lockstep_planner_late";
+  planner.source = "lockstep: the planner through every odometry sample before it is due (README.md, Frames and time)";
+  return {missed, late, planner};
 }
 
 }  // namespace omav_inspection
