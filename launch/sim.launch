@@ -31,7 +31,7 @@
   <!-- lockstep publishes its first sample once these nodelets of the stack have set ~wired (all their topics
        connected): the whole stack, so a nodelet that loads late on a busy machine cannot miss the start of a
        mission (or its first clouds) and change the run -->
-  <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample -->
+  <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample (and for a surface estimate or the planner's progress) -->
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">

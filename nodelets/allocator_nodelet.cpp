@@ -6,6 +6,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -254,8 +255,8 @@ class AllocatorNodelet : public nodelet::Nodelet {
     stat.add("last_torque_scale", last_torque_scale_);
   }
 
-  bool initialized_ = false;
-  bool refused_ = false;  // parameters refused at load: inert
+  std::atomic<bool> initialized_{false};  // set at the end of onInit(); read by callbacks on the worker threads
+  bool refused_ = false;                  // parameters refused at load: inert
   VehicleModel vehicle_;
   std::unique_ptr<Allocator> allocator_;
   std::unique_ptr<ActuatorPredictor> predictor_;

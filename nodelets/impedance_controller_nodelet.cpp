@@ -11,6 +11,7 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -579,8 +580,8 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     reported_engagements_ = policy_->engagements();
   }
 
-  bool initialized_ = false;
-  bool refused_ = false;  // parameters refused at load: inert
+  std::atomic<bool> initialized_{false};  // set at the end of onInit(); read by callbacks on the worker threads
+  bool refused_ = false;                  // parameters refused at load: inert
   VehicleModel vehicle_;
   ImpedancePresetMap presets_;
   std::unique_ptr<ImpedanceController> controller_;

@@ -78,10 +78,13 @@ class PlantPublishers {
   // One ToF frame, all stamped `stamp` in frame `tof`, each only if someone listens: tof/points (organised
   // PointCloud2, width x height, NaN where no return), tof/depth (32FC1 z-depth in metres, REP 118: the point's z,
   // NaN where no return) and tof/camera_info (the ray-caster's pinhole, tofIntrinsics()).
-  void publishTof(const TofRaycaster& tof, const ros::Time& stamp) {
-    if (tof_pub_.getNumSubscribers() > 0) tof_pub_.publish(tofCloud(tof, stamp));
+  // Returns whether the cloud went out (tof/points has a subscriber).
+  bool publishTof(const TofRaycaster& tof, const ros::Time& stamp) {
+    const bool cloud = tof_pub_.getNumSubscribers() > 0;
+    if (cloud) tof_pub_.publish(tofCloud(tof, stamp));
     if (tof_depth_pub_.getNumSubscribers() > 0) tof_depth_pub_.publish(tofDepth(tof, stamp));
     if (tof_info_pub_.getNumSubscribers() > 0) tof_info_pub_.publish(tofCameraInfo(tof, stamp));
+    return cloud;
   }
 
   static sensor_msgs::PointCloud2::Ptr tofCloud(const TofRaycaster& tof, const ros::Time& stamp) {

@@ -43,7 +43,10 @@ namespace omav_inspection {
 class PlantSimNodelet : public nodelet::Nodelet {
  public:
   ~PlantSimNodelet() override {
-    running_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);  // a waiting run() cannot miss it between predicate and sleep
+      running_ = false;
+    }
     cv_.notify_all();
     if (thread_.joinable()) thread_.join();
   }
@@ -60,6 +63,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     ros::Subscriber sub;
     std::deque<std::pair<ros::Time, ros::Time>> awaiting;  // (published at, the stamp to be answered): run() only
     ros::Time newest;                                      // the newest answer, under mutex_
+    bool stalled = false;                                  // timed out, and no answer since: under mutex_
+    ros::Time newest_at_stall;
     std::atomic<unsigned long> late{0};
   };
 
@@ -104,8 +109,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
 
   // ~vehicle_config, ~arm_pitch_deg (optional), ~plant_config, ~scene and ~scenes_dir, ~experiment and
   // ~experiments_dir (optional: scene, estimation, model errors and the pinned pulls), ~mode, ~estimation,
-  // ~seed, ~lockstep_timeout_s, ~lockstep_surface_wait_s, ~publish_tof, ~min_truth_subscribers,
-  // ~min_odometry_subscribers, ~lockstep_waits_for (defaults in sim.launch).
+  // ~seed, ~lockstep_timeout_s, ~lockstep_surface_wait_s, ~lockstep_planner_wait_s (defaults here),
+  // ~publish_tof, ~min_truth_subscribers, ~min_odometry_subscribers, ~lockstep_waits_for (defaults in sim.launch).
   void loadParams(ros::NodeHandle& pnh) {
     ParamLoader params(pnh);
     const std::string plant_config = params.required<std::string>("plant_config", "path to plant.yaml");
@@ -245,21 +250,27 @@ class PlantSimNodelet : public nodelet::Nodelet {
     cv_.notify_all();
   }
 
-  // Lockstep, before anything goes out at `now`: the answers to what went out at least b.wait_s before are in
+  // Lockstep, before the sample at `now` goes out: the answers to what went out at least b.wait_s before are in
   // (that of a stamp or of a later one: a surface estimator behind drops the oldest cloud), when that nodelet
-  // runs. One that does not come within ~lockstep_timeout_s is counted (b.late) and not waited for again.
+  // runs. An answer that does not come within ~lockstep_timeout_s is counted (b.late, once per stall), and
+  // nothing more is waited for from that nodelet until it answers again: a stalled nodelet costs one timeout,
+  // not one per sample.
   void await(BesideTheChain& b, const ros::Time& now) {
     while (!b.awaiting.empty() && (now - b.awaiting.front().first).toSec() >= b.wait_s - 1e-9) {
       const ros::Time stamp = b.awaiting.front().second;
       b.awaiting.pop_front();
       if (b.sub.getNumPublishers() == 0) continue;  // not running (or it refused to start)
       std::unique_lock<std::mutex> lock(mutex_);
+      if (b.stalled && b.newest == b.newest_at_stall) continue;
+      b.stalled = false;
       if (cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
-                       [&] { return !running_ || b.newest >= stamp; }))
+                       [&] { return !running_ || !ros::ok() || b.newest >= stamp; }))
         continue;
+      b.stalled = true;
+      b.newest_at_stall = b.newest;
       ++b.late;
-      NODELET_ERROR_THROTTLE(1.0, "plant_sim: lockstep: no %s for t = %.3f s within %.1f s", b.what, stamp.toSec(),
-                             lockstep_timeout_s_);
+      NODELET_ERROR("plant_sim: lockstep: no %s for t = %.3f s within %.1f s: not waited for until it answers again",
+                    b.what, stamp.toSec(), lockstep_timeout_s_);
     }
   }
 
@@ -411,8 +422,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
       Matrix3 R_WC;
       sim_->tofPose_W(p_WC, R_WC);
       tof_->cast(sim_->model(), sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC);
-      publishers_->publishTof(*tof_, now);
-      if (lockstep_ && surface_.sub.getNumPublishers() > 0) surface_.awaiting.emplace_back(now, now);
+      const bool sent = publishers_->publishTof(*tof_, now);
+      if (lockstep_ && sent && surface_.sub.getNumPublishers() > 0) surface_.awaiting.emplace_back(now, now);
       next_tof_s_ = std::max(next_tof_s_ + 1.0 / sim_->params().tof.rate_hz, sim_->time());  // 45 Hz on average
     }
     if (lockstep_) {
@@ -448,8 +459,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
   // Lockstep: the actuators stamped `stamp`. A timeout is a missed step: the previous command stays.
   void waitForCommand(const ros::Time& stamp) {
     std::unique_lock<std::mutex> lock(mutex_);
-    const bool got = cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
-                                  [&] { return !running_ || (have_pending_ && pending_stamp_ == stamp); });
+    const bool got = cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), [&] {
+      return !running_ || !ros::ok() || (have_pending_ && pending_stamp_ == stamp);
+    });
     if (!running_) return;
     if (got) {
       sim_->setCommand(pending_);
@@ -520,7 +532,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("dropped_actuators", dropped_actuators_.load());
     stat.add("samples", samples_.load());
     stat.add("mode", lockstep_ ? "lockstep" : "realtime");
-    stat.add("clock_lags", clock_lags_);
+    stat.add("clock_lags", clock_lags_.load());
     stat.add("surface_estimates_late", surface_.late.load());
     stat.add("planner_late", planner_.late.load());
     stat.add("odometry_latency_s", static_cast<double>(latency_steps_) * sim_->physicsDt());
@@ -578,9 +590,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
   int min_truth_subscribers_ = 0;
   int min_odometry_subscribers_ = 0;
   std::vector<std::string> lockstep_waits_for_;
-  unsigned long clock_lags_ = 0;  // samples published before the process clock showed their time
-  long period_steps_ = 8;         // [physics steps] odometry period
-  long latency_steps_ = 0;        // [physics steps] odometry latency
+  std::atomic<unsigned long> clock_lags_{0};  // samples published before the process clock showed their time
+  long period_steps_ = 8;                     // [physics steps] odometry period
+  long latency_steps_ = 0;                    // [physics steps] odometry latency
   InFlight in_flight_;
   double next_tof_s_ = 0.0;  // [s] sim time of the next ToF frame
   ros::WallTime wall_start_;

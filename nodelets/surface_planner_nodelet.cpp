@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -591,7 +592,9 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     stat.add("last_event", planner_->lastEvent());
   }
 
-  bool initialized_ = false, refused_ = false;
+  // set at the end of onInit(); read by callbacks on the worker threads
+  std::atomic<bool> initialized_{false};
+  bool refused_ = false;
   VehicleModel vehicle_;
   std::unique_ptr<SurfacePlanner> planner_;
   std::unique_ptr<ContactDetector> contact_;

@@ -5,6 +5,7 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <std_srvs/Trigger.h>
 
+#include <atomic>
 #include <cstdio>
 #include <deque>
 #include <memory>
@@ -223,9 +224,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     stat.add("gain_per_s", gains);  // [1/s] K_I
   }
 
-  bool initialized_ = false;
-  bool refused_ = false;                           // parameters refused at load: inert
-  bool replay_ = false;                            // inputs from a bag: deep queues, no clock checks (kReplayHorizon_s)
+  std::atomic<bool> initialized_{false};  // set at the end of onInit(); read by callbacks on the worker threads
+  bool refused_ = false;                  // parameters refused at load: inert
+  bool replay_ = false;                   // inputs from a bag: deep queues, no clock checks (kReplayHorizon_s)
   static constexpr double kReplayHorizon_s = 1e6;  // [s] how far from the clock a replayed stamp may be
   std::unique_ptr<WrenchEstimator> estimator_;
   std::string configuration_;  // the K_I's name in controller.yaml

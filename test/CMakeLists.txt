@@ -90,6 +90,11 @@ function(omav_rostest_name launch out)
   string(REPLACE "/" "_" relative ${relative})
   set(${out} _ctest_${PROJECT_NAME}_rostest_${relative} PARENT_SCOPE)
 endfunction()
+# rostest_ndt's node plays samples, estimates and readings on separate topics, paced on wall time (no delivery
+# order between topics): beside two closed-loop runs under ctest -j2 (load ~12) a reading moved from off_surface to
+# settling. It takes both slots, as the fault cases do (20 s).
+omav_rostest_name(${CMAKE_CURRENT_SOURCE_DIR}/rostest_ndt.test ndt_test)
+set_tests_properties(${ndt_test} PROPERTIES PROCESSORS 2)
 
 # closed-loop scenarios: one rostest per experiment file, instantiated from test/closed_loop.test.in. It runs
 # the experiment through the whole stack and the plant; closed_loop_check asserts the file's `checks:`. A

@@ -51,7 +51,7 @@ constexpr double kLatency_s = 0.010;     // [s] config/plant.yaml odometry.exter
                                          // goes out when /clock shows t + 10 ms
 constexpr double kSimLimit_s = 15.0;     // [s] the controller stops answering after this
 constexpr double kWallTimeout_s = 60.0;  // [s] per wait; the whole test has 120 s
-constexpr double kStall_s = 1.0;  // [s] wall: a silent answerer speaks again once the clock stood still this long
+constexpr double kStall_s = 1.5;  // [s] wall: a silent answerer speaks again once the clock stood still this long
 
 // A slow nodelet beside the chain, played by this node: it answers each of its inputs (a ToF cloud; an odometry
 // sample) with a message stamped like it, `fast_s` of wall time later, every `slow_every`-th `slow_s` later, in
@@ -166,10 +166,16 @@ class ClosedLoop {
     controller_.gravity_m_s2 = vehicle.gravity_m_s2;
     const auto fast = ros::TransportHints().tcpNoDelay();
     wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("command/wrench", 10);
+    estimate_pub_ = nh_.advertise<SurfaceEstimate>("surface/estimate", 100);
+    progress_pub_ = nh_.advertise<std_msgs::Header>("planner/progress", 1000);
+    cloud_sub_ = nh_.subscribe("tof/points", 100, &ClosedLoop::onCloud, this, fast);
     // The plant starts once odometry has min_odometry_subscribers (2: the allocator and this node): subscribe
-    // only when the allocator hears this node's commands, or the first sample's answer could be lost.
+    // only when the allocator hears this node's commands and the plant hears its answers and sends it clouds,
+    // or the first sample's answers could be lost (or awaited without a cloud having arrived).
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(20.0);
-    while (ros::ok() && wrench_pub_.getNumSubscribers() == 0 && ros::WallTime::now() < until)
+    while (ros::ok() && ros::WallTime::now() < until &&
+           (wrench_pub_.getNumSubscribers() == 0 || estimate_pub_.getNumSubscribers() == 0 ||
+            progress_pub_.getNumSubscribers() == 0 || cloud_sub_.getNumPublishers() == 0))
       ros::WallDuration(0.01).sleep();
     ros::WallDuration(0.2).sleep();  // a connection counted on one side may still be finishing on the other
     odometry_sub_ = nh_.subscribe("odometry", 100, &ClosedLoop::onOdometry, this, fast);
@@ -177,9 +183,6 @@ class ClosedLoop {
     disturbance_sub_ = nh_.subscribe("ground_truth/disturbance", 10000, &ClosedLoop::onDisturbance, this, fast);
     clock_sub_ = nh_.subscribe("/clock", 10000, &ClosedLoop::onClock, this, fast);
     diagnostics_sub_ = nh_.subscribe("/diagnostics", 100, &ClosedLoop::onDiagnostics, this);
-    estimate_pub_ = nh_.advertise<SurfaceEstimate>("surface/estimate", 100);
-    progress_pub_ = nh_.advertise<std_msgs::Header>("planner/progress", 1000);
-    cloud_sub_ = nh_.subscribe("tof/points", 100, &ClosedLoop::onCloud, this, fast);
     estimator_ = std::thread([this] { answer(); });
     spinner_.start();
   }

@@ -77,7 +77,8 @@ struct CheckOutcome {
 std::vector<CheckOutcome> evaluateCheck(const Check& check, const ExperimentResults& own,
                                         const std::function<const ExperimentResults*(const std::string&)>& other);
 
-// The checks every experiment gets without stating them: no missed lockstep step.
+// The checks every experiment gets without stating them: no missed lockstep step, no surface estimate and no planner
+// progress late (the lockstep plant's waits beside the chain).
 std::vector<Check> universalChecks();
 
 }  // namespace omav_inspection
