@@ -17,6 +17,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -63,8 +64,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     ros::Subscriber sub;
     std::deque<std::pair<ros::Time, ros::Time>> awaiting;  // (published at, the stamp to be answered): run() only
     ros::Time newest;                                      // the newest answer, under mutex_
-    bool stalled = false;                                  // timed out, and no answer since: under mutex_
-    ros::Time newest_at_stall;
+    std::optional<ros::Time> stalled_at;                   // timed out with `newest` this: under mutex_
     std::atomic<unsigned long> late{0};
   };
 
@@ -126,12 +126,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
     // after the cloud. 0.04 s is within the planner's ~estimate_lag_s (0.05 s; odometry stamps are older still by
     // the latency), so the planner's update at t sees every estimate of a cloud up to t - 0.05 s however slow the
     // machine is; and the surface estimator never has more than two clouds waiting (its queue: none is dropped).
-    surface_.wait_s = params.optional("lockstep_surface_wait_s", 0.04);
+    surface_.wait_s = params.optional(surface_.param, surface_.wait_s);
     // [s] of sim time: lockstep, the planner's planner/progress for an odometry sample is awaited before anything
     // is published this long after the sample. 0.03 s is well within the planner's start_delay_s (0.1 s, the
     // odometry latency of 0.01 s less): the trajectory and tare of an update are in before the controller flies
     // them; and it keeps at most 8 samples waiting at the planner, below its odometry queue of 10 (none dropped).
-    planner_.wait_s = params.optional("lockstep_planner_wait_s", 0.03);
+    planner_.wait_s = params.optional(planner_.param, planner_.wait_s);
     publish_tof_ = params.optional("publish_tof", true);
     min_truth_subscribers_ = params.optional("min_truth_subscribers", 0);        // experiments: wait for the recorder
     min_odometry_subscribers_ = params.optional("min_odometry_subscribers", 0);  // lockstep: other processes
@@ -261,13 +261,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
       b.awaiting.pop_front();
       if (b.sub.getNumPublishers() == 0) continue;  // not running (or it refused to start)
       std::unique_lock<std::mutex> lock(mutex_);
-      if (b.stalled && b.newest == b.newest_at_stall) continue;
-      b.stalled = false;
+      if (b.stalled_at && b.newest == *b.stalled_at) continue;  // no answer since it stalled
+      b.stalled_at.reset();
       if (cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
                        [&] { return !running_ || !ros::ok() || b.newest >= stamp; }))
         continue;
-      b.stalled = true;
-      b.newest_at_stall = b.newest;
+      b.stalled_at = b.newest;
       ++b.late;
       NODELET_ERROR("plant_sim: lockstep: no %s for t = %.3f s within %.1f s: not waited for until it answers again",
                     b.what, stamp.toSec(), lockstep_timeout_s_);
