@@ -107,6 +107,10 @@ add_library(omav_experiments
 target_link_libraries(omav_experiments PUBLIC omav_core omav_planning omav_ndt)
 
 # ---- nodelets: thin ROS wrappers, one per file. Flight nodelets link no MuJoCo and read no experiment. ----
+# The chain's callback queue (nodelets/chain_queue.h): its own library, so the flight and sim nodelets of one process
+# share one instance.
+add_library(omav_chain_queue nodelets/chain_queue.cpp)
+target_link_libraries(omav_chain_queue ${catkin_LIBRARIES})
 add_library(omav_flight_nodelets
   nodelets/wrench_estimator_nodelet.cpp
   nodelets/impedance_controller_nodelet.cpp
@@ -122,9 +126,12 @@ add_library(omav_sim_nodelets
 # The flight recorder (launch/record.launch): a bag from inside the manager (omav_core for its ParamLoader).
 add_library(omav_record_nodelets nodelets/flight_recorder_nodelet.cpp)
 target_link_libraries(omav_record_nodelets omav_core ${catkin_LIBRARIES})
-target_link_libraries(omav_flight_nodelets omav_core omav_perception omav_planning omav_ndt ${catkin_LIBRARIES})
-target_link_libraries(omav_sim_nodelets omav_sim omav_experiments omav_ndt ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
-foreach(lib omav_flight_nodelets omav_sim_nodelets omav_record_nodelets)
+# The chain's latency probe (make bench, bench/chain_latency.launch): never loaded by a flight or sim launch file.
+add_library(omav_bench_nodelets bench/chain_probe_nodelet.cpp)
+target_link_libraries(omav_bench_nodelets omav_core ${catkin_LIBRARIES})
+target_link_libraries(omav_flight_nodelets omav_chain_queue omav_core omav_perception omav_planning omav_ndt ${catkin_LIBRARIES})
+target_link_libraries(omav_sim_nodelets omav_chain_queue omav_sim omav_experiments omav_ndt ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
+foreach(lib omav_chain_queue omav_flight_nodelets omav_sim_nodelets omav_record_nodelets omav_bench_nodelets)
   target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
   add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 endforeach()
@@ -138,7 +145,7 @@ add_executable(robot_description tools/robot_description.cpp)
 target_link_libraries(robot_description omav_core)
 
 install(TARGETS omav_core omav_perception omav_planning omav_sim omav_ndt omav_experiments omav_flight_nodelets omav_sim_nodelets
-  omav_record_nodelets
+  omav_chain_queue omav_record_nodelets omav_bench_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS experiment_runner robot_description RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

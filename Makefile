@@ -40,6 +40,8 @@ bench: build
 	@set -e; for b in $(BUILD)/devel/lib/omav_inspection/bench_* $(BUILD)/bench_*; do \
 	  [ -x "$$b" ] && [ -f "$$b" ] || continue; n=$$(basename $$b); \
 	  echo "== $$n"; $$b --benchmark_out=$(BUILD)/bench/$$n.json --benchmark_out_format=json; done
+	@echo "== the chain through the real nodelets (bench/chain_bench.py, about 4 minutes)"
+	@$(SETUP) && /usr/bin/python3 bench/chain_bench.py --build $(BUILD) --out $(BUILD)/bench/chain.json
 	@echo "JSON results in $(BUILD)/bench/"
 
 ROPE_PULLS := rope_pull_1 rope_pull_2 rope_pull_3 rope_pull_4 rope_pull_5

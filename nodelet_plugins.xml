@@ -32,6 +32,12 @@
       <description>Flight recorder: a fixed topic set to a bag from inside the manager (in-process, deep queues, the lockstep plant waits for it): complete at any real-time factor.</description>
     </class>
   </library>
+  <!-- Benchmark only (make bench): the flight chain's latency from odometry to command/actuators. -->
+  <library path="lib/libomav_bench_nodelets">
+    <class name="omav_inspection/ChainProbe" type="omav_inspection::ChainProbeNodelet" base_class_type="nodelet::Nodelet">
+      <description>Bench: paces odometry on wall time and measures each sample's command/actuators arrival (p50/p99/max, dropped) to a JSON file (bench/chain_latency.launch).</description>
+    </class>
+  </library>
   <!-- Simulation only: the MuJoCo plant and the experiment recorder. -->
   <library path="lib/libomav_sim_nodelets">
     <class name="omav_inspection/PlantSim" type="omav_inspection::PlantSimNodelet" base_class_type="nodelet::Nodelet">

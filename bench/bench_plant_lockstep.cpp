@@ -43,18 +43,20 @@ struct HoverPid {
 };
 
 struct Chain {
-  VehicleModel vehicle = loadVehicleModel(path("config/vehicle.yaml"));
-  PlantSim sim{vehicle, loadPlantParams(path("config/plant.yaml")), loadScene(path("config/scenes/free_flight.yaml"))};
-  Allocator allocator{vehicle, Allocator::Params{}};
-  ActuatorPredictor predictor{vehicle};
-  HoverPid controller{vehicle.mass_kg, vehicle.gravity_m_s2};
-
-  Chain() {
+  explicit Chain(const std::string& scene = "free_flight")
+      : sim(vehicle, loadPlantParams(path("config/plant.yaml")), loadScene(path("config/scenes/" + scene + ".yaml"))) {
     ActuatorState idle;
     idle.rotor_speed_rad_s.setConstant(vehicle.rotor_speed_min_rad_s);
     predictor.reset(idle);
-    sim.step(kSample_s);  // like the nodelet: the first sample at one period
+    controller.reference_W = sim.groundTruth().position_W;  // hover where the scene starts
+    sim.step(kSample_s);                                    // like the nodelet: the first sample at one period
   }
+
+  VehicleModel vehicle = loadVehicleModel(path("config/vehicle.yaml"));
+  PlantSim sim;
+  Allocator allocator{vehicle, Allocator::Params{}};
+  ActuatorPredictor predictor{vehicle};
+  HoverPid controller{vehicle.mass_kg, vehicle.gravity_m_s2};
 
   void sample() {
     const OdometrySample odometry = sim.measureOdometry();
@@ -65,8 +67,10 @@ struct Chain {
   }
 };
 
-void BM_LockstepSample(benchmark::State& state) {
-  Chain chain;
+// In free flight (the scene's start at 1 m, nothing near) and in the whiteboard scene (bench/chain_bench.py's
+// scene for the nodelet stack: 1.2 m up, the board 0.88 m ahead of the camera).
+void BM_LockstepSample(benchmark::State& state, const std::string& scene) {
+  Chain chain(scene);
   const auto wall_start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     chain.sample();
@@ -82,7 +86,8 @@ void BM_LockstepSample(benchmark::State& state) {
   state.counters["samples/s"] = benchmark::Counter(samples, benchmark::Counter::kIsRate);
   state.counters["z_error_mm"] = 1000.0 * z_error_m;
 }
-BENCHMARK(BM_LockstepSample)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepSample, free_flight, std::string("free_flight"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LockstepSample, whiteboard, std::string("whiteboard"))->Unit(benchmark::kMicrosecond);
 
 // The physics alone inside the chain: how many MuJoCo steps per wall second the lockstep loop sustains.
 void BM_PlantStepsPerSecond(benchmark::State& state) {

@@ -70,6 +70,7 @@
        results until the test's time limit. The recorder ends with its manager, so nothing outlives the run. -->
   <node pkg="nodelet" type="nodelet" name="experiment_recorder" args="load omav_inspection/ExperimentRecorder omav_manager --no-bond"
         respawn="true" respawn_delay="2">
+    <remap from="/clock" to="/clock_unused_by_loaders"/>  <!-- a loader needs no clock (stack.launch) -->
     <param name="experiment" value="$(arg name)"/>
     <param name="experiments_dir" value="$(arg experiments_dir)"/>
     <param name="results_dir" value="$(arg results_dir)"/>

@@ -28,6 +28,7 @@
 
   <node pkg="nodelet" type="nodelet" name="flight_recorder"
         args="$(eval 'standalone omav_inspection/FlightRecorder' if arg('standalone') else 'load omav_inspection/FlightRecorder ' + arg('manager') + ' --no-bond')" respawn="true" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>  <!-- stack.launch -->
     <param name="bag" value="$(arg bag)"/>
     <rosparam param="topics" subst_value="true">$(arg onboard)$(arg truth)$(arg tof)]</rosparam>
     <!-- the 250 Hz chain: wired (and the lockstep run starts) once each has its publisher connected -->

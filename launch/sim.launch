@@ -36,6 +36,9 @@
   <param name="/use_sim_time" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
     <param name="num_worker_threads" value="4"/>
+    <!-- The plant sets this process's clock itself as it publishes /clock (plant_sim_nodelet.cpp publishClock):
+         roscpp's own update from /clock, a thread wake-up later, is remapped to a topic nobody publishes. -->
+    <remap from="/clock" to="/clock_set_by_plant_sim"/>
   </node>
 
   <include file="$(find omav_inspection)/launch/stack.launch">
@@ -56,6 +59,7 @@
   <!-- no bond, and a failed load is retried, like the stack's nodelets (stack.launch) -->
   <node pkg="nodelet" type="nodelet" name="plant_sim" args="load omav_inspection/PlantSim $(arg manager) --no-bond"
         output="screen" respawn="true" respawn_delay="2">
+    <remap from="/clock" to="/clock_unused_by_loaders"/>  <!-- a loader needs no clock (stack.launch) -->
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
     <param name="plant_config" value="$(arg plant_config)"/>

@@ -32,8 +32,8 @@
 
   <arg name="joint_states_from" default="command/actuators"/>  <!-- the tilts rviz shows: the allocator's command (no
                                                   servo feedback topic on the vehicle); sim.launch: the plant's servos -->
-  <arg name="joint_states_rate_hz" default="50.0"/>  <!-- [Hz] of ROS time, joint_states and the groups' tf; 0: every
-                                                  actuator message (250 Hz) -->
+  <arg name="joint_states_rate_hz" default="50.0"/>  <!-- [Hz] of ROS time (and 1.25 x of wall time: lockstep),
+                                                  joint_states and the groups' tf; 0: every actuator message -->
 
   <arg name="load" value="$(eval 'standalone' if arg('standalone') else 'load')"/>
   <!-- Loaded without a bond: a flight nodelet lives as long as its manager (required), never less. With a bond the
@@ -48,6 +48,12 @@
        loader once got no answer from the manager's load service, and the run waited out its time limit). A
        standalone nodelet is not respawned: it is there to be debugged. -->
   <arg name="respawn" value="$(eval not arg('standalone'))"/>
+  <!-- A loader (`nodelet load`) only asks the manager to load its nodelet and then idles, but with /use_sim_time
+       roscpp subscribes it to /clock: in lockstep the plant then wrote every clock tick (several thousand per wall
+       second) to ten idle processes over TCP, on its own thread, and the ten woke for each (bench/chain_bench.py:
+       lockstep 12x real time; without them ...). So /clock is remapped away from each loader. The nodelet
+       itself keeps its clock: that is the manager's, and the remapping is of a topic no nodelet subscribes.
+       Standalone (its own process) a nodelet needs the clock, and gets it. -->
 
   <!-- tf: world -> base_link from odometry (frame_publisher); the robot (base_link -> group_<g>, tool, tof) from
        robot_description, a URDF made here from vehicle.yaml and the arm (tools/robot_description.cpp), through
@@ -55,9 +61,12 @@
        One owner per transform. -->
   <param name="robot_description" command="$(find omav_inspection)/scripts/robot_description.py $(arg vehicle_config) '$(arg arm_pitch_deg)'"/>
   <node pkg="nodelet" type="nodelet" name="frame_publisher" args="$(arg load) omav_inspection/FramePublisher $(arg into)"
-        respawn="$(arg respawn)" respawn_delay="2"/>
+        respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
+  </node>
   <node pkg="nodelet" type="nodelet" name="joint_states" args="$(arg load) omav_inspection/JointStates $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <remap from="actuators" to="$(arg joint_states_from)"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
@@ -67,6 +76,7 @@
         respawn_delay="2"/>
   <node pkg="nodelet" type="nodelet" name="wrench_estimator" args="$(arg load) omav_inspection/WrenchEstimator $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('estimator') != '')" name="configuration" value="$(arg estimator)"/>
@@ -74,6 +84,7 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="impedance_controller" args="$(arg load) omav_inspection/ImpedanceController $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param name="presets_config" value="$(arg presets_config)"/>
@@ -86,6 +97,7 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="allocator" args="$(arg load) omav_inspection/Allocator $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="start_in_flight" value="$(arg start_in_flight)"/>
     <param name="failed_rotors" type="yaml" value="$(arg failed_rotors)"/>
@@ -94,12 +106,14 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="surface_estimator" args="$(arg load) omav_inspection/SurfaceEstimator $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="perception_config" value="$(arg perception_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
   </node>
   <node pkg="nodelet" type="nodelet" name="surface_planner" args="$(arg load) omav_inspection/SurfacePlanner $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="vehicle_config" value="$(arg vehicle_config)"/>
     <param name="controller_config" value="$(arg controller_config)"/>
     <param if="$(eval arg('arm_pitch_deg') != '')" name="arm_pitch_deg" value="$(arg arm_pitch_deg)" type="double"/>
@@ -111,6 +125,7 @@
   </node>
   <node pkg="nodelet" type="nodelet" name="ndt_mapper" args="$(arg load) omav_inspection/NdtMapper $(arg into)"
         respawn="$(arg respawn)" respawn_delay="2">
+    <remap unless="$(arg standalone)" from="/clock" to="/clock_unused_by_loaders"/>
     <param name="map_path" value="$(arg ndt_map_path)"/>
   </node>
 </launch>

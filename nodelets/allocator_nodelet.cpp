@@ -12,6 +12,7 @@
 #include <mutex>
 #include <string>
 
+#include "chain_queue.h"
 #include "diagnostics_timer.h"
 #include "input_gate.h"
 #include "omav_inspection/SetRotorFailed.h"
@@ -50,10 +51,12 @@ class AllocatorNodelet : public nodelet::Nodelet {
     // Queues of 10 samples (40 ms at 250 Hz): the chain never loses one of its own; a flood drops the
     // oldest (roscpp) and the stamp gaps count them (wrench_missed). Odometry last: the plant starts the
     // lockstep chain once every stage subscribes to it (plant_sim's min_odometry_subscribers).
+    chain_ = ChainQueue::acquire();  // the chain's own thread (chain_queue.h)
+    ros::NodeHandle chain_nh = chain_->handle(nh);
     wrench_sub_ =
-        nh.subscribe("command/wrench", 10, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
+        chain_nh.subscribe("command/wrench", 10, &AllocatorNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
     odometry_sub_ =
-        nh.subscribe("odometry", 10, &AllocatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+        chain_nh.subscribe("odometry", 10, &AllocatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
     markWired(pnh);
     NODELET_INFO("allocator: ready, arm pitch %.1f deg, group thrust %.2f..%.2f N",
                  vehicle_.tool_pitch_rad * 180.0 / M_PI, vehicle_.groupThrustMin_n(), vehicle_.groupThrustMax_n());
@@ -264,6 +267,7 @@ class AllocatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<ForwardModel> forward_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
+  std::shared_ptr<ChainQueue> chain_;  // before the subscribers on it: they go first
   ros::Subscriber wrench_sub_, odometry_sub_;
   ros::Publisher actuators_pub_, applied_pub_, achieved_pub_;
   ros::ServiceServer rotor_service_;

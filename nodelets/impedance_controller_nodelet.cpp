@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "chain_queue.h"
 #include "diagnostics_timer.h"
 #include "input_gate.h"
 #include "omav_inspection/ImpedanceControllerConfig.h"
@@ -73,10 +74,12 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
     pose_sub_ = nh.subscribe("command/pose", 1, &ImpedanceControllerNodelet::onPose, this);
     trajectory_sub_ = nh.subscribe("command/trajectory", 10, &ImpedanceControllerNodelet::onTrajectory, this);
     bias_sub_ = nh.subscribe("command/wrench_bias", 2, &ImpedanceControllerNodelet::onBias, this);
-    estimate_sub_ = nh.subscribe("wrench_estimate", 10, &ImpedanceControllerNodelet::onEstimate, this,
-                                 ros::TransportHints().tcpNoDelay());
-    odometry_sub_ =
-        nh.subscribe("odometry", 10, &ImpedanceControllerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    chain_ = ChainQueue::acquire();  // the chain's own thread (chain_queue.h)
+    ros::NodeHandle chain_nh = chain_->handle(nh);
+    estimate_sub_ = chain_nh.subscribe("wrench_estimate", 10, &ImpedanceControllerNodelet::onEstimate, this,
+                                       ros::TransportHints().tcpNoDelay());
+    odometry_sub_ = chain_nh.subscribe("odometry", 10, &ImpedanceControllerNodelet::onOdometry, this,
+                                       ros::TransportHints().tcpNoDelay());
     markWired(pnh);
     NODELET_INFO("impedance_controller: preset '%s' (%s frame)", controller_->preset().name.c_str(),
                  frameName(controller_->preset().frame));
@@ -590,6 +593,7 @@ class ImpedanceControllerNodelet : public nodelet::Nodelet {
   boost::recursive_mutex reconfigure_mutex_;
   ros::Timer diagnostics_timer_, watchdog_;
   ros::Publisher wrench_pub_, reference_pub_;
+  std::shared_ptr<ChainQueue> chain_;  // before the subscribers on it: they go first
   ros::Subscriber odometry_sub_, estimate_sub_, pose_sub_, trajectory_sub_, bias_sub_;
   ros::ServiceServer preset_srv_;
   OdometryRing odometry_;

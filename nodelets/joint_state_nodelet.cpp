@@ -34,7 +34,7 @@ class JointStatesNodelet : public nodelet::Nodelet {
     try {
       ParamLoader params(pnh);  // ~vehicle_config (the servo travel), ~arm_pitch_deg (optional), ~max_rate_hz
       vehicle_ = loadVehicle(params);
-      max_rate_hz_ = params.optional("max_rate_hz", 50.0);  // [Hz] of ROS time; 0: every actuator message
+      max_rate_hz_ = params.optional("max_rate_hz", 50.0);  // [Hz] of ROS and of wall time; 0: every message
       params.throwIfProblems();
       if (!(max_rate_hz_ >= 0.0) || !std::isfinite(max_rate_hz_))
         throw std::invalid_argument(pnh.resolveName("max_rate_hz") + " = " + std::to_string(max_rate_hz_) +
@@ -69,9 +69,16 @@ class JointStatesNodelet : public nodelet::Nodelet {
     }
     const ros::Time stamp = msg->header.stamp;
     if (stamp < last_published_) last_published_ = ros::Time();  // time went back (a bag loop): start again
-    if (!last_published_.isZero() && max_rate_hz_ > 0.0 && (stamp - last_published_).toSec() < 1.0 / max_rate_hz_)
+    // At most max_rate_hz of ROS time, and 1.25 x that of wall time (the margin: jitter of a realtime stream): a
+    // lockstep run at 20x real time would otherwise hand robot_state_publisher 1000 joint states per wall second,
+    // and it asks the master for its tf_prefix at each one.
+    const ros::WallTime wall = ros::WallTime::now();
+    if (!last_published_.isZero() && max_rate_hz_ > 0.0 &&
+        ((stamp - last_published_).toSec() < 1.0 / max_rate_hz_ ||
+         (wall - last_published_wall_).toSec() < 0.8 / max_rate_hz_))
       return;
     last_published_ = stamp;
+    last_published_wall_ = wall;
     auto joints = boost::make_shared<sensor_msgs::JointState>();
     joints->header.stamp = stamp;
     joints->name.assign(names_.begin(), names_.end());
@@ -110,6 +117,7 @@ class JointStatesNodelet : public nodelet::Nodelet {
   double max_rate_hz_ = 50.0;
   std::array<std::string, kNumGroups> names_;
   ros::Time last_published_;
+  ros::WallTime last_published_wall_;
   unsigned long received_ = 0, published_ = 0;
   std::array<unsigned long, kDrops> drops_{};
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;

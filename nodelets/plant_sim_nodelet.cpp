@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "chain_queue.h"
 #include "omav_inspection/ApplyDisturbance.h"
 #include "omav_inspection/NdtMeasurement.h"
 #include "omav_inspection/SetRotorFailed.h"
@@ -82,12 +83,24 @@ class PlantSimNodelet : public nodelet::Nodelet {
       startDiagnostics(nh);  // reports the refusal
       return;
     }
-    clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
+    // The real /clock, whatever this nodelet's loader or the process remap it to (stack.launch, sim.launch): a
+    // handle's own remapping wins over the process's.
+    clock_pub_ = ros::NodeHandle("", {{"/clock", "/clock"}}).advertise<rosgraph_msgs::Clock>("/clock", 1);
+    // Whether roscpp's own clock update hears it (publishClock): it is resolved with the process's remappings.
+    process_hears_clock_ = ros::names::resolve("/clock") == "/clock";
     publishers_ = std::make_unique<PlantPublishers>(nh);
     ndt_pub_ = nh.advertise<NdtMeasurement>("ndt/measurement", 20);
     force_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("force_sensor/wrench", 100);
-    actuators_sub_ =
-        nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
+    if (lockstep_) {
+      // The chain runs on this plant's thread while it waits for each sample's actuators (chain_queue.h).
+      chain_ = ChainQueue::acquire();
+      chain_adoption_ = chain_->adopt();
+      actuators_sub_ = chain_->handle(nh).subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this,
+                                                    ros::TransportHints().tcpNoDelay());
+    } else {
+      actuators_sub_ =
+          nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
+    }
     if (lockstep_ && publish_tof_)
       surface_.sub = nh.subscribe<SurfaceEstimate>(
           "surface/estimate", 10, [this](const SurfaceEstimate::ConstPtr& m) { answered(surface_, m->header.stamp); },
@@ -322,13 +335,24 @@ class PlantSimNodelet : public nodelet::Nodelet {
     return true;
   }
 
-  // The nodelets of this process check stamps against ros::Time::now(), which follows /clock through the
-  // manager's main thread: on a loaded machine it can lag the samples by many periods. The process has one
-  // clock, so the plant publishes a sample only once that clock shows its time (1 s wall at most).
-  void waitForClock(const ros::Time& stamp) {
+  // The nodelets of this process check stamps against ros::Time::now(), which roscpp sets from /clock on its
+  // internal queue's thread, a thread wake-up (and here a sleep) after each /clock: waiting for that was most of a
+  // lockstep sample's wall time (bench/chain_bench.py). sim.launch therefore remaps the manager's own /clock
+  // subscription away, and the plant sets the process's clock itself as it publishes /clock (the other processes
+  // follow /clock). Where the process still hears /clock (a test's manager), the plant waits until the process's
+  // clock shows the sample's time, as before (1 s of wall time at most, counted: clock_lags): roscpp's update sets
+  // whatever it is given, so a late one for t landing after the plant's own t + 4 ms would turn time back.
+  void publishClock(const ros::Time& now) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = now;
+    clock_pub_.publish(clock);
+    if (!process_hears_clock_) {
+      if (ros::Time::isSimTime()) ros::Time::setNow(now);  // setNow would turn a wall-clock process to sim time
+      return;
+    }
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(1.0);
-    while (running_ && ros::Time::now() < stamp && ros::WallTime::now() < until) ros::WallDuration(2e-5).sleep();
-    if (ros::Time::now() < stamp) ++clock_lags_;
+    while (running_ && ros::Time::now() < now && ros::WallTime::now() < until) ros::WallDuration(2e-5).sleep();
+    if (ros::Time::now() < now) ++clock_lags_;
   }
 
   bool waitForListeners() {
@@ -403,10 +427,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   // The clock shows now; the sample measured L ago goes out, then the command for it comes back.
   void publishSample(const PlantSnapshot& snap) {
     const ros::Time now(sim_->time());
-    rosgraph_msgs::Clock clock;
-    clock.clock = now;
-    clock_pub_.publish(clock);
-    waitForClock(now);
+    publishClock(now);
     addRequestedDisturbances();
     if (lockstep_) {
       await(surface_, now);
@@ -456,11 +477,21 @@ class PlantSimNodelet : public nodelet::Nodelet {
   }
 
   // Lockstep: the actuators stamped `stamp`. A timeout is a missed step: the previous command stays.
+  // The chain's callbacks (the estimator's, the controller's, the allocator's, then this plant's onActuators) run
+  // here, on this thread, as each stage queues the next (chain_queue.h): no thread wakes up for a sample.
   void waitForCommand(const ros::Time& stamp) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const bool got = cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), [&] {
-      return !running_ || !ros::ok() || (have_pending_ && pending_stamp_ == stamp);
-    });
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(lockstep_timeout_s_));
+    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+    bool got = false;
+    for (;;) {
+      chain_->serve(ros::WallDuration(0.005));  // everything queued; waits up to 5 ms for a first callback
+      lock.lock();
+      got = have_pending_ && pending_stamp_ == stamp;
+      if (got || !running_ || !ros::ok() || std::chrono::steady_clock::now() >= deadline) break;
+      lock.unlock();
+    }
     if (!running_) return;
     if (got) {
       sim_->setCommand(pending_);
@@ -576,6 +607,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
   ros::Publisher clock_pub_;
+  std::shared_ptr<ChainQueue> chain_;                     // lockstep; before the subscriber on it
+  std::unique_ptr<ChainQueue::Adoption> chain_adoption_;  // lockstep: this plant's thread serves the chain
   ros::Subscriber actuators_sub_;
   ros::ServiceServer disturbance_srv_, rotor_srv_;
   std::string scene_name_;
@@ -590,8 +623,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
   int min_odometry_subscribers_ = 0;
   std::vector<std::string> lockstep_waits_for_;
   std::atomic<unsigned long> clock_lags_{0};  // samples published before the process clock showed their time
-  long period_steps_ = 8;                     // [physics steps] odometry period
-  long latency_steps_ = 0;                    // [physics steps] odometry latency
+  bool process_hears_clock_ = true;  // roscpp's own /clock subscription is on /clock (else the plant sets the time)
+  long period_steps_ = 8;            // [physics steps] odometry period
+  long latency_steps_ = 0;           // [physics steps] odometry latency
   InFlight in_flight_;
   double next_tof_s_ = 0.0;  // [s] sim time of the next ToF frame
   ros::WallTime wall_start_;

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <string>
 
+#include "chain_queue.h"
 #include "diagnostics_timer.h"
 #include "input_gate.h"
 #include "omav_inspection/common/envelope.h"
@@ -69,10 +70,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     // replay 4000 (16 s at 250 Hz): a bag is not a flood, every sample counts. Odometry last: the plant starts
     // the lockstep chain once every stage subscribes to it.
     const uint32_t queue = replay_ ? 4000 : 10;
-    applied_sub_ = nh.subscribe("wrench_applied", queue, &WrenchEstimatorNodelet::onApplied, this,
-                                ros::TransportHints().tcpNoDelay());
-    odometry_sub_ =
-        nh.subscribe("odometry", queue, &WrenchEstimatorNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    chain_ = ChainQueue::acquire();  // the chain's own thread (chain_queue.h)
+    ros::NodeHandle chain_nh = chain_->handle(nh);
+    applied_sub_ = chain_nh.subscribe("wrench_applied", queue, &WrenchEstimatorNodelet::onApplied, this,
+                                      ros::TransportHints().tcpNoDelay());
+    odometry_sub_ = chain_nh.subscribe("odometry", queue, &WrenchEstimatorNodelet::onOdometry, this,
+                                       ros::TransportHints().tcpNoDelay());
     markWired(pnh);
     // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
     diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
@@ -235,6 +238,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::Publisher estimate_pub_;
+  std::shared_ptr<ChainQueue> chain_;  // before the subscribers on it: they go first
   ros::Subscriber applied_sub_, odometry_sub_;
   ros::ServiceServer reset_srv_;
   struct Held {
