@@ -128,7 +128,7 @@ add_library(omav_record_nodelets nodelets/flight_recorder_nodelet.cpp)
 target_link_libraries(omav_record_nodelets omav_core ${catkin_LIBRARIES})
 # The chain's latency probe (make bench, bench/chain_latency.launch): never loaded by a flight or sim launch file.
 add_library(omav_bench_nodelets bench/chain_probe_nodelet.cpp)
-target_link_libraries(omav_bench_nodelets omav_core ${catkin_LIBRARIES})
+target_link_libraries(omav_bench_nodelets omav_chain_queue omav_core ${catkin_LIBRARIES})
 target_link_libraries(omav_flight_nodelets omav_chain_queue omav_core omav_perception omav_planning omav_ndt ${catkin_LIBRARIES})
 target_link_libraries(omav_sim_nodelets omav_chain_queue omav_sim omav_experiments omav_ndt ${catkin_LIBRARIES} ${OpenCV_LIBRARIES})
 foreach(lib omav_chain_queue omav_flight_nodelets omav_sim_nodelets omav_record_nodelets omav_bench_nodelets)

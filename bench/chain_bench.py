@@ -86,12 +86,14 @@ class Launch:
         self.log.close()
 
 
-def latency(standalone, rate_hz, samples, work):
-    label = "%s_%d_hz" % ("standalone" if standalone else "manager", round(rate_hz))
+def latency(standalone, rate_hz, samples, work, serve_chain=True):
+    label = "%s_%d_hz%s" % ("standalone" if standalone else "manager", round(rate_hz),
+                            "" if serve_chain else "_chain_thread")
     result = os.path.join(work, label + ".json")
     log = os.path.join(work, label + ".log")
     args = [os.path.join(HERE, "chain_latency.launch"), "standalone:=%s" % str(standalone).lower(),
-            "rate_hz:=%g" % rate_hz, "samples:=%d" % samples, "result_path:=" + result, "label:=" + label]
+            "rate_hz:=%g" % rate_hz, "samples:=%d" % samples, "result_path:=" + result, "label:=" + label,
+            "serve_chain:=%s" % str(serve_chain).lower()]
     limit_s = 60.0 + 1.2 * samples / rate_hz
     start = time.monotonic()
     with Launch(args, log) as launch:
@@ -186,7 +188,10 @@ def main():
         for standalone, rate in [(False, 250.0), (False, 1000.0), (True, 250.0), (True, 1000.0)]:
             attempt("latency_%s_%d_hz" % ("standalone" if standalone else "manager", rate), latency, standalone,
                     rate, a.samples, work)
-        attempt("latency_manager_flood_5000_hz", latency, False, 5000.0, a.samples, work)
+        for rate in (250.0, 1000.0):
+            attempt("latency_manager_%d_hz_chain_thread" % rate, latency, False, rate, a.samples, work, False)
+        # The flood on the chain's own thread: what a source that does not serve the chain sees, queues dropping.
+        attempt("latency_manager_flood_5000_hz", latency, False, 5000.0, a.samples, work, False)
     if "lockstep" in parts:
         for tof in (False, True):
             attempt("lockstep_%s" % ("tof" if tof else "no_tof"), lockstep_rtf, tof, a.rtf_warmup_s,
@@ -198,6 +203,8 @@ def main():
 
     print("\n%-44s %12s %12s %12s   %s" % ("the chain (issue 18)", "p50 / value", "p99", "max", "target"))
     for key, target in [("latency_manager_250_hz", "p99 <= 200 us"), ("latency_manager_1000_hz", ""),
+                        ("latency_manager_250_hz_chain_thread", "one wake-up"),
+                        ("latency_manager_1000_hz_chain_thread", "one wake-up"),
                         ("latency_standalone_250_hz", "reference"), ("latency_standalone_1000_hz", "reference"),
                         ("latency_manager_flood_5000_hz", "p99 <= 2000 us, drops counted")]:
         if key in r:

@@ -10,6 +10,7 @@
   <arg name="warmup_samples" default="500"/>
   <arg name="result_path"/>                     <!-- JSON the probe writes at the end -->
   <arg name="label" default="chain"/>
+  <arg name="serve_chain" default="true"/>      <!-- true: the probe runs the chain on its own thread (ChainProbe) -->
   <arg name="manager" default="chain_manager"/>
   <arg name="num_worker_threads" default="4"/>  <!-- the manager's, as vehicle.launch and sim.launch set it -->
   <arg name="vehicle_config" default="$(find omav_inspection)/config/vehicle.yaml"/>
@@ -47,5 +48,6 @@
     <param name="warmup_samples" value="$(arg warmup_samples)" type="int"/>
     <param name="result_path" value="$(arg result_path)"/>
     <param name="label" value="$(arg label)"/>
+    <param name="serve_chain" value="$(arg serve_chain)"/>
   </node>
 </launch>

@@ -8,6 +8,12 @@
 // latency for it. Loaded into the chain's manager, the probe's own hops are in-process (a shared_ptr handed over,
 // no serialisation), as any onboard driver nodelet's would be; standalone, every hop crosses TCP/loopback.
 //
+// The probe's command/actuators subscription is on the chain's queue (nodelets/chain_queue.h), as a motor driver
+// nodelet's would be: the chain ends at the actuators. With ~serve_chain (default) the probe is the odometry source
+// that drives the chain, as the lockstep plant is: it adopts the chain's queue and serves it on its own thread
+// right after each publish (up to 5 ms), so no thread wakes up between odometry and actuators. Without, the chain's
+// own thread serves it: one wake-up per sample (the odometry's arrival), as for a source that does not adopt.
+//
 // After ~warmup_samples (not measured: connections, first allocations) it sends ~samples more, waits 1 s for the
 // last answers, and writes one JSON object to ~result_path (written to <path>.part, then renamed): what was
 // sent, answered and never answered (dropped: under a flood the nodelets' queues of 10 drop the oldest), and
@@ -22,11 +28,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "../nodelets/chain_queue.h"
 #include "../nodelets/param_loader.h"
 #include "omav_inspection/Actuators.h"
 
@@ -54,6 +62,7 @@ class ChainProbeNodelet : public nodelet::Nodelet {
     wait_for_ = params.optional<std::vector<std::string>>(
         "wait_for", {"wrench_estimator", "impedance_controller", "allocator"});  // nodelets that set ~wired
     result_path_ = params.required<std::string>("result_path", "JSON file the result is written to");
+    serve_chain_ = params.optional("serve_chain", true);
     params.throwIfProblems();
     if (!(rate_hz_ > 0.0 && rate_hz_ <= 20000.0))
       params.refuse("rate_hz", "= " + std::to_string(rate_hz_) + ": needs 0 < rate <= 20000 Hz");
@@ -69,8 +78,10 @@ class ChainProbeNodelet : public nodelet::Nodelet {
 
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 100);
     // Deep enough that the probe itself never drops an answer, even at the flood's rate.
-    actuators_sub_ = nh.subscribe("command/actuators", 10000, &ChainProbeNodelet::onActuators, this,
-                                  ros::TransportHints().tcpNoDelay());
+    chain_ = ChainQueue::acquire(ChainQueue::kControl);
+    if (serve_chain_) adoption_ = chain_->adopt();
+    actuators_sub_ = chain_->handle(nh).subscribe("command/actuators", 10000, &ChainProbeNodelet::onActuators, this,
+                                                  ros::TransportHints().tcpNoDelay());
     pacer_ = std::thread([this, start_delay_s] { run(start_delay_s); });
   }
 
@@ -111,10 +122,21 @@ class ChainProbeNodelet : public nodelet::Nodelet {
         sent_ = k + 1;
       }
       odometry_pub_.publish(nav_msgs::Odometry::ConstPtr(m));
+      if (serve_chain_) serveUntilAnswered(k);
     }
     if (stop_ || !ros::ok()) return;
     std::this_thread::sleep_for(std::chrono::seconds(1));  // the last answers
     write();
+  }
+
+  // ~serve_chain: runs the chain on this thread until sample k's actuators are in (5 ms at most).
+  void serveUntilAnswered(int k) {
+    const auto until = Clock::now() + std::chrono::milliseconds(5);
+    while (Clock::now() < until) {
+      chain_->serve(ros::WallDuration(0.0005));
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (latency_ns_[static_cast<std::size_t>(k)] >= 0) return;
+    }
   }
 
   void onActuators(const Actuators::ConstPtr& msg) {
@@ -162,11 +184,12 @@ class ChainProbeNodelet : public nodelet::Nodelet {
       char line[1024];
       std::snprintf(line, sizeof line,
                     "{\"label\": \"%s\", \"rate_hz\": %.1f, \"samples\": %d, \"answered\": %zu, \"dropped\": %d, "
-                    "\"duplicates\": %d, \"unknown\": %d, \"p50_us\": %.1f, \"p90_us\": %.1f, \"p99_us\": %.1f, "
+                    "\"serve_chain\": %s, \"duplicates\": %d, \"unknown\": %d, \"p50_us\": %.1f, \"p90_us\": %.1f, "
+                    "\"p99_us\": %.1f, "
                     "\"max_us\": %.1f, \"mean_us\": %.1f}\n",
-                    label_.c_str(), rate_hz_, total_ - warmup_, us.size(), dropped, duplicates, unknown, quantile(0.5),
-                    quantile(0.9), quantile(0.99), us.empty() ? std::nan("") : us.back(),
-                    us.empty() ? std::nan("") : mean);
+                    label_.c_str(), rate_hz_, total_ - warmup_, us.size(), dropped, serve_chain_ ? "true" : "false",
+                    duplicates, unknown, quantile(0.5), quantile(0.9), quantile(0.99),
+                    us.empty() ? std::nan("") : us.back(), us.empty() ? std::nan("") : mean);
       out << line;
       if (!out) {
         NODELET_ERROR("chain_probe: cannot write %s", part.c_str());
@@ -189,6 +212,9 @@ class ChainProbeNodelet : public nodelet::Nodelet {
   std::string label_, result_path_;
   std::vector<std::string> wait_for_;
   ros::Publisher odometry_pub_;
+  bool serve_chain_ = true;
+  std::shared_ptr<ChainQueue> chain_;  // before the subscriber on it
+  std::unique_ptr<ChainQueue::Adoption> adoption_;
   ros::Subscriber actuators_sub_;
   std::thread pacer_;
   std::atomic<bool> stop_{false};

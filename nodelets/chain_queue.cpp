@@ -4,14 +4,14 @@
 
 namespace omav_inspection {
 
-std::shared_ptr<ChainQueue> ChainQueue::acquire() {
+std::shared_ptr<ChainQueue> ChainQueue::acquire(Kind kind) {
   static std::mutex mutex;
-  static std::weak_ptr<ChainQueue> current;  // one per process while anyone holds it
+  static std::weak_ptr<ChainQueue> current[2];  // one of each kind per process while anyone holds it
   std::lock_guard<std::mutex> lock(mutex);
-  std::shared_ptr<ChainQueue> q = current.lock();
+  std::shared_ptr<ChainQueue> q = current[kind].lock();
   if (!q) {
     q.reset(new ChainQueue());
-    current = q;
+    current[kind] = q;
   }
   return q;
 }

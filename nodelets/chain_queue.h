@@ -13,10 +13,10 @@
 // queued), and the wrench_applied of a sample is through the estimator before the next odometry goes out.
 //
 // What is on it: the estimator's odometry and wrench_applied, the controller's odometry and wrench_estimate, the
-// allocator's command/wrench and odometry, and (lockstep) the plant's command/actuators. Everything else of those
-// nodelets (set points, trajectories, tares, services, timers, diagnostics) stays on the manager's queues, as
-// before; their state is under their own mutexes either way. A standalone nodelet (nodelet standalone) has the
-// queue of its own process.
+// allocator's command/wrench and odometry, and (lockstep) the plant's command/actuators; what runs beside the chain
+// at the sample rate is on a second one (kBeside). Everything else of those nodelets (set points, trajectories,
+// tares, NDT readings, clouds, services, timers, diagnostics) stays on the manager's queues, as before; their state
+// is under their own mutexes either way. A standalone nodelet (nodelet standalone) has the queues of its process.
 //
 // Lifetime: the first acquire() starts the thread, the last holder's release joins it. A nodelet holds the
 // shared_ptr in a member declared before its subscribers, so they are shut down (their pending callbacks removed,
@@ -34,7 +34,12 @@ namespace omav_inspection {
 
 class ChainQueue {
  public:
-  static std::shared_ptr<ChainQueue> acquire();
+  // kControl: the chain itself. kBeside: the per-sample subscriptions of what runs beside it (the surface
+  // planner's odometry, wrench_estimate and surface/estimate, the frame publisher's odometry, the joint states'
+  // actuators, and in lockstep the plant's awaited answers): its own thread, so on the vehicle a planner's update
+  // never delays the control chain; in lockstep the plant serves both.
+  enum Kind { kControl = 0, kBeside = 1 };
+  static std::shared_ptr<ChainQueue> acquire(Kind kind = kControl);
   ~ChainQueue();
   ChainQueue(const ChainQueue&) = delete;
   ChainQueue& operator=(const ChainQueue&) = delete;

@@ -9,6 +9,7 @@
 
 #include <memory>
 
+#include "chain_queue.h"
 #include "param_loader.h"
 #include "ros_conversions.h"
 
@@ -28,7 +29,8 @@ class FramePublisherNodelet : public nodelet::Nodelet {
       return;
     }
     broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
-    odometry_sub_ = nh.subscribe("odometry", 4, &FramePublisherNodelet::onOdometry, this);
+    beside_ = ChainQueue::acquire(ChainQueue::kBeside);  // per sample, beside the chain (chain_queue.h)
+    odometry_sub_ = beside_->handle(nh).subscribe("odometry", 4, &FramePublisherNodelet::onOdometry, this);
   }
 
   static geometry_msgs::TransformStamped pose(const std::string& child, const Vector3& p_W, const Quaternion& q_WB) {
@@ -58,6 +60,7 @@ class FramePublisherNodelet : public nodelet::Nodelet {
   }
 
   std::unique_ptr<tf2_ros::TransformBroadcaster> broadcaster_;
+  std::shared_ptr<ChainQueue> beside_;  // before the subscriber on it: it goes first
   ros::Subscriber odometry_sub_;
   ros::Time last_stamp_;
 };

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <string>
 
+#include "chain_queue.h"
 #include "diagnostics_timer.h"
 #include "omav_inspection/common/robot_description.h"
 #include "param_loader.h"
@@ -47,7 +48,8 @@ class JointStatesNodelet : public nodelet::Nodelet {
     }
     for (int g = 0; g < kNumGroups; ++g) names_[g] = tiltJointName(g);
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
-    actuators_sub_ = nh.subscribe("actuators", 10, &JointStatesNodelet::onActuators, this);
+    beside_ = ChainQueue::acquire(ChainQueue::kBeside);  // per sample, beside the chain (chain_queue.h)
+    actuators_sub_ = beside_->handle(nh).subscribe("actuators", 10, &JointStatesNodelet::onActuators, this);
     // Only now: the manager's worker threads run this timer while onInit() still builds what diagnose() reads.
     diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());
   }
@@ -123,6 +125,7 @@ class JointStatesNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::Publisher joint_pub_;
+  std::shared_ptr<ChainQueue> beside_;  // before the subscriber on it: it goes first
   ros::Subscriber actuators_sub_;
   std::mutex mutex_;
 };

@@ -92,9 +92,12 @@ class PlantSimNodelet : public nodelet::Nodelet {
     ndt_pub_ = nh.advertise<NdtMeasurement>("ndt/measurement", 20);
     force_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("force_sensor/wrench", 100);
     if (lockstep_) {
-      // The chain runs on this plant's thread while it waits for each sample's actuators (chain_queue.h).
-      chain_ = ChainQueue::acquire();
+      // The chain, and what runs beside it per sample, run on this plant's thread while it waits for each sample's
+      // actuators and for the answers it awaits (chain_queue.h).
+      chain_ = ChainQueue::acquire(ChainQueue::kControl);
+      beside_ = ChainQueue::acquire(ChainQueue::kBeside);
       chain_adoption_ = chain_->adopt();
+      beside_adoption_ = beside_->adopt();
       actuators_sub_ = chain_->handle(nh).subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this,
                                                     ros::TransportHints().tcpNoDelay());
     } else {
@@ -102,11 +105,11 @@ class PlantSimNodelet : public nodelet::Nodelet {
           nh.subscribe("command/actuators", 1, &PlantSimNodelet::onActuators, this, ros::TransportHints().tcpNoDelay());
     }
     if (lockstep_ && publish_tof_)
-      surface_.sub = nh.subscribe<SurfaceEstimate>(
+      surface_.sub = beside_->handle(nh).subscribe<SurfaceEstimate>(
           "surface/estimate", 10, [this](const SurfaceEstimate::ConstPtr& m) { answered(surface_, m->header.stamp); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     if (lockstep_)
-      planner_.sub = nh.subscribe<std_msgs::Header>(
+      planner_.sub = beside_->handle(nh).subscribe<std_msgs::Header>(
           "planner/progress", 10, [this](const std_msgs::Header::ConstPtr& m) { answered(planner_, m->stamp); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     disturbance_srv_ = nh.advertiseService("apply_disturbance", &PlantSimNodelet::onApplyDisturbance, this);
@@ -263,6 +266,22 @@ class PlantSimNodelet : public nodelet::Nodelet {
     cv_.notify_all();
   }
 
+  // Lockstep: waits up to ~lockstep_timeout_s of wall time for `pred` (under mutex_, held by `lock`), serving what
+  // runs beside the chain meanwhile: the answers awaited come through it (chain_queue.h).
+  template <typename Pred>
+  bool waitServing(std::unique_lock<std::mutex>& lock, Pred pred) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(lockstep_timeout_s_));
+    while (!pred()) {
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      lock.unlock();
+      beside_->serve(ros::WallDuration(0.001));
+      lock.lock();
+    }
+    return true;
+  }
+
   // Lockstep, before the sample at `now` goes out: the answers to what went out at least b.wait_s before are in
   // (that of a stamp or of a later one: a surface estimator behind drops the oldest cloud), when that nodelet
   // runs. An answer that does not come within ~lockstep_timeout_s is counted (b.late, once per stall), and
@@ -276,9 +295,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
       std::unique_lock<std::mutex> lock(mutex_);
       if (b.stalled_at && b.newest == *b.stalled_at) continue;  // no answer since it stalled
       b.stalled_at.reset();
-      if (cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_),
-                       [&] { return !running_ || !ros::ok() || b.newest >= stamp; }))
-        continue;
+      if (waitServing(lock, [&] { return !running_ || !ros::ok() || b.newest >= stamp; })) continue;
       b.stalled_at = b.newest;
       ++b.late;
       NODELET_ERROR("plant_sim: lockstep: no %s for t = %.3f s within %.1f s: not waited for until it answers again",
@@ -487,6 +504,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     bool got = false;
     for (;;) {
       chain_->serve(ros::WallDuration(0.005));  // everything queued; waits up to 5 ms for a first callback
+      beside_->serve(ros::WallDuration(0.0));   // and what came beside it, without waiting
       lock.lock();
       got = have_pending_ && pending_stamp_ == stamp;
       if (got || !running_ || !ros::ok() || std::chrono::steady_clock::now() >= deadline) break;
@@ -607,8 +625,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
   ros::Publisher clock_pub_;
-  std::shared_ptr<ChainQueue> chain_;                     // lockstep; before the subscriber on it
-  std::unique_ptr<ChainQueue::Adoption> chain_adoption_;  // lockstep: this plant's thread serves the chain
+  std::shared_ptr<ChainQueue> chain_;                      // lockstep; before the subscriber on it
+  std::shared_ptr<ChainQueue> beside_;                     // lockstep; before the subscribers on it
+  std::unique_ptr<ChainQueue::Adoption> chain_adoption_;   // lockstep: this plant's thread serves the chain
+  std::unique_ptr<ChainQueue::Adoption> beside_adoption_;  // and what runs beside it
   ros::Subscriber actuators_sub_;
   ros::ServiceServer disturbance_srv_, rotor_srv_;
   std::string scene_name_;

@@ -37,6 +37,7 @@
 #include <optional>
 #include <string>
 
+#include "chain_queue.h"
 #include "diagnostics_timer.h"
 #include "ndt_readings.h"
 #include "omav_inspection/ContactState.h"
@@ -169,12 +170,14 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
     progress_pub_ = nh.advertise<std_msgs::Header>("planner/progress", 10);
     ndt_ = std::make_unique<NdtReadings>(nh, gate_params_);
     initialized_ = true;
-    estimate_sub_ = nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
+    beside_ = ChainQueue::acquire(ChainQueue::kBeside);  // the per-sample inputs (chain_queue.h)
+    ros::NodeHandle beside_nh = beside_->handle(nh);
+    estimate_sub_ = beside_nh.subscribe("surface/estimate", 10, &SurfacePlannerNodelet::onEstimate, this);
     ndt_sub_ = nh.subscribe("ndt/measurement", 20, &SurfacePlannerNodelet::onNdt, this);
-    wrench_sub_ =
-        nh.subscribe("wrench_estimate", 10, &SurfacePlannerNodelet::onWrench, this, ros::TransportHints().tcpNoDelay());
-    odometry_sub_ =
-        nh.subscribe("odometry", 10, &SurfacePlannerNodelet::onOdometry, this, ros::TransportHints().tcpNoDelay());
+    wrench_sub_ = beside_nh.subscribe("wrench_estimate", 10, &SurfacePlannerNodelet::onWrench, this,
+                                      ros::TransportHints().tcpNoDelay());
+    odometry_sub_ = beside_nh.subscribe("odometry", 10, &SurfacePlannerNodelet::onOdometry, this,
+                                        ros::TransportHints().tcpNoDelay());
     // ~mission (omav_inspection/Mission action): an operator's mission at run time, taken at the next update
     action_ = std::make_unique<MissionServer>(pnh, "mission", false);
     action_->registerGoalCallback([this](MissionServer::GoalHandle g) { onGoal(g); });
@@ -639,6 +642,7 @@ class SurfacePlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::Publisher trajectory_pub_, status_pub_, contact_pub_, markers_pub_, bias_pub_, progress_pub_;
+  std::shared_ptr<ChainQueue> beside_;  // before the subscribers on it: they go first
   ros::Subscriber odometry_sub_, estimate_sub_, wrench_sub_, ndt_sub_;
   std::mutex mutex_;
 };
