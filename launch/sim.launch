@@ -31,6 +31,7 @@
   <!-- lockstep publishes its first sample once these nodelets of the stack have set ~wired (all their topics
        connected): the whole stack, so a nodelet that loads late on a busy machine cannot miss the start of a
        mission (or its first clouds) and change the run -->
+  <arg name="max_real_time_factor" default="0.0"/>  <!-- [-] lockstep at most this fast (e.g. 1 to watch rviz); 0: as fast as the stack -->
   <arg name="lockstep_timeout_s" default="5.0"/>   <!-- [s] wall time the plant waits for the actuators of a sample (and for a surface estimate or the planner's progress) -->
 
   <param name="/use_sim_time" value="true"/>
@@ -74,6 +75,7 @@
     <!-- with record:=true the flight recorder too: the bag holds the run from its first sample -->
     <rosparam param="lockstep_waits_for" subst_value="true">$(eval arg('lockstep_waits_for').strip()[:-1] + (', flight_recorder]' if arg('record') else ']'))</rosparam>
     <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
+    <param name="lockstep_max_real_time_factor" value="$(arg max_real_time_factor)" type="double"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find omav_inspection)/rviz/omav.rviz"/>

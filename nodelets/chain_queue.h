@@ -68,6 +68,9 @@ class ChainQueue {
   // Runs every queued callback on the calling thread, waiting up to `timeout` for the first one.
   void serve(ros::WallDuration timeout) { queue_.callAvailable(timeout); }
 
+  // The queue itself (test_chain_queue adds callbacks to it directly).
+  ros::CallbackQueueInterface* queue() { return &queue_; }
+
  private:
   ChainQueue();
   void spin();

@@ -138,6 +138,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
     std::string start = params.optional<std::string>("start", "hover");  // an experiment's own `start` wins
     std::string estimation = params.optional<std::string>("estimation", "");
     lockstep_timeout_s_ = params.optional("lockstep_timeout_s", 5.0);
+    // [-] lockstep at most this many times real time (0: as fast as the stack): a person watching rviz, whose
+    // software rendering cannot follow a run at 30x (rviz_screenshot).
+    lockstep_max_rtf_ = params.optional("lockstep_max_real_time_factor", 0.0);
     // [s] of sim time: lockstep, a cloud's surface estimate is awaited before anything is published this long
     // after the cloud. 0.04 s is within the planner's ~estimate_lag_s (0.05 s; odometry stamps are older still by
     // the latency), so the planner's update at t sees every estimate of a cloud up to t - 0.05 s however slow the
@@ -157,6 +160,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if (mode != "lockstep" && mode != "realtime") params.refuse("mode", "= '" + mode + "' (lockstep|realtime)");
     if (start != "hover" && start != "ground") params.refuse("start", "= '" + start + "' (hover|ground)");
     if (!(lockstep_timeout_s_ > 0.0)) params.refuse("lockstep_timeout_s", "must be > 0");
+    if (!(lockstep_max_rtf_ >= 0.0 && std::isfinite(lockstep_max_rtf_)))
+      params.refuse("lockstep_max_real_time_factor", "= " + std::to_string(lockstep_max_rtf_) + " must be >= 0");
     for (const auto* b : {&surface_, &planner_})
       if (!(b->wait_s >= 0.0 && b->wait_s <= 0.5))
         params.refuse(b->param, "= " + std::to_string(b->wait_s) + " is not in [0, 0.5] s");
@@ -465,6 +470,8 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     if (lockstep_) {
       waitForCommand(snap.stamp);
+      if (lockstep_max_rtf_ > 0.0)
+        ros::WallTime::sleepUntil(wall_start_ + ros::WallDuration((sim_->time() - t_start_s_) / lockstep_max_rtf_));
     } else {
       std::lock_guard<std::mutex> lock(mutex_);
       if (have_pending_) sim_->setCommand(pending_);
@@ -636,6 +643,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   bool lockstep_ = true;
   bool publish_tof_ = true;
   double lockstep_timeout_s_ = 5.0;
+  double lockstep_max_rtf_ = 0.0;  // [-] 0: unpaced
   BesideTheChain surface_{"surface estimate of the cloud", "lockstep_surface_wait_s", 0.04};
   BesideTheChain planner_{"planner/progress of the odometry sample", "lockstep_planner_wait_s", 0.03};
   ros::WallTime last_missed_report_;  // the last missed-step ERROR

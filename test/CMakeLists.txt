@@ -18,6 +18,7 @@ target_include_directories(test_robot_description SYSTEM PRIVATE ${urdfdom_INCLU
 omav_add_gtest(test_rigid_body_dynamics omav_core)
 omav_add_gtest(test_failsafe omav_core)
 omav_add_gtest(test_input_watchdog omav_core)
+omav_add_gtest(test_chain_queue omav_chain_queue)  # nodelets/chain_queue.h: no master, the queue alone
 omav_add_gtest(test_allocation omav_core)
 omav_add_gtest(test_rotor_out_allocation omav_core)
 omav_add_gtest(test_wrench_estimator omav_core)
@@ -51,6 +52,10 @@ omav_add_gtest(test_impedance_law omav_experiments)
 # experiment.launch record:=true, then replay.launch twice: every sample in the bag, the replayed estimate equal to
 # the recorded one, two replays identical (its own ROS master on port 11497)
 add_test(NAME test_record_replay_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_record_replay.py 11497)
+# Both slots: its replays and its ToF flight are paced on wall time. Once the lockstep runs beside it took their
+# whole core (issue 18: no more waiting on wake-ups), a rate-5 replay missed its first 146 samples under ctest -j2
+# (the replay's start-up, issue 17) and a lockstep recording left no bag once; alone it passes.
+set_tests_properties(test_record_replay_py PROPERTIES PROCESSORS 2)
 # the force evaluation's analysis (scripts/force_eval.py) on made-up results with known answers
 add_test(NAME test_force_eval_py COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_force_eval.py)
 # the figures and index.html of scripts/report.py on made-up results with known phases, and its bad inputs
