@@ -64,7 +64,8 @@ class SurfaceEstimatorNodelet : public nodelet::Nodelet {
       diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
-    estimate_pub_ = nh.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", 10);
+    // In a replay as deep as the input: every cloud's estimate reaches the replay's reader (wrench_estimator).
+    estimate_pub_ = nh.advertise<omav_inspection::SurfaceEstimate>("surface/estimate", replay_ ? 500 : 10);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("surface/markers", 2);
     points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("surface/points", 2);
     // The latest 2 clouds (a slow fit drops the oldest); in a replay 500 (11 s at 45 Hz): every cloud counts.

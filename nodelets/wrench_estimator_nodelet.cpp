@@ -63,7 +63,9 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
-    estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", 100);
+    // A replay's out-of-process reader (scripts/replay.py) is slower than the chain: its outbox must hold what a
+    // burst of the bag gives (roscpp drops the oldest of a full one: a rate-1 replay lost 22 estimates, issue 18).
+    estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", replay_ ? 4000 : 100);
     reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
     initialized_ = true;
     // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps); in a

@@ -26,6 +26,7 @@ cat > "$work/run.launch" <<LAUNCH
 <launch>
   <arg name="name"/>
   <arg name="max_wall_s" default="300"/>
+  <arg name="max_real_time_factor" default="0"/>
   <arg name="results_dir" default="$work/results"/>
   <include file="\$(find omav_inspection)/launch/experiment.launch">
     <arg name="name" value="\$(arg name)"/>
@@ -34,17 +35,19 @@ cat > "$work/run.launch" <<LAUNCH
   </include>
   <param name="experiment_runner/status_file" value="$work/status"/>
   <param name="experiment_runner/max_wall_s" value="\$(arg max_wall_s)"/>
+  <param name="plant_sim/lockstep_max_real_time_factor" value="\$(arg max_real_time_factor)" type="double"/>
 </launch>
 LAUNCH
 
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-# run <experiment> [max_wall_s]: the status line in $status, the wall time in $elapsed
+# run <experiment> [max_wall_s] [results_dir] [max_real_time_factor]: the status line in $status, the wall time
+# in $elapsed
 run() {
   rm -f "$work/status"
   local start=$SECONDS
   timeout -s INT 400 roslaunch -p "$port" "$work/run.launch" name:="$1" max_wall_s:="${2:-300}" \
-    results_dir:="${3:-$work/results}" > "$work/$1.log" 2>&1
+    results_dir:="${3:-$work/results}" max_real_time_factor:="${4:-0}" > "$work/$1.log" 2>&1
   local rc=$?
   elapsed=$((SECONDS - start))
   status=$(head -n 1 "$work/status" 2>/dev/null)
@@ -66,7 +69,8 @@ run rope_pull_1 300 "$work/experiments"  # results_dir = the file's own director
 cmp -s "$experiments/rope_pull_1.yaml" "$work/experiments/rope_pull_1.yaml" || fail "the experiment file was changed"
 ((elapsed < 200)) || fail "the refused run took $elapsed s: the runner did not end it"
 
-run rope_pull_1 2
+# paced to real time, so the 48 s run cannot beat the 2 s bound however fast the stack is (unpaced it ran in 2 s)
+run rope_pull_1 2 "$work/results" 1
 [[ $status == "failed: not finished within"* ]] || fail "the wall-time bound did not end the run: $status"
 
 run rope_pull_1

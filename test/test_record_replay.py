@@ -108,11 +108,13 @@ class RecordReplay(unittest.TestCase):
         self.assertGreater(rows, 1000)
 
     def test_the_replay_reproduces_the_recorded_estimate(self):
-        # Every recorded estimate whose odometry and wrench_applied are in the bag (all but at most the last one:
-        # the recording ends within a sample) is replayed, equal.
+        # Every recorded estimate whose odometry and wrench_applied are in the bag is replayed, equal. The recorder's
+        # topics end within a few samples of each other (each has its own queue; a run ended with 2 estimates
+        # beyond the last odometry), so the count is of those inside the inputs' window.
         window = replay_diff.input_window(self.bag, ["/odometry", "/wrench_applied", "/wrench_estimate"])
-        with rosbag.Bag(self.bag) as bag:
-            recorded = bag.get_message_count(topic_filters=["/wrench_estimate"])
+        with rosbag.Bag(self.bag) as bag:  # the recorded estimates whose inputs are in the bag
+            recorded = sum(1 for _, m, _ in bag.read_messages(topics=["/wrench_estimate"])
+                           if window[0] <= m.header.stamp.to_nsec() <= window[1])
         for out, log in self.replays:
             self.assertIn("replay matches the recording", log, log[-2000:])
             table = io.StringIO()
@@ -120,7 +122,7 @@ class RecordReplay(unittest.TestCase):
                                        window)
             self.assertTrue(ok, table.getvalue())
             with rosbag.Bag(out) as bag:
-                self.assertGreaterEqual(bag.get_message_count(topic_filters=["/replay/wrench_estimate"]), recorded - 1)
+                self.assertGreaterEqual(bag.get_message_count(topic_filters=["/replay/wrench_estimate"]), recorded)
 
     def test_two_replays_are_identical(self):
         (a, _), (b, _) = self.replays
