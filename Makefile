@@ -40,7 +40,7 @@ bench: build
 	@set -e; for b in $(BUILD)/devel/lib/omav_inspection/bench_* $(BUILD)/bench_*; do \
 	  [ -x "$$b" ] && [ -f "$$b" ] || continue; n=$$(basename $$b); \
 	  echo "== $$n"; $$b --benchmark_out=$(BUILD)/bench/$$n.json --benchmark_out_format=json; done
-	@echo "== the chain through the real nodelets (bench/chain_bench.py, about 4 minutes)"
+	@echo "== the chain through the real nodelets (bench/chain_bench.py, about 8 minutes)"
 	@$(SETUP) && /usr/bin/python3 bench/chain_bench.py --build $(BUILD) --out $(BUILD)/bench/chain.json
 	@echo "JSON results in $(BUILD)/bench/"
 

@@ -34,9 +34,11 @@ SAMPLE_S = 0.004  # [s] the 250 Hz control sample
 
 def run_benchmark(binary, name_filter):
     """Runs one Google Benchmark binary on a filter; returns its benchmarks (name -> JSON object)."""
-    out = subprocess.run([binary, "--benchmark_filter=" + name_filter, "--benchmark_format=json"],
-                         check=True, capture_output=True, text=True).stdout
-    return {b["name"]: b for b in json.loads(out)["benchmarks"]}
+    run = subprocess.run([binary, "--benchmark_filter=" + name_filter, "--benchmark_format=json"],
+                         check=True, capture_output=True, text=True)
+    if not run.stdout.strip():
+        raise RuntimeError("%s --benchmark_filter=%s gave nothing: %s" % (binary, name_filter, run.stderr.strip()))
+    return {b["name"]: b for b in json.loads(run.stdout)["benchmarks"]}
 
 
 def to_us(b):
@@ -47,12 +49,15 @@ def to_us(b):
 def ros_free(build):
     lib = os.path.join(build, "devel", "lib", "omav_inspection")
     exe = lambda n: os.path.join(lib, n) if os.path.exists(os.path.join(lib, n)) else os.path.join(build, n)
-    chain = run_benchmark(exe("bench_plant_lockstep"), "BM_LockstepSample$")["BM_LockstepSample"]
+    chains = run_benchmark(exe("bench_plant_lockstep"), "BM_LockstepSample/")
+    chain, free = chains["BM_LockstepSample/whiteboard"], chains["BM_LockstepSample/free_flight"]
     cast = run_benchmark(exe("bench_plant"), "BM_TofCast$")["BM_TofCast"]
     name = "BM_SurfaceEstimate/outliers_pct:0/distance_cm:30/fresh:1"
     surface = run_benchmark(exe("bench_surface"), name + "$")[name]
     return {
+        # in the lockstep runs' scene (whiteboard), and in free flight
         "ros_free_chain": {"us_per_sample": to_us(chain), "real_time_factor": chain["real_time_factor"]},
+        "ros_free_chain_free_flight": {"us_per_sample": to_us(free), "real_time_factor": free["real_time_factor"]},
         "tof_cast": {"us_per_frame": to_us(cast)},
         "surface_estimate": {"us_per_frame": to_us(surface), "points": surface.get("points")},
     }
@@ -155,6 +160,16 @@ def lockstep_rtf(publish_tof, warmup_s, measure_s, work):
             "us_per_sample": 1e6 * (w1 - w0) / max(1, n1 - n0), "missed_steps": m1 - m0}
 
 
+def lockstep_rtf_median(publish_tof, warmup_s, measure_s, work, repeats):
+    """The median of `repeats` runs (they spread: 21x to 34x without ToF on the 2-core VM), with each run's."""
+    runs = [lockstep_rtf(publish_tof, warmup_s, measure_s, work) for _ in range(repeats)]
+    runs.sort(key=lambda r: r["real_time_factor"])
+    median = dict(runs[len(runs) // 2])
+    median["runs_real_time_factor"] = [r["real_time_factor"] for r in runs]
+    median["missed_steps"] = sum(r["missed_steps"] for r in runs)
+    return median
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(SOURCE, "build"))
@@ -162,6 +177,7 @@ def main():
     ap.add_argument("--samples", type=int, default=10000, help="measured latency samples per scenario")
     ap.add_argument("--rtf-warmup-s", type=float, default=5.0)
     ap.add_argument("--rtf-measure-s", type=float, default=20.0)
+    ap.add_argument("--rtf-repeats", type=int, default=3, help="lockstep runs per case (the median is reported)")
     ap.add_argument("--only", choices=["ros_free", "latency", "lockstep"], action="append")
     ap.add_argument("--listen", nargs=2, type=float, metavar=("WARMUP_S", "MEASURE_S"), help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -194,8 +210,8 @@ def main():
         attempt("latency_manager_flood_5000_hz", latency, False, 5000.0, a.samples, work, False)
     if "lockstep" in parts:
         for tof in (False, True):
-            attempt("lockstep_%s" % ("tof" if tof else "no_tof"), lockstep_rtf, tof, a.rtf_warmup_s,
-                    a.rtf_measure_s, work)
+            attempt("lockstep_%s" % ("tof" if tof else "no_tof"), lockstep_rtf_median, tof, a.rtf_warmup_s,
+                    a.rtf_measure_s, work, a.rtf_repeats)
     r["load_average_end"] = os.getloadavg()
     r["failures"] = failures
     with open(out, "w") as f:
@@ -214,19 +230,20 @@ def main():
                                                                extra))
     if "ros_free" in r:
         x = r["ros_free"]
-        print("%-44s %9.1f x  %9.1f us %12s   %s" % ("ros_free_chain real_time_factor, us/sample",
-                                                     x["ros_free_chain"]["real_time_factor"],
-                                                     x["ros_free_chain"]["us_per_sample"], "", "the ceiling"))
+        for key, what in (("ros_free_chain", "whiteboard"), ("ros_free_chain_free_flight", "free flight")):
+            print("%-44s %9.1f x  %9.1f us %12s   %s" % (key + " real_time_factor, us/sample",
+                                                         x[key]["real_time_factor"], x[key]["us_per_sample"], "",
+                                                         "the ceiling, " + what))
         print("%-44s %9.1f us %12s %12s" % ("tof_cast per frame", x["tof_cast"]["us_per_frame"], "", ""))
         print("%-44s %9.1f us %12s %12s" % ("surface_estimate per frame", x["surface_estimate"]["us_per_frame"], "",
                                             ""))
     for key, target in [("lockstep_no_tof", ">= 30x"), ("lockstep_tof", ">= 10x")]:
         if key in r:
             x = r[key]
-            print("%-44s %9.1f x  %9.1f us %12s   %s%s" % (key + " real_time_factor, us/sample",
-                                                         x["real_time_factor"], x["us_per_sample"], "", target,
-                                                         " (%d missed steps)" % x["missed_steps"]
-                                                         if x["missed_steps"] else ""))
+            print("%-44s %9.1f x  %9.1f us %12s   %s (median of %s x)%s" % (
+                key + " real_time_factor, us/sample", x["real_time_factor"], x["us_per_sample"], "", target,
+                " ".join("%.1f" % v for v in x["runs_real_time_factor"]),
+                " (%d missed steps)" % x["missed_steps"] if x["missed_steps"] else ""))
     print("load average %.2f at the start, %.2f at the end, %d CPUs; JSON %s, logs %s" %
           (r["load_average_start"][0], r["load_average_end"][0], r["cpus"], out, work))
     if failures:
