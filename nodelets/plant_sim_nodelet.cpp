@@ -271,17 +271,20 @@ class PlantSimNodelet : public nodelet::Nodelet {
     cv_.notify_all();
   }
 
-  // Lockstep: waits up to ~lockstep_timeout_s of wall time for `pred` (under mutex_, held by `lock`), serving what
-  // runs beside the chain meanwhile: the answers awaited come through it (chain_queue.h).
+  // Lockstep: waits up to ~lockstep_timeout_s of wall time for `pred` (under mutex_, held by `lock`), serving on
+  // this thread meanwhile the queue its answer comes through (`wait_on`, up to `slice` for a first callback each
+  // round) and, if given, what has queued on `also` (chain_queue.h).
   template <typename Pred>
-  bool waitServing(std::unique_lock<std::mutex>& lock, Pred pred) {
+  bool waitServing(std::unique_lock<std::mutex>& lock, ChainQueue& wait_on, ros::WallDuration slice, ChainQueue* also,
+                   Pred pred) {
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                std::chrono::duration<double>(lockstep_timeout_s_));
     while (!pred()) {
       if (std::chrono::steady_clock::now() >= deadline) return false;
       lock.unlock();
-      beside_->serve(ros::WallDuration(0.001));
+      wait_on.serve(slice);
+      if (also != nullptr) also->serve(ros::WallDuration(0.0));
       lock.lock();
     }
     return true;
@@ -300,7 +303,9 @@ class PlantSimNodelet : public nodelet::Nodelet {
       std::unique_lock<std::mutex> lock(mutex_);
       if (b.stalled_at && b.newest == *b.stalled_at) continue;  // no answer since it stalled
       b.stalled_at.reset();
-      if (waitServing(lock, [&] { return !running_ || !ros::ok() || b.newest >= stamp; })) continue;
+      if (waitServing(lock, *beside_, ros::WallDuration(0.001), nullptr,
+                      [&] { return !running_ || !ros::ok() || b.newest >= stamp; }))
+        continue;
       b.stalled_at = b.newest;
       ++b.late;
       NODELET_ERROR("plant_sim: lockstep: no %s for t = %.3f s within %.1f s: not waited for until it answers again",
@@ -504,19 +509,10 @@ class PlantSimNodelet : public nodelet::Nodelet {
   // The chain's callbacks (the estimator's, the controller's, the allocator's, then this plant's onActuators) run
   // here, on this thread, as each stage queues the next (chain_queue.h): no thread wakes up for a sample.
   void waitForCommand(const ros::Time& stamp) {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                               std::chrono::duration<double>(lockstep_timeout_s_));
-    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
-    bool got = false;
-    for (;;) {
-      chain_->serve(ros::WallDuration(0.005));  // everything queued; waits up to 5 ms for a first callback
-      beside_->serve(ros::WallDuration(0.0));   // and what came beside it, without waiting
-      lock.lock();
-      got = have_pending_ && pending_stamp_ == stamp;
-      if (got || !running_ || !ros::ok() || std::chrono::steady_clock::now() >= deadline) break;
-      lock.unlock();
-    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    waitServing(lock, *chain_, ros::WallDuration(0.005), beside_.get(),
+                [&] { return !running_ || !ros::ok() || (have_pending_ && pending_stamp_ == stamp); });
+    const bool got = have_pending_ && pending_stamp_ == stamp;
     if (!running_) return;
     if (got) {
       sim_->setCommand(pending_);

@@ -63,15 +63,15 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       diagnostics_timer_ = createDiagnosticsTimer(nh, pnh, diagnostics_.get());  // reports the refusal
       return;
     }
-    // A replay's out-of-process reader (scripts/replay.py) is slower than the chain: its outbox must hold what a
-    // burst of the bag gives (roscpp drops the oldest of a full one: a rate-1 replay lost 22 estimates, issue 18).
-    estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", replay_ ? 4000 : 100);
+    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps); in a
+    // replay 4000 (16 s at 250 Hz): a bag is not a flood, every sample counts. The replay's out-of-process reader
+    // (scripts/replay.py) is slower than the chain, so there the estimate's outbox is as deep: roscpp drops the
+    // oldest of a full one (a rate-1 replay lost 22 estimates to the default 100).
+    const uint32_t queue = replay_ ? 4000 : 10;
+    estimate_pub_ = nh.advertise<geometry_msgs::WrenchStamped>("wrench_estimate", replay_ ? queue : 100);
     reset_srv_ = pnh.advertiseService("reset", &WrenchEstimatorNodelet::onReset, this);
     initialized_ = true;
-    // Queues of 10 samples (40 ms at 250 Hz), oldest dropped under a flood (counted by the stamp gaps); in a
-    // replay 4000 (16 s at 250 Hz): a bag is not a flood, every sample counts. Odometry last: the plant starts
-    // the lockstep chain once every stage subscribes to it.
-    const uint32_t queue = replay_ ? 4000 : 10;
+    // Odometry last: the plant starts the lockstep chain once every stage subscribes to it.
     chain_ = ChainQueue::acquire();  // the chain's own thread (chain_queue.h)
     ros::NodeHandle chain_nh = chain_->handle(nh);
     applied_sub_ = chain_nh.subscribe("wrench_applied", queue, &WrenchEstimatorNodelet::onApplied, this,
