@@ -122,6 +122,11 @@ presets:
   EXPECT_NE(what.find("two.arm_pitch_deg"), std::string::npos) << what;
   EXPECT_NE(refusal([] { loadImpedancePresets("/nonexistent/presets.yaml"); }).find("cannot read"), std::string::npos);
   EXPECT_NE(refusal([] { impedancePresetsFromYaml(YAML::Load("{}")); }), "");
+  // a preset keyed by a list (the kind of key make fuzz found in the estimator's configurations)
+  EXPECT_NE(refusal([] {
+              impedancePresetsFromYaml(YAML::Load("{presets: {? [a, b] : {}}}"));
+            }).find("presets has a key that is not a name"),
+            std::string::npos);
 }
 
 // The law's push per metre along z_t, by hand (lawPushPerMetreAlongZt's comment: F / d = 1 / (z^T K^-1 M^-1 z)).

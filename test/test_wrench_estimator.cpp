@@ -339,6 +339,13 @@ TEST(WrenchEstimator, NamedConfigurations) {
   const std::string unknown = refusal([&] { omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml", "fast"); });
   EXPECT_NE(unknown.find("'fast'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("known: paper, quick, reckless"), std::string::npos) << unknown;
+  // make fuzz (fuzz_yaml) found this: a configuration keyed by a list escaped as YAML::TypedBadConversion
+  const YAML::Node odd_key = YAML::Load(
+      "{wrench_estimator: {gain_per_s: [1, 1, 1, 1, 1, 1], max_dt_s: 0.05,"
+      " configurations: {? [a, b] : {gain_per_s: [3, 4, 5, 1, 1, 2]}, quick: {gain_per_s: [3, 4, 5, 1, 1, 2]}}}}");
+  const std::string listed =
+      refusal([&] { omav_inspection::wrenchEstimatorParamsFromYaml(odd_key, "c.yaml", "fast"); });
+  EXPECT_NE(listed.find("known: paper, (a key that is not a name), quick"), std::string::npos) << listed;
   // 30 / s x 0.05 s >= 1: the configuration is refused like the paper's gains would be
   const std::string reckless =
       refusal([&] { omav_inspection::wrenchEstimatorParamsFromYaml(root, "c.yaml", "reckless"); });

@@ -248,6 +248,8 @@ TEST(YamlReader, MergeOverlaysMapsRecursivelyAndReplacesTheRest) {
   EXPECT_EQ(base["e"][0].as<double>(), 7.0);
   EXPECT_EQ(base["m"].as<double>(), 4.0);  // a map replaced by a scalar
   EXPECT_EQ(base["f"].as<std::string>(), "new");
+  // a key that is not a name is refused as such (not a YAML::TypedBadConversion)
+  EXPECT_THROW(mergeYamlInto(base, YAML::Load("{? [a, b] : 1}")), std::invalid_argument);
   EXPECT_EQ(base.size(), 5u);
   overlay["a"]["x"] = 99;  // the merge copied: the overlay stays independent
   overlay["e"][0] = 99;

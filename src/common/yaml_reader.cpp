@@ -37,7 +37,8 @@ YAML::Node loadYamlFile(const std::string& path, const std::string& what) {
 
 void mergeYamlInto(YAML::Node base, const YAML::Node& overlay) {
   for (const auto& kv : overlay) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw std::invalid_argument("merging YAML: a key that is not a name");
+    const std::string key = kv.first.Scalar();
     if (kv.second.IsMap() && base[key] && base[key].IsMap()) {
       mergeYamlInto(base[key], kv.second);
     } else {

@@ -62,7 +62,9 @@ ImpedancePresetMap impedancePresetsFromYaml(const YAML::Node& root, const std::s
   if (!presets.IsMap() || presets.size() == 0) throw std::invalid_argument(y.context() + ": no 'presets' map");
   ImpedancePresetMap out;
   for (const auto& kv : presets) {
-    const std::string name = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())  // YAML's "? [a, b]": as<std::string>() would throw YAML::TypedBadConversion
+      throw std::invalid_argument(y.context() + ": presets has a key that is not a name");
+    const std::string name = kv.first.Scalar();
     out[name] = presetFromYaml(name, y.at("presets." + name));
   }
   y.throwIfProblems();

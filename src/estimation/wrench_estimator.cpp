@@ -103,7 +103,8 @@ WrenchEstimator::Params wrenchEstimatorParamsFromYaml(const YAML::Node& root, co
     std::string known = kPaperEstimatorConfiguration;
     const YAML::Node others = y.node("wrench_estimator.configurations");
     if (others && others.IsMap())
-      for (const auto& entry : others) known += ", " + entry.first.as<std::string>();
+      for (const auto& entry : others)  // a key may be any node (YAML's "? [a, b]"): only a name is listed
+        known += ", " + (entry.first.IsScalar() ? entry.first.Scalar() : std::string("(a key that is not a name)"));
     y.fail("wrench_estimator.configurations",
            "has no estimator configuration '" + configuration + "' (known: " + known + ")");
   }
