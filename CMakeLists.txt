@@ -78,6 +78,7 @@ target_link_libraries(omav_planning PUBLIC omav_core)
 add_library(omav_sim
   src/sim/odometry_noise.cpp
   src/sim/tof_raycaster.cpp
+  src/sim/tof_camera_thread.cpp
   src/sim/plant_params.cpp
   src/sim/ndt_field.cpp
   src/sim/ndt_sensor.cpp

@@ -43,11 +43,14 @@ void BM_PlantSample(benchmark::State& state) {
 }
 BENCHMARK(BM_PlantSample);
 
+// One frame of config/plant.yaml's camera on the whiteboard, cast by state.range(0) threads (tof.cast_threads):
+// wall time per frame (UseRealTime: the helpers' time is not the caller's CPU time).
 void BM_TofCast(benchmark::State& state) {
   const VehicleModel v = loadVehicleModel(path("config/vehicle.yaml"));
-  const PlantParams p = loadPlantParams(path("config/plant.yaml"));
+  PlantParams p = loadPlantParams(path("config/plant.yaml"));
   PlantSim sim(v, p, loadScene(path("config/scenes/whiteboard.yaml")));
   sim.reset(Vector3(0.0, 0.0, 1.2), 0.0, nominalHoverCommand(v));  // board 0.88 m from the camera
+  p.tof.cast_threads = static_cast<int>(state.range(0));
   TofRaycaster camera(p.tof, p.seed + 1);
   Vector3 p_WC;
   Matrix3 R_WC;
@@ -60,7 +63,7 @@ void BM_TofCast(benchmark::State& state) {
   state.counters["rays/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * rays, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TofCast);
+BENCHMARK(BM_TofCast)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 
 }  // namespace
 }  // namespace omav_inspection

@@ -3,8 +3,8 @@
 """The chain at the speed of its parts (make bench): one run, one table, one JSON.
 
 1. The ROS-free baseline (Google Benchmark binaries of this build): the lockstep chain without ROS
-   (bench_plant_lockstep BM_LockstepSample: plant, allocator, predictor, a PID), one ToF cast (bench_plant
-   BM_TofCast) and one surface estimate (bench_surface BM_SurfaceEstimate, 30 cm ahead, no outliers, a fresh
+   (bench_plant_lockstep BM_LockstepSample: plant, allocator, predictor, a PID), one ToF cast by one thread and by
+   two (bench_plant BM_TofCast, wall time per frame) and one surface estimate (bench_surface BM_SurfaceEstimate, 30 cm ahead, no outliers, a fresh
    cloud) per frame.
 2. The chain's latency through the real nodelets, odometry -> WrenchEstimator -> ImpedanceController ->
    Allocator -> command/actuators (bench/chain_latency.launch, the ChainProbe nodelet), in realtime: in one
@@ -51,7 +51,8 @@ def ros_free(build):
     exe = lambda n: os.path.join(lib, n) if os.path.exists(os.path.join(lib, n)) else os.path.join(build, n)
     chains = run_benchmark(exe("bench_plant_lockstep"), "BM_LockstepSample/")
     chain, free = chains["BM_LockstepSample/whiteboard"], chains["BM_LockstepSample/free_flight"]
-    cast = run_benchmark(exe("bench_plant"), "BM_TofCast$")["BM_TofCast"]
+    casts = run_benchmark(exe("bench_plant"), "BM_TofCast/")
+    cast, cast_2 = casts["BM_TofCast/threads:1/real_time"], casts["BM_TofCast/threads:2/real_time"]
     name = "BM_SurfaceEstimate/outliers_pct:0/distance_cm:30/fresh:1"
     surface = run_benchmark(exe("bench_surface"), name + "$")[name]
     return {
@@ -59,6 +60,7 @@ def ros_free(build):
         "ros_free_chain": {"us_per_sample": to_us(chain), "real_time_factor": chain["real_time_factor"]},
         "ros_free_chain_free_flight": {"us_per_sample": to_us(free), "real_time_factor": free["real_time_factor"]},
         "tof_cast": {"us_per_frame": to_us(cast)},
+        "tof_cast_2_threads": {"us_per_frame": to_us(cast_2)},  # tof.cast_threads 2, as config/plant.yaml
         "surface_estimate": {"us_per_frame": to_us(surface), "points": surface.get("points")},
     }
 
@@ -114,7 +116,7 @@ def listen(warmup_s, measure_s):
     """--listen (a child process: rospy initialises once per process): the plant's diagnostics as JSON lines."""
     import rospy
     from diagnostic_msgs.msg import DiagnosticArray
-    seen = []  # (wall s, sim s, samples, missed steps)
+    seen = []  # (wall s, sim s, samples, missed steps, ToF frames, ToF frames the plant waited for)
 
     def on_diagnostics(msg):
         for s in msg.status:
@@ -122,7 +124,8 @@ def listen(warmup_s, measure_s):
                 v = {kv.key: kv.value for kv in s.values}
                 if "samples" in v:
                     seen.append((time.monotonic(), msg.header.stamp.to_sec(), int(v["samples"]),
-                                 int(v.get("missed_steps", "0"))))
+                                 int(v.get("missed_steps", "0")), int(v.get("tof_frames", "0")),
+                                 int(v.get("tof_waits", "0"))))
 
     rospy.init_node("chain_bench", anonymous=True, disable_signals=True)
     rospy.Subscriber("/diagnostics", DiagnosticArray, on_diagnostics, queue_size=100)
@@ -155,9 +158,11 @@ def lockstep_rtf(publish_tof, warmup_s, measure_s, work):
         raise RuntimeError("%s: the listener said %r %r (see %s)" % (label, out.stdout, out.stderr[-500:], log))
     if isinstance(window, dict) or len(window) < 2:
         raise RuntimeError("%s: the plant reported too little after the warm-up: %s (see %s)" % (label, window, log))
-    (w0, t0, n0, m0), (w1, t1, n1, m1) = window[0], window[-1]
+    (w0, t0, n0, m0, f0, c0), (w1, t1, n1, m1, f1, c1) = window[0], window[-1]
+    # tof_waits: frames whose cast was not done when they were due, i.e. the plant waited for the camera's thread
     return {"real_time_factor": (t1 - t0) / (w1 - w0), "sim_s": t1 - t0, "wall_s": w1 - w0,
-            "us_per_sample": 1e6 * (w1 - w0) / max(1, n1 - n0), "missed_steps": m1 - m0}
+            "us_per_sample": 1e6 * (w1 - w0) / max(1, n1 - n0), "missed_steps": m1 - m0, "tof_frames": f1 - f0,
+            "tof_waits": c1 - c0}
 
 
 def lockstep_rtf_median(publish_tof, warmup_s, measure_s, work, repeats):
@@ -167,6 +172,7 @@ def lockstep_rtf_median(publish_tof, warmup_s, measure_s, work, repeats):
     median = dict(runs[len(runs) // 2])
     median["runs_real_time_factor"] = [r["real_time_factor"] for r in runs]
     median["missed_steps"] = sum(r["missed_steps"] for r in runs)
+    median["tof_waits_of_frames"] = [sum(r["tof_waits"] for r in runs), sum(r["tof_frames"] for r in runs)]
     return median
 
 
@@ -234,7 +240,9 @@ def main():
             print("%-44s %9.1f x  %9.1f us %12s   %s" % (key + " real_time_factor, us/sample",
                                                          x[key]["real_time_factor"], x[key]["us_per_sample"], "",
                                                          "the ceiling, " + what))
-        print("%-44s %9.1f us %12s %12s" % ("tof_cast per frame", x["tof_cast"]["us_per_frame"], "", ""))
+        print("%-44s %9.1f us %12s %12s" % ("tof_cast per frame, 1 thread", x["tof_cast"]["us_per_frame"], "", ""))
+        print("%-44s %9.1f us %12s %12s" % ("tof_cast per frame, 2 threads", x["tof_cast_2_threads"]["us_per_frame"],
+                                            "", ""))
         print("%-44s %9.1f us %12s %12s" % ("surface_estimate per frame", x["surface_estimate"]["us_per_frame"], "",
                                             ""))
     for key, target in [("lockstep_no_tof", ">= 30x"), ("lockstep_tof", ">= 10x")]:
@@ -244,6 +252,8 @@ def main():
                 key + " real_time_factor, us/sample", x["real_time_factor"], x["us_per_sample"], "", target,
                 " ".join("%.1f" % v for v in x["runs_real_time_factor"]),
                 " (%d missed steps)" % x["missed_steps"] if x["missed_steps"] else ""))
+            if x["tof_waits_of_frames"][1]:
+                print("%-44s %9d of %d frames" % ("  the plant waited for the ToF cast", *x["tof_waits_of_frames"]))
     print("load average %.2f at the start, %.2f at the end, %d CPUs; JSON %s, logs %s" %
           (r["load_average_start"][0], r["load_average_end"][0], r["cpus"], out, work))
     if failures:

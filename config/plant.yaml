@@ -86,6 +86,9 @@ tof:                               # pmd picoflexx-like (Section IV-D)
                                    # assumption: the amplitude there falls below the camera's validity threshold
   see_own_body: true               # the tool arm and tool tip are in view (the camera sits 6 cm off the arm and
                                    # looks along it); hull, rotor groups and landing gear are not seen
+  latency_s: 0.02                  # [s] exposure to the cloud reaching the stack, at most 1 / rate_hz; assumption:
+                                   # one frame of the camera's depth pipeline (a frame's integration and processing)
+  cast_threads: 2                  # simulation only: threads casting a frame (the frame is the same for any count)
 
 ndt_sensor:                        # the tool's NDT contact electrode (Section VI-E): half-cell potential vs a saturated
                                    # Cu/CuSO4 electrode [mV] and electrical resistance to the reinforcement [kOhm]

@@ -13,6 +13,9 @@
 #include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
+#include <cstring>
+#include <stdexcept>
+
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/tof_raycaster.h"
 #include "ros_conversions.h"
@@ -98,12 +101,16 @@ class PlantPublishers {
     cloud->row_step = cloud->width * cloud->point_step;
     cloud->data.resize(static_cast<size_t>(cloud->row_step) * cloud->height);
     cloud->is_dense = false;  // NaN where there is no return
-    sensor_msgs::PointCloud2Iterator<float> x(*cloud, "x"), y(*cloud, "y"), z(*cloud, "z");
+    // x, y, z are the first three float32 of each point (setPointCloud2FieldsByString "xyz": offsets 0, 4, 8): one
+    // copy of 12 bytes per point, on the plant's thread in lockstep (PointCloud2Iterator took several times longer)
+    if (cloud->fields.size() < 3 || cloud->fields[0].offset != 0 || cloud->fields[1].offset != 4 ||
+        cloud->fields[2].offset != 8)
+      throw std::logic_error("plant_sim: the xyz cloud layout is not x, y, z at 0, 4, 8");
+    const std::size_t step = cloud->point_step;
+    std::uint8_t* out = cloud->data.data();
     for (const Eigen::Vector3f& p : tof.points()) {
-      *x = p.x();
-      *y = p.y();
-      *z = p.z();
-      ++x, ++y, ++z;
+      std::memcpy(out, p.data(), 3 * sizeof(float));
+      out += step;
     }
     return cloud;
   }

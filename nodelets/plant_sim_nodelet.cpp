@@ -35,7 +35,7 @@
 #include "omav_inspection/sim/ndt_sensor.h"
 #include "omav_inspection/sim/plant_sim.h"
 #include "omav_inspection/sim/scene.h"
-#include "omav_inspection/sim/tof_raycaster.h"
+#include "omav_inspection/sim/tof_camera_thread.h"
 #include "param_loader.h"
 #include "plant_publishers.h"
 #include "ros_conversions.h"
@@ -201,7 +201,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
                   scene_spec.start_yaw_rad, idle);
     }
     start_ = start;
-    tof_ = std::make_unique<TofRaycaster>(plant.tof, plant.seed + 17);
+    if (publish_tof_) tof_ = std::make_unique<TofCameraThread>(plant.tof, plant.seed + 17, sim_->model());
     if (!scene_spec.force_sensor.surface.empty()) {  // the wall's force sensor (the force evaluation)
       force_sensor_ = std::make_unique<ForceSensor>(scene_spec.force_sensor, sim_->physicsDt(), plant.seed + 31);
       force_surface_ = sim_->surfaceGeomId(scene_spec.force_sensor.surface);
@@ -464,15 +464,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
     if (lockstep_ && planner_.sub.getNumPublishers() > 0) planner_.awaiting.emplace_back(now, snap.stamp);
     if (ndt_) measureNdt(snap);
     if (force_sensor_) publishForceSamples();
-    if (publish_tof_ && sim_->time() >= next_tof_s_) {
-      Vector3 p_WC;
-      Matrix3 R_WC;
-      sim_->tofPose_W(p_WC, R_WC);
-      tof_->cast(sim_->model(), sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC);
-      const bool sent = publishers_->publishTof(*tof_, now);
-      if (lockstep_ && sent && surface_.sub.getNumPublishers() > 0) surface_.awaiting.emplace_back(now, now);
-      next_tof_s_ = std::max(next_tof_s_ + 1.0 / sim_->params().tof.rate_hz, sim_->time());  // 45 Hz on average
-    }
+    if (tof_) serveTof(now);
     if (lockstep_) {
       waitForCommand(snap.stamp);
       if (lockstep_max_rtf_ > 0.0)
@@ -485,6 +477,29 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     sim_time_s_ = sim_->time();
     ++samples_;
+  }
+
+  // The ToF camera at the sample going out at `now` (the odometry first, as a camera's driver would): the frame in
+  // flight once its latency has passed, then a new exposure when one is due (45 Hz on average, on samples), cast
+  // on the camera's own thread meanwhile (tof_camera_thread.h); with latency_s 0 it goes out at once. Lockstep
+  // awaits its surface estimate lockstep_surface_wait_s after the frame's stamp (its exposure), however late the
+  // camera delivered it.
+  void serveTof(const ros::Time& now) {
+    if (tof_->inFlight() && sim_->time() >= tof_->dueAt_s() - 1e-9) deliverTof();
+    if (!tof_->inFlight() && sim_->time() >= next_tof_s_) {
+      Vector3 p_WC;
+      Matrix3 R_WC;
+      sim_->tofPose_W(p_WC, R_WC);
+      tof_->expose(sim_->data(), sim_->vehicleBodyId(), p_WC, R_WC, now.toSec());
+      next_tof_s_ = std::max(next_tof_s_ + 1.0 / tof_->params().rate_hz, sim_->time());
+      if (tof_->params().latency_s <= 0.0) deliverTof();
+    }
+  }
+
+  void deliverTof() {
+    const ros::Time stamp(tof_->exposedAt_s());
+    const bool sent = publishers_->publishTof(tof_->collect(), stamp);
+    if (lockstep_ && sent && surface_.sub.getNumPublishers() > 0) surface_.awaiting.emplace_back(stamp, stamp);
   }
 
   // The NDT electrode at the sample's measurement time: where the tip sphere touches (its centre + its radius along
@@ -587,6 +602,14 @@ class PlantSimNodelet : public nodelet::Nodelet {
     stat.add("surface_estimates_late", surface_.late.load());
     stat.add("planner_late", planner_.late.load());
     stat.add("odometry_latency_s", static_cast<double>(latency_steps_) * sim_->physicsDt());
+    if (tof_) {
+      stat.add("tof_frames", tof_->framesCollected());
+      stat.add("tof_latency_s", tof_->params().latency_s);
+      // the camera's cast was not done when its frame was due: the plant waited for it (the cast on the critical
+      // path), and for how long in all [s of wall time]
+      stat.add("tof_waits", tof_->collectsThatWaited());
+      stat.add("tof_wait_wall_s", tof_->collectWaitWall_s());
+    }
   }
 
   std::atomic<bool> refused_{false};  // parameters refused at load: inert
@@ -615,7 +638,7 @@ class PlantSimNodelet : public nodelet::Nodelet {
   };
 
   std::unique_ptr<PlantSim> sim_;
-  std::unique_ptr<TofRaycaster> tof_;
+  std::unique_ptr<TofCameraThread> tof_;       // only with ~publish_tof
   std::unique_ptr<NdtSensor> ndt_;             // only in a scene with an ndt_field
   std::unique_ptr<ForceSensor> force_sensor_;  // only in a scene with a force_sensor
   int force_surface_ = -1;

@@ -64,16 +64,27 @@ class SlowAnswerer {
       : wait_s_(wait_s), fast_s_(fast_s), slow_s_(slow_s), slow_every_(slow_every), silent_from_s_(silent_from_s) {}
 
   // An input stamped t_s, published when the clock showed t_s + latency_s. Under the caller's mutex, as all below.
-  void input(double t_s, double latency_s) {
+  // Returns true for the first input after the silence, which the caller answers at once: the plant waits for
+  // nothing more from a nodelet that stalled until it answers again (one timeout per stall), so an answer to a
+  // later input that came after that input's wait was due would be the answerer's race, not the plant's fault.
+  bool input(double t_s, double latency_s) {
     Input in;
     in.t = t_s;
     in.published = t_s + latency_s;
+    if (spoke_again_) {
+      spoke_again_ = false;
+      in.answered = true;
+      in.due = ros::WallTime::now();
+      inputs_.push_back(in);
+      return true;
+    }
     const bool slow = static_cast<int>(inputs_.size() % slow_every_) == slow_every_ - 1;
     in.due = ros::WallTime::now() + ros::WallDuration(slow ? slow_s_ : fast_s_);
     if (!inputs_.empty()) in.due = std::max(in.due, inputs_.back().due);  // in order, as one thread
     if (t_s > silent_from_s_ && !was_silent_) silent_ = was_silent_ = true;
     in.unanswered = silent_;
     inputs_.push_back(in);
+    return false;
   }
   // The plant published something at clock time `now_s`: every input published wait_s before must be answered.
   void published(double now_s) {
@@ -92,7 +103,7 @@ class SlowAnswerer {
   // The stamps whose answer is due now (marked answered: the plant can go on only after it arrives).
   std::vector<ros::Time> due(const ros::WallTime& last_clock_wall) {
     const ros::WallTime now = ros::WallTime::now();
-    if (silent_ && now - last_clock_wall > ros::WallDuration(kStall_s)) silent_ = false;
+    if (silent_ && now - last_clock_wall > ros::WallDuration(kStall_s)) silent_ = false, spoke_again_ = true;
     std::vector<ros::Time> out;
     for (Input& in : inputs_)
       if (!in.answered && !in.unanswered && in.due <= now) {
@@ -120,7 +131,7 @@ class SlowAnswerer {
   int slow_every_;
   double silent_from_s_;
   std::vector<Input> inputs_;
-  bool silent_ = false, was_silent_ = false;
+  bool silent_ = false, was_silent_ = false, spoke_again_ = false;
   int early_ = 0;
   double first_early_s_ = -1.0;
 };
@@ -233,7 +244,11 @@ class ClosedLoop {
     std::lock_guard<std::mutex> lock(mutex_);
     surface_.published(t + kLatency_s);
     planner_.published(t + kLatency_s);
-    planner_.input(t, kLatency_s);
+    if (planner_.input(t, kLatency_s)) {
+      std_msgs::Header h;
+      h.stamp = m->header.stamp;
+      progress_pub_.publish(h);
+    }
     const double dt = odometry_stamps_.empty() ? 0.0 : std::max(0.0, t - odometry_stamps_.back());
     odometry_stamps_.push_back(t);
     last_wall_ = ros::WallTime::now();
@@ -260,7 +275,13 @@ class ClosedLoop {
 
   void onCloud(const sensor_msgs::PointCloud2::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
-    surface_.input(m->header.stamp.toSec(), 0.0);  // a cloud goes out stamped with the clock
+    // A cloud goes out tof.latency_s after its stamp (its exposure); the plant's wait counts from the stamp.
+    if (surface_.input(m->header.stamp.toSec(), 0.0)) {
+      SurfaceEstimate e;  // nothing found
+      e.header.stamp = m->header.stamp;
+      e.header.frame_id = "tool";
+      estimate_pub_.publish(e);
+    }
   }
 
   // The slow surface estimator and planner: their answers once their time has come.

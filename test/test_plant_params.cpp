@@ -94,6 +94,8 @@ TEST(PlantParams, ConfigFileReadsBackSensors) {
   EXPECT_EQ(p.tof.outlier_fraction, 0.005);
   EXPECT_EQ(p.tof.grazing_min_cos, 0.1);
   EXPECT_TRUE(p.tof.see_own_body);
+  EXPECT_EQ(p.tof.latency_s, 0.02);
+  EXPECT_EQ(p.tof.cast_threads, 2);
 }
 
 TEST(PlantParams, ConfigFileReadsBackTheNdtSensor) {
@@ -267,6 +269,8 @@ TEST(PlantParams, ValidateRefusesNamingFieldAndValue) {
       {[](PlantParams& p) { p.tof.flying_pixel_depth_jump_m = -0.01; }, "tof.flying_pixel_depth_jump_m = -0.01"},
       {[](PlantParams& p) { p.tof.outlier_fraction = 0.6; }, "tof.outlier_fraction = 0.6"},
       {[](PlantParams& p) { p.tof.grazing_min_cos = 1.0; }, "tof.grazing_min_cos = 1 "},
+      {[](PlantParams& p) { p.tof.latency_s = 0.03; }, "tof.latency_s = 0.03"},  // beyond one frame at 45 Hz
+      {[](PlantParams& p) { p.tof.cast_threads = 0; }, "tof.cast_threads = 0"},
       {[](PlantParams& p) { p.com_offset_m.y() = 0.2; }, "model_errors.com_offset_m[1] = 0.2"},
       {[](PlantParams& p) { p.mass_error = 0.6; }, "model_errors.mass_error = 0.6"},
       {[](PlantParams& p) { p.inertia_error = -0.6; }, "model_errors.inertia_error = -0.6"},

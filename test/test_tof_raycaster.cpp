@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iomanip>
 #include <limits>
@@ -13,7 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "omav_inspection/sim/pixel_noise.h"
 #include "omav_inspection/sim/plant_sim.h"
+#include "omav_inspection/sim/tof_camera_thread.h"
 #include "omav_inspection/sim/tof_raycaster.h"
 #include "test_helpers.h"
 
@@ -516,6 +519,275 @@ TEST(TofRaycaster, FramesAreDeterministicPerSeed) {
   a.reset(11);
   world.cast(a);
   EXPECT_EQ(std::memcmp(first.data(), a.points().data(), first.size() * sizeof(Eigen::Vector3f)), 0);
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+namespace omav_inspection {
+namespace {
+
+bool sameFrame(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].array() == b[i].array() || (a[i].array().isNaN() && b[i].array().isNaN())).all()) return false;
+  return true;
+}
+
+// The shipped camera (config/plant.yaml: every artefact, the tool arm and tip in view), cast by 1, 2 and 3 threads
+// over several frames and poses: the same frames, bit for bit (a pixel's noise does not depend on its thread).
+TEST_F(TofOnWhiteboard, FramesAreTheSameForAnyThreadCount) {
+  TofRaycasterParams p = loadPlantParams(sourcePath("config/plant.yaml")).tof;
+  ASSERT_TRUE(p.see_own_body && p.flying_pixel_depth_jump_m > 0.0 && p.outlier_fraction > 0.0);
+  std::vector<std::unique_ptr<TofRaycaster>> cameras;
+  for (const int threads : {1, 2, 3}) {
+    p.cast_threads = threads;
+    cameras.push_back(std::make_unique<TofRaycaster>(p, 23));
+  }
+  for (const double distance : {0.9, 0.4, 1.5}) {
+    castAt(distance, 0.3);  // yawed: the board's edge and the floor in view
+    Vector3 p_WC;
+    Matrix3 R_WC;
+    sim_.tofPose_W(p_WC, R_WC);
+    for (auto& c : cameras) c->cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC, R_WC);
+    EXPECT_TRUE(sameFrame(cameras[0]->points(), cameras[1]->points())) << distance;
+    EXPECT_TRUE(sameFrame(cameras[0]->points(), cameras[2]->points())) << distance;
+  }
+  EXPECT_EQ(cameras[2]->frames(), 3u);
+}
+
+// The range noise is N(0, sigma) in its tails too (the ziggurat's layers and its tail beyond 3.44): the fraction
+// of errors beyond 1, 2, 3 and 3.5 sigma against erfc(k / sqrt 2), within 5 binomial standard deviations, over
+// 6 frames of a plane 1 m ahead (about 230 000 draws).
+TEST(TofRaycaster, RangeNoiseIsNormalInItsTails) {
+  const MjWorld world("<geom type=\"plane\" pos=\"0 0 1\" zaxis=\"0 0 -1\" size=\"20 20 0.1\"/>");
+  TofRaycasterParams p;
+  p.depth_noise_rel = 0.01;
+  TofRaycaster camera(p, 31);
+  const double ks[] = {1.0, 2.0, 3.0, 3.5};
+  long beyond[4] = {0, 0, 0, 0}, n = 0, positive = 0;
+  for (int frame = 0; frame < 6; ++frame) {
+    world.cast(camera);
+    for (const Eigen::Vector3f& point : camera.points()) {
+      const double z = (point.z() - 1.0) / 0.01;  // the normal draw: z and range scale alike along a ray
+      ++n;
+      positive += z > 0.0 ? 1 : 0;
+      for (int k = 0; k < 4; ++k) beyond[k] += std::abs(z) > ks[k] ? 1 : 0;
+    }
+  }
+  ASSERT_EQ(n, 6L * kW * kH);
+  EXPECT_NEAR(positive, 0.5 * n, 5.0 * std::sqrt(0.25 * n));
+  for (int k = 0; k < 4; ++k) {
+    const double q = std::erfc(ks[k] / std::sqrt(2.0));  // P(|N(0, 1)| > k)
+    EXPECT_NEAR(beyond[k], q * n, 5.0 * std::sqrt(n * q * (1.0 - q))) << "beyond " << ks[k] << " sigma";
+  }
+}
+
+// The camera thread's frame is the scene at the camera's instant, the plant's qpos: the frame a synchronous cast
+// gives on an mjData whose kinematics were computed from that qpos, in every scene; after a physics step the plant's
+// own geom poses are a step older (MuJoCo's kinematics come before its integration).
+TEST(TofCameraThread, TheFrameShowsTheSceneAtTheInstantOfTheCameraPose) {
+  const VehicleModel vehicle = loadVehicleModel(sourcePath("config/vehicle.yaml"));
+  const TofRaycasterParams p = loadPlantParams(sourcePath("config/plant.yaml")).tof;
+  for (const char* scene : {"whiteboard", "ceiling_vault", "concrete_block", "force_wall", "free_flight"}) {
+    const Scene spec = loadScene(sourcePath(std::string("config/scenes/") + scene + ".yaml"));
+    PlantSim sim(vehicle, PlantParams(), spec);
+    ActuatorState idle;  // falling: a moving vehicle
+    idle.rotor_speed_rad_s.setConstant(vehicle.rotor_speed_min_rad_s);
+    sim.reset(spec.start_position_W_m, spec.start_yaw_rad, idle);
+    sim.step(0.1);
+    std::unique_ptr<mjData, void (*)(mjData*)> now(mj_makeData(sim.model()), mj_deleteData);
+    std::copy(sim.data()->qpos, sim.data()->qpos + sim.model()->nq, now->qpos);
+    mj_forward(sim.model(), now.get());
+    const Eigen::Map<const Vector3> body_now(now->xpos + 3 * sim.vehicleBodyId());
+    const Eigen::Map<const Vector3> body_plant(sim.data()->xpos + 3 * sim.vehicleBodyId());
+    EXPECT_GT((body_now - body_plant).norm(), 1e-6) << scene << ": the plant's kinematics are a step old";
+    Vector3 p_WC;
+    Matrix3 R_WC;
+    sim.tofPose_W(p_WC, R_WC);
+    TofRaycaster reference(p, 3);
+    TofCameraThread camera(p, 3, sim.model());
+    const int returns = reference.cast(sim.model(), now.get(), sim.vehicleBodyId(), p_WC, R_WC);
+    camera.expose(sim.data(), sim.vehicleBodyId(), p_WC, R_WC, sim.time());
+    EXPECT_TRUE(sameFrame(camera.collect().points(), reference.points())) << scene;
+    EXPECT_GT(returns, 0) << scene;
+  }
+}
+
+// The tool arm and tip are cast once in the camera frame and again only when their pose there changes: a camera that
+// cast from another mounting first gives the frame of a fresh one (noise-free, so the frame count does not matter).
+TEST_F(TofOnWhiteboard, TheOwnBodyIsCastAgainWhenItMovesInTheCameraFrame) {
+  TofRaycasterParams p = idealCamera();
+  p.see_own_body = true;
+  TofRaycaster moved(p, 1), fresh(p, 1);
+  castAt(1.0);
+  Vector3 p_WC;
+  Matrix3 R_WC;
+  sim_.tofPose_W(p_WC, R_WC);
+  const Matrix3 tilted = R_WC * Eigen::AngleAxisd(0.2, Vector3::UnitY()).toRotationMatrix();
+  moved.cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC + Vector3(0.0, 0.03, 0.0), tilted);
+  const std::vector<Eigen::Vector3f> elsewhere = moved.points();
+  moved.cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC, R_WC);
+  fresh.cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC, R_WC);
+  EXPECT_TRUE(sameFrame(moved.points(), fresh.points()));
+  EXPECT_FALSE(sameFrame(elsewhere, fresh.points()));
+}
+
+// The plant's camera with its latency: a frame exposed at t shows the scene at t, whatever the plant did while it
+// was cast, and is the frame a synchronous cast at t gives (same seed, same frames before it).
+TEST(TofCameraThread, AFrameShowsTheSceneAtItsExposure) {
+  const VehicleModel vehicle = loadVehicleModel(sourcePath("config/vehicle.yaml"));
+  const TofRaycasterParams p = loadPlantParams(sourcePath("config/plant.yaml")).tof;
+  PlantSim sim(vehicle, PlantParams(), loadScene(sourcePath("config/scenes/whiteboard.yaml")));
+  sim.reset(Vector3(0.0, 0.0, 1.2), 0.0, nominalHoverCommand(vehicle));
+  TofCameraThread camera(p, 41, sim.model());
+  TofRaycaster reference(p, 41);
+  EXPECT_FALSE(camera.inFlight());
+  EXPECT_THROW(camera.collect(), std::logic_error);
+  for (int frame = 0; frame < 3; ++frame) {
+    sim.reset(Vector3(0.2 * frame, 0.1 * frame, 1.2), 0.3 * frame, nominalHoverCommand(vehicle));  // mj_forward
+    Vector3 p_WC;
+    Matrix3 R_WC;
+    sim.tofPose_W(p_WC, R_WC);
+    reference.cast(sim.model(), sim.data(), sim.vehicleBodyId(), p_WC, R_WC);
+    camera.expose(sim.data(), sim.vehicleBodyId(), p_WC, R_WC, sim.time());
+    EXPECT_TRUE(camera.inFlight());
+    EXPECT_NEAR(camera.dueAt_s() - camera.exposedAt_s(), p.latency_s, 1e-12);
+    EXPECT_THROW(camera.expose(sim.data(), sim.vehicleBodyId(), p_WC, R_WC, sim.time()), std::logic_error);
+    sim.reset(Vector3(-0.5, 0.4, 1.0), 1.0, nominalHoverCommand(vehicle));  // the plant moves on meanwhile
+    sim.step(0.02);
+    const TofRaycaster& got = camera.collect();
+    EXPECT_FALSE(camera.inFlight());
+    EXPECT_TRUE(sameFrame(got.points(), reference.points())) << "frame " << frame;
+  }
+  EXPECT_EQ(camera.framesCollected(), 3u);
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+namespace omav_inspection {
+namespace {
+
+// Draws of the ToF noise, by hand against the normal distribution function: chi-square over 40 bins of 0.2 on
+// [-4, 4] and the two tails beyond, below its 1e-4 quantile for 41 degrees of freedom (79.9), both as the camera
+// uses the streams (one normal from each of many pixels' streams) and as one long stream; mean and variance too.
+TEST(PixelNoise, TheZigguratIsTheNormalDistribution) {
+  const auto cdf = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  constexpr int kBins = 42;  // (-inf, -4), 40 of 0.2, [4, inf)
+  const auto bin = [](double x) { return x < -4.0 ? 0 : x >= 4.0 ? kBins - 1 : 1 + static_cast<int>((x + 4.0) / 0.2); };
+  std::vector<double> expected(kBins);
+  for (int b = 0; b < kBins; ++b) {
+    const double lo = b == 0 ? -INFINITY : -4.0 + 0.2 * (b - 1), hi = b == kBins - 1 ? INFINITY : -4.0 + 0.2 * b;
+    expected[static_cast<std::size_t>(b)] = cdf(hi) - cdf(lo);
+  }
+  const long n = 4000000;
+  for (const bool per_pixel : {true, false}) {
+    std::vector<long> count(kBins, 0);
+    double sum = 0.0, squares = 0.0;
+    PixelStream one{12345};
+    for (long i = 0; i < n; ++i) {
+      PixelStream pixel{0xABCDEFull + static_cast<std::uint64_t>(i) * 0xD1B54A32D192ED03ull};
+      const double x = per_pixel ? pixel.normal() : one.normal();
+      ++count[static_cast<std::size_t>(bin(x))];
+      sum += x, squares += x * x;
+    }
+    double chi2 = 0.0;
+    for (int b = 0; b < kBins; ++b) {
+      const double e = expected[static_cast<std::size_t>(b)] * static_cast<double>(n);
+      chi2 += (count[static_cast<std::size_t>(b)] - e) * (count[static_cast<std::size_t>(b)] - e) / e;
+    }
+    EXPECT_LT(chi2, 79.9) << (per_pixel ? "per pixel" : "one stream");
+    EXPECT_NEAR(sum / n, 0.0, 5.0 / std::sqrt(static_cast<double>(n)));
+    EXPECT_NEAR(squares / n, 1.0, 5.0 * std::sqrt(2.0 / static_cast<double>(n)));
+    std::printf("[noise] %s: chi2 %.1f (41 dof), mean %.5f, variance %.5f\n", per_pixel ? "per pixel" : "one stream",
+                chi2, sum / n, squares / n);
+  }
+}
+
+}  // namespace
+}  // namespace omav_inspection
+
+namespace omav_inspection {
+namespace {
+
+// Pixel by pixel against MuJoCo's own caster: each pixel's range is mj_ray's (the vehicle excluded), and with the
+// grazing limit a pixel returns iff mj_ray hits and |cos| from geomSurfaceNormal_W at mj_ray's hit is >= the limit
+// (rays within 1e-9 of the limit or of a silhouette are not judged). `what` names the case.
+void expectMjRaysFrame(const mjModel* m, const mjData* d, int body, const Vector3& p_WC, const Matrix3& R_WC,
+                       const std::string& what) {
+  for (const double min_cos : {0.0, 0.1}) {
+    TofRaycasterParams p = idealCamera();
+    p.range_min_m = 0.0;
+    p.range_max_m = 1e4;  // the ground plane is hit kilometres away near the horizon
+    p.grazing_min_cos = min_cos;
+    TofRaycaster camera(p, 1);
+    camera.cast(m, d, body, p_WC, R_WC);
+    int hits = 0, mismatches = 0;
+    for (int v = 0; v < kH; ++v) {
+      for (int u = 0; u < kW; ++u) {
+        const Vector3 dir_W = R_WC * camera.ray_C(u, v);
+        int geom = -1;
+        double expected = mj_ray(m, d, p_WC.data(), dir_W.data(), nullptr, 1, body, &geom);
+        if (expected > 1e4 * (1.0 - 1e-9)) continue;  // at the gate
+        if (expected >= 0.0 && min_cos > 0.0) {
+          const Vector3 n_W = geomSurfaceNormal_W(m, d, geom, p_WC + expected * dir_W);
+          const double c = std::abs(n_W.dot(dir_W));
+          if (std::abs(c - min_cos) < 1e-9) continue;
+          if (!n_W.isZero() && c < min_cos) expected = -1.0;
+        }
+        const double got = rangeOf(camera.points()[static_cast<std::size_t>(v * kW + u)]);
+        const bool agree = expected < 0.0 ? std::isnan(got) : std::abs(got - expected) < 1e-5 * (1.0 + expected);
+        if (!agree && ++mismatches <= 5)
+          ADD_FAILURE() << what << ", min_cos " << min_cos << ", pixel " << u << ", " << v << ": mj_ray " << expected
+                        << ", cast " << got;
+        hits += expected >= 0.0 ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << what << ", min_cos " << min_cos;
+    EXPECT_GT(hits, 100) << what << ": the case must see something";
+  }
+}
+
+// Every primitive type, a finite plane, a plane seen from behind, an invisible box, rotated geoms.
+TEST(TofRaycaster, TheSceneIsCastAsMjRayCastsIt) {
+  const MjWorld world(
+      "<geom type=\"plane\" pos=\"0.3 0 3\" zaxis=\"0.2 0 -1\" size=\"1 0.8 0.1\"/>"
+      "<geom type=\"plane\" pos=\"0 0 2.5\" zaxis=\"0 0 1\" size=\"5 5 0.1\"/>"     // from behind: not seen
+      "<geom type=\"box\" pos=\"0 0 0.8\" size=\"0.1 0.1 0.1\" rgba=\"1 1 1 0\"/>"  // invisible: not seen
+      "<geom type=\"box\" pos=\"-0.5 -0.3 2\" euler=\"20 35 10\" size=\"0.3 0.2 0.25\"/>"
+      "<geom type=\"sphere\" pos=\"0.5 0.3 1.8\" size=\"0.2\"/>"
+      "<geom type=\"capsule\" pos=\"0 0.5 2.2\" euler=\"0 80 0\" size=\"0.08 0.4\"/>"
+      "<geom type=\"cylinder\" pos=\"0.6 -0.4 2.4\" euler=\"30 0 60\" size=\"0.15 0.2\"/>"
+      "<geom type=\"ellipsoid\" pos=\"-0.6 0.5 2.6\" size=\"0.3 0.15 0.2\"/>");
+  for (const double yaw : {0.0, 0.15, -0.2}) {
+    const Matrix3 R_WC = Eigen::AngleAxisd(yaw, Vector3::UnitY()).toRotationMatrix();
+    expectMjRaysFrame(world.model(), world.data(), -1, Vector3(0.0, 0.05 * yaw, 0.0), R_WC,
+                      "primitives, yaw " + std::to_string(yaw));
+  }
+  // the camera inside a box: every ray leaves it through a face
+  const MjWorld inside("<geom type=\"box\" pos=\"0.1 -0.05 0.2\" euler=\"10 20 30\" size=\"0.5 0.6 0.7\"/>");
+  expectMjRaysFrame(inside.model(), inside.data(), -1, Vector3::Zero(), Matrix3::Identity(), "inside a box");
+}
+
+// The plant's scenes from poses of their own, the vehicle excluded.
+TEST(TofRaycaster, ThePlantsScenesAreCastAsMjRayCastsThem) {
+  const VehicleModel vehicle = loadVehicleModel(sourcePath("config/vehicle.yaml"));
+  for (const char* scene : {"whiteboard", "ceiling_vault", "concrete_block", "force_wall", "free_flight"}) {
+    const Scene spec = loadScene(sourcePath(std::string("config/scenes/") + scene + ".yaml"));
+    PlantSim sim(vehicle, PlantParams(), spec);
+    for (const double yaw : {0.0, 1.3, 3.0}) {
+      sim.reset(spec.start_position_W_m + Vector3(0.1, -0.2, 0.1), spec.start_yaw_rad + yaw,
+                nominalHoverCommand(vehicle));
+      Vector3 p_WC;
+      Matrix3 R_WC;
+      sim.tofPose_W(p_WC, R_WC);
+      const Matrix3 tilted = R_WC * Eigen::AngleAxisd(0.3 * yaw, Vector3::UnitX()).toRotationMatrix();
+      if (spec.name == "free_flight" && yaw > 0.0) continue;  // nothing but the ground, once is enough
+      expectMjRaysFrame(sim.model(), sim.data(), sim.vehicleBodyId(), p_WC, tilted,
+                        std::string(scene) + ", yaw +" + std::to_string(yaw));
+    }
+  }
 }
 
 }  // namespace

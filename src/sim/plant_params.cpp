@@ -61,6 +61,8 @@ void readTof(YamlReader& y, TofRaycasterParams& t) {
   t.outlier_fraction = y.number("tof.outlier_fraction");
   t.grazing_min_cos = y.number("tof.grazing_min_cos");
   t.see_own_body = y.flag("tof.see_own_body");
+  t.latency_s = y.number("tof.latency_s");
+  t.cast_threads = static_cast<int>(y.integer("tof.cast_threads", -999, 999, "must be a whole number of threads"));
 }
 
 }  // namespace
