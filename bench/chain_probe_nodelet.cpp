@@ -45,6 +45,7 @@ class ChainProbeNodelet : public nodelet::Nodelet {
   ~ChainProbeNodelet() override {
     stop_ = true;
     if (pacer_.joinable()) pacer_.join();
+    actuators_sub_.shutdown();  // before the members its callback uses (chain_queue.h, "Lifetime")
   }
 
  private:

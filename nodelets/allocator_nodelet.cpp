@@ -27,6 +27,14 @@
 namespace omav_inspection {
 
 class AllocatorNodelet : public nodelet::Nodelet {
+ public:
+  // Its subscriptions first (chain_queue.h, "Lifetime"): those on a chain queue run on that queue's thread or the
+  // plant's, which the nodelet framework does not stop; shutdown() waits for a callback that is running.
+  ~AllocatorNodelet() override {
+    wrench_sub_.shutdown();
+    odometry_sub_.shutdown();
+  }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();

@@ -20,7 +20,12 @@
 //
 // Lifetime: the first acquire() starts the thread, the last holder's release joins it. A nodelet holds the
 // shared_ptr in a member declared before its subscribers, so they are shut down (their pending callbacks removed,
-// a running one waited for) before the queue can go.
+// a running one waited for) before the queue can go. And its destructor shuts its subscribers down before anything
+// else: the nodelet framework disables a nodelet's own queues before it destroys the nodelet, but not this one, whose
+// thread (or the adopting plant's) may be inside a callback while the members it uses are destroyed: members
+// declared after the subscribers (mutexes, state) go first. Without this, a recorded lockstep run ended with
+// "malloc(): unsorted double linked list corrupted" as roslaunch unloaded the nodelets (no bag was closed) in about
+// one test_record_replay_py run in three.
 #pragma once
 #include <ros/callback_queue.h>
 #include <ros/ros.h>

@@ -42,6 +42,17 @@
 namespace omav_inspection {
 
 class ImpedanceControllerNodelet : public nodelet::Nodelet {
+ public:
+  // Its subscriptions first (chain_queue.h, "Lifetime"): those on a chain queue run on that queue's thread or the
+  // plant's, which the nodelet framework does not stop; shutdown() waits for a callback that is running.
+  ~ImpedanceControllerNodelet() override {
+    odometry_sub_.shutdown();
+    estimate_sub_.shutdown();
+    pose_sub_.shutdown();
+    trajectory_sub_.shutdown();
+    bias_sub_.shutdown();
+  }
+
  private:
   using OdometryRing = StampedRing<ControlState, 8>;
   using Sample = OdometryRing::Entry;  // stamp, value: the state

@@ -23,6 +23,11 @@
 namespace omav_inspection {
 
 class JointStatesNodelet : public nodelet::Nodelet {
+ public:
+  // Its subscriptions first (chain_queue.h, "Lifetime"): those on a chain queue run on that queue's thread or the
+  // plant's, which the nodelet framework does not stop; shutdown() waits for a callback that is running.
+  ~JointStatesNodelet() override { actuators_sub_.shutdown(); }
+
  private:
   enum Drop { kSize, kInvalid, kTravel, kDrops };
 

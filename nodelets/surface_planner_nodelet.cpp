@@ -98,6 +98,16 @@ trajectory_msgs::MultiDOFJointTrajectory::Ptr toMsg(const Trajectory& t) {
 }  // namespace
 
 class SurfacePlannerNodelet : public nodelet::Nodelet {
+ public:
+  // Its subscriptions first (chain_queue.h, "Lifetime"): those on a chain queue run on that queue's thread or the
+  // plant's, which the nodelet framework does not stop; shutdown() waits for a callback that is running.
+  ~SurfacePlannerNodelet() override {
+    odometry_sub_.shutdown();
+    estimate_sub_.shutdown();
+    wrench_sub_.shutdown();
+    ndt_sub_.shutdown();
+  }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
