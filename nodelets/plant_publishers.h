@@ -102,7 +102,7 @@ class PlantPublishers {
     cloud->data.resize(static_cast<size_t>(cloud->row_step) * cloud->height);
     cloud->is_dense = false;  // NaN where there is no return
     // x, y, z are the first three float32 of each point (setPointCloud2FieldsByString "xyz": offsets 0, 4, 8): one
-    // copy of 12 bytes per point, on the plant's thread in lockstep (PointCloud2Iterator took several times longer)
+    // copy of 12 bytes per point (on the plant's thread in lockstep), not three iterators stepped per point
     if (cloud->fields.size() < 3 || cloud->fields[0].offset != 0 || cloud->fields[1].offset != 4 ||
         cloud->fields[2].offset != 8)
       throw std::logic_error("plant_sim: the xyz cloud layout is not x, y, z at 0, 4, 8");
