@@ -51,6 +51,11 @@ class PlantSimNodelet : public nodelet::Nodelet {
     }
     cv_.notify_all();
     if (thread_.joinable()) thread_.join();
+    // Its chain-queue subscriptions before the members their callbacks use (chain_queue.h, "Lifetime"): nobody
+    // serves the adopted queues once this thread is joined, but nothing else should depend on that.
+    actuators_sub_.shutdown();
+    surface_.sub.shutdown();
+    planner_.sub.shutdown();
   }
 
  private:

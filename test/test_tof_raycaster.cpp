@@ -47,8 +47,9 @@ TofRaycasterParams idealCamera() {
 // tests sits at the world origin with the tof axes along the world axes (optical axis +z_W).
 class MjWorld {
  public:
-  explicit MjWorld(const std::string& geoms) {
-    const std::string xml = "<mujoco><worldbody>" + geoms + "</worldbody></mujoco>";
+  explicit MjWorld(const std::string& geoms, const std::string& assets = "") {
+    const std::string xml = "<mujoco>" + (assets.empty() ? "" : "<asset>" + assets + "</asset>") + "<worldbody>" +
+                            geoms + "</worldbody></mujoco>";
     const char* name = "test_tof_raycaster.xml";
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
@@ -567,7 +568,7 @@ TEST(TofRaycaster, RangeNoiseIsNormalInItsTails) {
   const double ks[] = {1.0, 2.0, 3.0, 3.5};
   long beyond[4] = {0, 0, 0, 0}, n = 0, positive = 0;
   for (int frame = 0; frame < 6; ++frame) {
-    world.cast(camera);
+    ASSERT_EQ(world.cast(camera), kW * kH);  // every pixel returns: none is left out of the counts
     for (const Eigen::Vector3f& point : camera.points()) {
       const double z = (point.z() - 1.0) / 0.01;  // the normal draw: z and range scale alike along a ray
       ++n;
@@ -575,7 +576,6 @@ TEST(TofRaycaster, RangeNoiseIsNormalInItsTails) {
       for (int k = 0; k < 4; ++k) beyond[k] += std::abs(z) > ks[k] ? 1 : 0;
     }
   }
-  ASSERT_EQ(n, 6L * kW * kH);
   EXPECT_NEAR(positive, 0.5 * n, 5.0 * std::sqrt(0.25 * n));
   for (int k = 0; k < 4; ++k) {
     const double q = std::erfc(ks[k] / std::sqrt(2.0));  // P(|N(0, 1)| > k)
@@ -629,8 +629,8 @@ TEST_F(TofOnWhiteboard, TheOwnBodyIsCastAgainWhenItMovesInTheCameraFrame) {
   const std::vector<Eigen::Vector3f> elsewhere = moved.points();
   moved.cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC, R_WC);
   fresh.cast(sim_.model(), sim_.data(), sim_.vehicleBodyId(), p_WC, R_WC);
-  EXPECT_TRUE(sameFrame(moved.points(), fresh.points()));
-  EXPECT_FALSE(sameFrame(elsewhere, fresh.points()));
+  EXPECT_TRUE(sameFrame(moved.points(), fresh.points()));  // the cache check
+  EXPECT_FALSE(sameFrame(elsewhere, fresh.points()));      // (the first frame was another one)
 }
 
 // The plant's camera with its latency: a frame exposed at t shows the scene at t, whatever the plant did while it
@@ -713,7 +713,7 @@ namespace {
 
 // Pixel by pixel against MuJoCo's own caster: each pixel's range is mj_ray's (the vehicle excluded), and with the
 // grazing limit a pixel returns iff mj_ray hits and |cos| from geomSurfaceNormal_W at mj_ray's hit is >= the limit
-// (rays within 1e-9 of the limit or of a silhouette are not judged). `what` names the case.
+// (rays within 1e-9 of the grazing limit are not judged; silhouettes are, to 1e-5 m). `what` names the case.
 void expectMjRaysFrame(const mjModel* m, const mjData* d, int body, const Vector3& p_WC, const Matrix3& R_WC,
                        const std::string& what) {
   for (const double min_cos : {0.0, 0.1}) {
@@ -765,6 +765,13 @@ TEST(TofRaycaster, TheSceneIsCastAsMjRayCastsIt) {
     expectMjRaysFrame(world.model(), world.data(), -1, Vector3(0.0, 0.05 * yaw, 0.0), R_WC,
                       "primitives, yaw " + std::to_string(yaw));
   }
+  // a mesh in the scene: the frame goes to mj_ray (and a plane's or box's grazing to geomSurfaceNormal_W)
+  const MjWorld mesh(
+      "<geom type=\"mesh\" mesh=\"wedge\" pos=\"0.3 0.1 1.5\" euler=\"10 -20 30\"/>"
+      "<geom type=\"box\" pos=\"-0.5 -0.3 2\" euler=\"20 35 10\" size=\"0.3 0.2 0.25\"/>"
+      "<geom type=\"plane\" pos=\"0 0 3\" zaxis=\"0.3 0.1 -1\" size=\"0 0 0.1\"/>",
+      "<mesh name=\"wedge\" vertex=\"-0.3 -0.3 0  0.3 -0.3 0  0 0.3 0  0 0 0.3\"/>");
+  expectMjRaysFrame(mesh.model(), mesh.data(), -1, Vector3::Zero(), Matrix3::Identity(), "a mesh in the scene");
   // the camera inside a box: every ray leaves it through a face
   const MjWorld inside("<geom type=\"box\" pos=\"0.1 -0.05 0.2\" euler=\"10 20 30\" size=\"0.5 0.6 0.7\"/>");
   expectMjRaysFrame(inside.model(), inside.data(), -1, Vector3::Zero(), Matrix3::Identity(), "inside a box");

@@ -236,10 +236,12 @@ void TofRaycaster::updateOwnBody(const mjModel* m, const mjData* d, int exclude_
     geoms[count++] = g;
   }
   const std::size_t size = 12 * count;
-  if (own_pose_C_.size() == size &&
+  if (m == own_model_ && own_geoms_ == geoms && own_pose_C_.size() == size &&
       std::equal(pose.begin(), pose.begin() + static_cast<std::ptrdiff_t>(size), own_pose_C_.begin(),
                  [](double a, double b) { return std::abs(a - b) <= 1e-12; }))
-    return;  // rigid on the vehicle: the same as the frame before
+    return;  // rigid on the vehicle: the same model, geoms and pose in the camera frame as the frame before
+  own_model_ = m;
+  own_geoms_ = geoms;
   own_pose_C_.assign(pose.begin(), pose.begin() + static_cast<std::ptrdiff_t>(size));
   const mjtNum origin[3] = {0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < rays_C_.size(); ++i) {

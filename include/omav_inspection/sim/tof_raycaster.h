@@ -143,10 +143,12 @@ class TofRaycaster {
   std::vector<double> true_range_m_;     // [m] steps 1-2 of the current frame, -1: no return
   std::vector<Eigen::Vector3f> points_;  // [m] output, tof frame
   // see_own_body: per pixel the nearest hit of the tool arm or tip [m] (-1: none) and whether it is grazing; the
-  // geoms' poses in the camera frame they were cast for.
+  // geoms' poses in the camera frame they were cast for (within 1e-12).
   std::vector<double> own_range_m_;
   std::vector<char> own_grazing_;
   std::vector<double> own_pose_C_;
+  const mjModel* own_model_ = nullptr;  // the model and geoms they were cast for
+  std::array<int, kTofVisibleOwnGeoms.size()> own_geoms_{};
   std::uint64_t seed_key_ = 0;   // hash of the seed
   std::uint64_t frame_ = 0;      // frames cast since reset
   std::uint64_t frame_key_ = 0;  // hash of (seed, frame) of the frame being cast
