@@ -101,6 +101,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     if (new_timeline) {
       applied_.clear();
       newest_applied_ = ros::Time(0);
+      // Which stream saw the clock go back first: if the odometry has not yet, its own start-over must keep what
+      // arrives here from now on (the new timeline's wrench_applied, which the next samples pair with).
+      if (odometry_ahead_)
+        odometry_ahead_ = false;
+      else
+        applied_ahead_ = true;
     }
     // Even a refused wrench_applied says that the ones stamped before it will not come: the held samples waiting
     // for them go on (each a restart), as they would if it had been lost.
@@ -135,8 +141,13 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     if (new_timeline) {  // the clock went back (bag loop, sim restart): start over
       estimator_->reset();
       held_.clear();
-      applied_.clear();
-      newest_applied_ = ros::Time(0);
+      if (applied_ahead_) {  // wrench_applied started the new timeline first: what it holds is the new one's
+        applied_ahead_ = false;
+      } else {  // what wrench_applied holds is the old timeline's
+        applied_.clear();
+        newest_applied_ = ros::Time(0);
+        odometry_ahead_ = true;
+      }
       last_stamp_ = ros::Time(0);
       ++time_resets_;
     }
@@ -262,6 +273,11 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;
   std::mutex mutex_;
   unsigned long missing_applied_ = 0, time_resets_ = 0, held_samples_ = 0;
+  // After the clock went back, the stream (odometry or wrench_applied) that has started the new timeline while the
+  // other has not: the two arrive on separate connections, and a wrench_applied of the new timeline that came
+  // before the odometry's start-over was cleared with the old ones (make test-asan's timing: the second sample after
+  // the jump went on without it, TimeGoingBackwardsRestartsTheObserver).
+  bool applied_ahead_ = false, odometry_ahead_ = false;
 };
 
 }  // namespace omav_inspection

@@ -98,6 +98,7 @@ class EstimatorHarness {
       skip_applied_ = false;
     else
       publishApplied(t_ns, applied_now_);
+    if (applied_lead_s_ > 0.0) ros::WallDuration(applied_lead_s_).sleep();  // it surely arrives first
     const auto prev = applied_sent_.find(last_ns_);
     core_->update(stampOf(t_ns).toSec(), q, v, prev != applied_sent_.end() ? prev->second : Wrench::Zero());
     estimates_.erase(t_ns);  // after a jump back a stamp may come again
@@ -111,6 +112,7 @@ class EstimatorHarness {
 
   // The next sample comes dt_ns after the last one (negative: time goes backwards).
   void jump(std::int64_t dt_ns) { next_ns_ = last_ns_ + dt_ns; }
+  double applied_lead_s_ = 0.0;  // [s] wall: step() waits this long between wrench_applied and odometry
 
   // A new phase: a 1 s gap (> max_dt_s) restarts the observer; this sample's estimate is zero.
   std::optional<geometry_msgs::WrenchStamped> restart() {
@@ -302,7 +304,11 @@ TEST(WrenchEstimatorWiring, TimeGoingBackwardsRestartsTheObserver) {
   g_h->jump(-1'000'000'000);  // a bag loop: the next stamp and the clock 1 s before the last ones
   const std::int64_t t_ns = g_h->next_ns_;
   g_h->clock_->set(t_ns, /*back=*/true);
+  // The new timeline's first wrench_applied arrives before its first odometry (separate connections: either order
+  // happens; make test-asan's timing gave this one): the odometry's start-over must not clear it.
+  g_h->applied_lead_s_ = 0.3;
   e = g_h->step();
+  g_h->applied_lead_s_ = 0.0;
   expectEstimate(e, Wrench::Zero(), 1e-12, "first sample after time went backwards");
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->header.stamp, stampOf(t_ns));
