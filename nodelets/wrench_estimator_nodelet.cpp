@@ -103,10 +103,7 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
       newest_applied_ = ros::Time(0);
       // Which stream saw the clock go back first: if the odometry has not yet, its own start-over must keep what
       // arrives here from now on (the new timeline's wrench_applied, which the next samples pair with).
-      if (odometry_ahead_)
-        odometry_ahead_ = false;
-      else
-        applied_ahead_ = true;
+      ahead_ = ahead_ == Ahead::kOdometry ? Ahead::kNone : Ahead::kApplied;
     }
     // Even a refused wrench_applied says that the ones stamped before it will not come: the held samples waiting
     // for them go on (each a restart), as they would if it had been lost.
@@ -141,12 +138,12 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
     if (new_timeline) {  // the clock went back (bag loop, sim restart): start over
       estimator_->reset();
       held_.clear();
-      if (applied_ahead_) {  // wrench_applied started the new timeline first: what it holds is the new one's
-        applied_ahead_ = false;
+      if (ahead_ == Ahead::kApplied) {  // wrench_applied started the new timeline first: it holds the new one's
+        ahead_ = Ahead::kNone;
       } else {  // what wrench_applied holds is the old timeline's
         applied_.clear();
         newest_applied_ = ros::Time(0);
-        odometry_ahead_ = true;
+        ahead_ = Ahead::kOdometry;
       }
       last_stamp_ = ros::Time(0);
       ++time_resets_;
@@ -277,7 +274,8 @@ class WrenchEstimatorNodelet : public nodelet::Nodelet {
   // other has not: the two arrive on separate connections, and a wrench_applied of the new timeline that came
   // before the odometry's start-over was cleared with the old ones (make test-asan's timing: the second sample after
   // the jump went on without it, TimeGoingBackwardsRestartsTheObserver).
-  bool applied_ahead_ = false, odometry_ahead_ = false;
+  enum class Ahead { kNone, kApplied, kOdometry };
+  Ahead ahead_ = Ahead::kNone;
 };
 
 }  // namespace omav_inspection

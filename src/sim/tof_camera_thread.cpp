@@ -8,7 +8,7 @@
 namespace omav_inspection {
 
 TofCameraThread::TofCameraThread(const TofRaycasterParams& params, std::uint64_t seed, const mjModel* m)
-    : params_(params), model_(m), raycaster_(params, seed), data_(mj_makeData(m), mj_deleteData) {
+    : model_(m), raycaster_(params, seed), data_(mj_makeData(m), mj_deleteData) {
   if (!data_) throw std::runtime_error("tof camera: mj_makeData failed");
   thread_ = std::thread(&TofCameraThread::serve, this);
 }

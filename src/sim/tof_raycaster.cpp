@@ -333,12 +333,15 @@ double TofRaycaster::castScene(const Frame& f, const Vector3& r_C, int* geom, do
 
 void TofRaycaster::castRays(const Frame& f, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
-    const Vector3 dir_W = f.R_WC * rays_C_[i];
     int geom = -1;
     double abs_cos = std::numeric_limits<double>::quiet_NaN();
-    const double range = scene_cast_here_
-                             ? castScene(f, rays_C_[i], &geom, &abs_cos)
-                             : mj_ray(f.m, f.d, f.p_WC.data(), dir_W.data(), nullptr, 1, f.exclude_body, &geom);
+    double range;
+    if (scene_cast_here_) {
+      range = castScene(f, rays_C_[i], &geom, &abs_cos);
+    } else {
+      const Vector3 dir_W = f.R_WC * rays_C_[i];
+      range = mj_ray(f.m, f.d, f.p_WC.data(), dir_W.data(), nullptr, 1, f.exclude_body, &geom);
+    }
     if (!own_range_m_.empty()) {  // the tool arm or tip in front of the scene
       const double own = own_range_m_[i];
       if (own >= 0.0 && (range < 0.0 || own < range)) {
@@ -351,7 +354,7 @@ void TofRaycaster::castRays(const Frame& f, std::size_t begin, std::size_t end) 
       continue;
     }
     if (params_.grazing_min_cos > 0.0 &&
-        (std::isnan(abs_cos) ? grazing(f, geom, range, dir_W) : abs_cos < params_.grazing_min_cos)) {
+        (std::isnan(abs_cos) ? grazing(f, geom, range, f.R_WC * rays_C_[i]) : abs_cos < params_.grazing_min_cos)) {
       true_range_m_[i] = -1.0;
       continue;
     }
@@ -360,32 +363,8 @@ void TofRaycaster::castRays(const Frame& f, std::size_t begin, std::size_t end) 
 }
 
 bool TofRaycaster::grazing(const Frame& f, int geom, double range, const Vector3& dir_W) const {
-  const Eigen::Map<const RowMajor3> R_WG(f.d->geom_xmat + 9 * geom);
-  double cos_incidence;
-  switch (f.m->geom_type[geom]) {  // the two types of the scenes' large surfaces, without geomSurfaceNormal_W's
-    case mjGEOM_PLANE:             // product R_WG n_G: the normal is a column of R_WG, its sign does not matter
-      cos_incidence = R_WG.col(2).dot(dir_W);
-      break;
-    case mjGEOM_BOX: {
-      const Eigen::Map<const Vector3> p_WG(f.d->geom_xpos + 3 * geom);
-      const Vector3 p_G = R_WG.transpose() * (f.p_WC + range * dir_W - p_WG);
-      const mjtNum* size = f.m->geom_size + 3 * geom;
-      int face = 0;  // as localNormal: the face whose plane is nearest
-      double best = -std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k) {
-        const double gap = std::abs(p_G[k]) - size[k];
-        if (gap > best) best = gap, face = k;
-      }
-      cos_incidence = R_WG.col(face).dot(dir_W);
-      break;
-    }
-    default: {
-      const Vector3 n_W = geomSurfaceNormal_W(f.m, f.d, geom, f.p_WC + range * dir_W);
-      if (n_W.isZero()) return false;  // no normal known: kept
-      cos_incidence = n_W.dot(dir_W);
-    }
-  }
-  return std::abs(cos_incidence) < params_.grazing_min_cos;
+  const Vector3 n_W = geomSurfaceNormal_W(f.m, f.d, geom, f.p_WC + range * dir_W);
+  return !n_W.isZero() && std::abs(n_W.dot(dir_W)) < params_.grazing_min_cos;  // no normal known: kept
 }
 
 double TofRaycaster::mixingNeighbour(int u, int v, double r) const {

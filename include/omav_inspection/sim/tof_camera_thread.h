@@ -37,13 +37,13 @@ class TofCameraThread {
   // !inFlight().
   void expose(const mjData* d, int exclude_body, const Vector3& p_WC, const Matrix3& R_WC, double t_s);
   bool inFlight() const { return in_flight_; }
-  double exposedAt_s() const { return exposed_at_s_; }                  // [s] sim time of the frame in flight
-  double dueAt_s() const { return exposed_at_s_ + params_.latency_s; }  // [s] when it may be delivered
+  double exposedAt_s() const { return exposed_at_s_; }                   // [s] sim time of the frame in flight
+  double dueAt_s() const { return exposed_at_s_ + params().latency_s; }  // [s] when it may be delivered
   // Waits for the frame in flight to be cast and takes it (no longer in flight): its points, valid until the next
   // expose(). Requires inFlight().
   const TofRaycaster& collect();
 
-  const TofRaycasterParams& params() const { return params_; }
+  const TofRaycasterParams& params() const { return raycaster_.params(); }  // const after construction
   // Counters (any thread may read them).
   std::uint64_t framesCollected() const { return collected_; }
   std::uint64_t collectsThatWaited() const { return waited_; }  // the cast was not done at collect()
@@ -52,7 +52,6 @@ class TofCameraThread {
  private:
   void serve();
 
-  const TofRaycasterParams params_;
   const mjModel* model_;
   TofRaycaster raycaster_;
   std::unique_ptr<mjData, void (*)(mjData*)> data_;  // the exposed frame's qpos and mocap poses, and its kinematics

@@ -121,7 +121,8 @@ class TofRaycaster {
 
   // Steps 1-2 for the pixels [begin, end): true_range_m_ (-1 for no return).
   void castRays(const Frame& f, std::size_t begin, std::size_t end);
-  // Step 2 for a hit of scene geom `geom` at `range` along dir_W: |cos| of the incidence below grazing_min_cos.
+  // Step 2 for a hit of scene geom `geom` at `range` along dir_W, where castScene() gives no |cos| (mj_ray's frames,
+  // primitives other than planes and boxes): |cos| from geomSurfaceNormal_W below grazing_min_cos.
   bool grazing(const Frame& f, int geom, double range, const Vector3& dir_W) const;
   // The scene's geoms mj_ray would consider for this frame (not the vehicle's, not invisible), each in the camera
   // frame; false if one of them is a mesh or a height field (then mj_ray casts the frame).
